@@ -1,0 +1,94 @@
+//! The equations of motion `ẋ = f(t, x)`: sum the force elements, then Newton–Euler per
+//! body — `m a = F` in the world frame and `I ω̇ + ω × I ω = τ` in the body frame (the
+//! gyroscopic term included).
+
+use super::force::{ForceElement, Power, Wrenches};
+use super::{Mechanism, State, Vec3};
+
+/// Per-kind force buffers, their sum and the resulting accelerations. Preallocated per
+/// mechanism; every field is overwritten by [`evaluate`].
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    pub gravity: Wrenches,
+    pub bushings: Wrenches,
+    pub loads: Wrenches,
+    pub total: Wrenches,
+    /// Power dissipated and injected by the elements at the evaluated state.
+    pub power: Power,
+    /// Centre-of-mass accelerations, world frame [m/s²].
+    pub linear_acc: Vec<Vec3>,
+    /// Angular accelerations, body frame [rad/s²].
+    pub angular_acc: Vec<Vec3>,
+}
+
+impl Workspace {
+    pub fn new(mech: &Mechanism) -> Self {
+        let n = mech.n_bodies();
+        Self {
+            gravity: Wrenches::zeros(n),
+            bushings: Wrenches::zeros(n),
+            loads: Wrenches::zeros(n),
+            total: Wrenches::zeros(n),
+            power: Power::default(),
+            linear_acc: vec![Vec3::zeros(); n],
+            angular_acc: vec![Vec3::zeros(); n],
+        }
+    }
+}
+
+fn apply_all<E: ForceElement>(
+    elements: &[E],
+    state: &State,
+    out: &mut Wrenches,
+    power: &mut Power,
+) {
+    out.clear();
+    for e in elements {
+        *power += e.apply(state, out);
+    }
+}
+
+/// Evaluates every force element at `state` and the bodies' accelerations.
+pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
+    let mut power = Power::default();
+    apply_all(
+        std::slice::from_ref(&mech.gravity),
+        state,
+        &mut ws.gravity,
+        &mut power,
+    );
+    apply_all(&mech.bushings, state, &mut ws.bushings, &mut power);
+    apply_all(&mech.loads, state, &mut ws.loads, &mut power);
+    ws.power = power;
+
+    ws.total.clear();
+    ws.total.accumulate(&ws.gravity);
+    ws.total.accumulate(&ws.bushings);
+    ws.total.accumulate(&ws.loads);
+
+    for (i, (body, bs)) in mech.bodies.iter().zip(&state.bodies).enumerate() {
+        ws.linear_acc[i] = ws.total.force_n[i] / body.mass_kg;
+        let torque_body = bs.orientation.inverse() * ws.total.torque_nm[i];
+        let w = bs.angular_velocity_radps;
+        let inertia = body.inertia_kg_m2;
+        let gyro = w.cross(&inertia.component_mul(&w));
+        ws.angular_acc[i] = (torque_body - gyro).component_div(&inertia);
+    }
+}
+
+/// `f(t, x)` as a pure function on the flat state layout of [`State::to_flat`]:
+/// `(ṗ, q̇, v̇, ω̇)` per body with `q̇ = ½ q ⊗ (0, ω)`.
+pub fn derivative(mech: &Mechanism, state: &State) -> Vec<f64> {
+    let mut ws = Workspace::new(mech);
+    evaluate(mech, state, &mut ws);
+    let mut xdot = Vec::with_capacity(state.bodies.len() * super::state::FLAT_PER_BODY);
+    for (i, b) in state.bodies.iter().enumerate() {
+        let w = b.angular_velocity_radps;
+        let qdot = b.orientation.quaternion() * nalgebra::Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
+        xdot.extend_from_slice(b.velocity_mps.as_slice());
+        xdot.extend_from_slice(&[qdot.w, qdot.i, qdot.j, qdot.k]);
+        xdot.extend_from_slice(ws.linear_acc[i].as_slice());
+        xdot.extend_from_slice(ws.angular_acc[i].as_slice());
+    }
+    xdot
+}

@@ -1,0 +1,80 @@
+//! Force elements, one per file. Each element touches at most two bodies and adds its
+//! world-frame forces and torques to a [`Wrenches`] buffer of its own kind, so tests and
+//! logs can ask for a kind's share by name.
+
+pub mod bushing;
+pub mod constant_load;
+pub mod gravity;
+
+pub use bushing::{Bushing, BushingLaw};
+pub use constant_load::ConstantLoad;
+pub use gravity::Gravity;
+
+use super::{BodyId, State, Vec3};
+
+/// Net world-frame force [N] and torque about the centre of mass [N·m] on each body.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Wrenches {
+    pub force_n: Vec<Vec3>,
+    pub torque_nm: Vec<Vec3>,
+}
+
+impl Wrenches {
+    pub fn zeros(n_bodies: usize) -> Self {
+        Self {
+            force_n: vec![Vec3::zeros(); n_bodies],
+            torque_nm: vec![Vec3::zeros(); n_bodies],
+        }
+    }
+
+    pub fn clear(&mut self) {
+        self.force_n.iter_mut().for_each(|f| *f = Vec3::zeros());
+        self.torque_nm.iter_mut().for_each(|t| *t = Vec3::zeros());
+    }
+
+    /// Adds `force` applied at `arm` (world vector from the centre of mass to the point).
+    pub fn add_force_at(&mut self, body: BodyId, force: Vec3, arm: Vec3) {
+        self.force_n[body.0] += force;
+        self.torque_nm[body.0] += arm.cross(&force);
+    }
+
+    pub fn add_torque(&mut self, body: BodyId, torque: Vec3) {
+        self.torque_nm[body.0] += torque;
+    }
+
+    /// Adds another buffer into this one.
+    pub fn accumulate(&mut self, other: &Wrenches) {
+        for (a, b) in self.force_n.iter_mut().zip(&other.force_n) {
+            *a += b;
+        }
+        for (a, b) in self.torque_nm.iter_mut().zip(&other.torque_nm) {
+            *a += b;
+        }
+    }
+}
+
+/// Power an element exchanges with the mechanism besides its potential energy.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Power {
+    /// Power dissipated by dampers [W], never negative.
+    pub dissipated_w: f64,
+    /// Power of non-conservative applied loads put into the mechanism [W].
+    pub external_w: f64,
+}
+
+impl std::ops::AddAssign for Power {
+    fn add_assign(&mut self, o: Self) {
+        self.dissipated_w += o.dissipated_w;
+        self.external_w += o.external_w;
+    }
+}
+
+/// The interface every force element implements.
+pub trait ForceElement {
+    /// Adds the element's loads on its bodies to `out` and returns the power it dissipates
+    /// or injects at this state.
+    fn apply(&self, state: &State, out: &mut Wrenches) -> Power;
+
+    /// Potential energy the element stores or represents at this state [J].
+    fn potential_energy_j(&self, state: &State) -> f64;
+}

@@ -1,0 +1,34 @@
+//! The mechanism: bodies and force elements, built once (by `model/`) and constant
+//! during a run — trackdyn's counterpart of MuJoCo's `mjModel`.
+
+use super::force::{Bushing, ConstantLoad, Gravity};
+use super::{Body, BodyId, Vec3};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mechanism {
+    pub bodies: Vec<Body>,
+    pub gravity: Gravity,
+    pub bushings: Vec<Bushing>,
+    pub loads: Vec<ConstantLoad>,
+}
+
+impl Mechanism {
+    /// A mechanism of free bodies under uniform gravity [m/s², world frame], no elements yet.
+    pub fn new(bodies: Vec<Body>, gravity_mps2: Vec3) -> Self {
+        let gravity = Gravity::new(gravity_mps2, &bodies);
+        Self {
+            bodies,
+            gravity,
+            bushings: Vec::new(),
+            loads: Vec::new(),
+        }
+    }
+
+    pub fn n_bodies(&self) -> usize {
+        self.bodies.len()
+    }
+
+    pub fn body_id(&self, name: &str) -> Option<BodyId> {
+        self.bodies.iter().position(|b| b.name == name).map(BodyId)
+    }
+}

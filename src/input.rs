@@ -1,0 +1,125 @@
+//! Reading RON input files with errors a user can act on: syntax and type errors carry
+//! file:line:col, physical nonsense names the field's path and the rule it breaks.
+
+use serde::de::DeserializeOwned;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// One broken rule of a file's content.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Violation {
+    /// Dotted path of the field, e.g. `rig.shoe.mass_kg`.
+    pub field: String,
+    /// What the field must be, and what it was.
+    pub rule: String,
+}
+
+/// Why an input file was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum InputError {
+    #[error("{}: cannot read: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}:{line}:{col}: {message}", path.display())]
+    Syntax {
+        path: PathBuf,
+        line: usize,
+        col: usize,
+        message: String,
+    },
+    #[error("{}: {}", path.display(), Violations(violations))]
+    Invalid {
+        path: PathBuf,
+        violations: Vec<Violation>,
+    },
+}
+
+struct Violations<'a>(&'a [Violation]);
+
+impl fmt::Display for Violations<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let [v] = self.0 {
+            return write!(f, "{}: {}", v.field, v.rule);
+        }
+        write!(f, "{} problems", self.0.len())?;
+        for v in self.0 {
+            write!(f, "\n  {}: {}", v.field, v.rule)?;
+        }
+        Ok(())
+    }
+}
+
+/// Parses a RON file into `T`. Enum variants holding one struct may be written
+/// `Variant(field: ..)` (RON's `unwrap_variant_newtypes`) and optional values without
+/// `Some(..)` (`implicit_some`).
+pub fn parse_ron<T: DeserializeOwned>(path: &Path) -> Result<T, InputError> {
+    let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    parse_ron_str(&text, path)
+}
+
+/// Parses RON text; `path` only names the source in errors.
+pub fn parse_ron_str<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, InputError> {
+    let options = ron::Options::default().with_default_extension(
+        ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES
+            | ron::extensions::Extensions::IMPLICIT_SOME,
+    );
+    options.from_str(text).map_err(|e| InputError::Syntax {
+        path: path.to_owned(),
+        line: e.position.line,
+        col: e.position.col,
+        message: e.code.to_string(),
+    })
+}
+
+/// Collects violations of physical rules while a file's content is checked.
+#[derive(Debug, Default)]
+pub struct Checker {
+    pub violations: Vec<Violation>,
+}
+
+impl Checker {
+    pub fn fail(&mut self, field: impl Into<String>, rule: impl Into<String>) {
+        self.violations.push(Violation {
+            field: field.into(),
+            rule: rule.into(),
+        });
+    }
+
+    /// A finite number > 0.
+    pub fn positive(&mut self, field: &str, v: f64) {
+        if !(v.is_finite() && v > 0.0) {
+            self.fail(field, format!("must be a positive number, got {v}"));
+        }
+    }
+
+    /// A finite number ≥ 0.
+    pub fn non_negative(&mut self, field: &str, v: f64) {
+        if !(v.is_finite() && v >= 0.0) {
+            self.fail(field, format!("must be zero or positive, got {v}"));
+        }
+    }
+
+    /// A finite number.
+    pub fn finite(&mut self, field: &str, v: f64) {
+        if !v.is_finite() {
+            self.fail(field, format!("must be a finite number, got {v}"));
+        }
+    }
+
+    /// `Ok` when nothing was violated, else the error for `path`.
+    pub fn finish(self, path: &Path) -> Result<(), InputError> {
+        if self.violations.is_empty() {
+            Ok(())
+        } else {
+            Err(InputError::Invalid {
+                path: path.to_owned(),
+                violations: self.violations,
+            })
+        }
+    }
+}

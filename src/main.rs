@@ -1,0 +1,19 @@
+//! The `trackdyn` command line: parses arguments and calls the library.
+//! Exit codes: 0 success, 1 the simulation failed, 2 bad input or usage.
+
+mod cli;
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    // One case is one thread: deterministic eigen-solutions whatever the machine.
+    faer::set_global_parallelism(faer::Par::Seq);
+    match cli::run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            let bad_input = e.downcast_ref::<trackdyn::input::InputError>().is_some();
+            ExitCode::from(if bad_input { 2 } else { 1 })
+        }
+    }
+}

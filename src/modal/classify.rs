@@ -1,0 +1,341 @@
+//! Automatic classification of chain-span modes.
+//!
+//! A mode's displacement shape (translations and world rotation vectors per body) is
+//! made real by the phase that maximizes its real part, then weighed by the bodies'
+//! masses and inertias (kinetic-energy weights). A mode is a chain mode of a run when
+//! most of that weight sits on the run's shoes and the links stay closed (the pin gaps
+//! are small against the pin motion — the kHz modes that load the stiff link axes fail
+//! this). Its family is the dominant weight of the run: vertical bending (normal
+//! translation + rotation about the pin axis, the X–Z plane), lateral bending (lateral
+//! translation + rotation about the shoe normal, X–Y) or torsion (rotation about the run
+//! axis). The harmonic is one more than the sign changes of the dominant component along
+//! the span: the normal or lateral displacement of the pins between its shoes (as many
+//! samples as the bending branch has modes), or the roll of the free shoes (the end
+//! shoes' roll is held by the supports).
+
+use crate::engine::{BodyId, Mat3, Mechanism, State, Vec3};
+use nalgebra::Complex;
+
+/// Mode families of CLI.md.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModeClass {
+    VerticalBending,
+    LateralBending,
+    Torsion,
+    RigidBody,
+    Hull,
+    Other,
+}
+
+impl ModeClass {
+    pub fn label(&self) -> &'static str {
+        match self {
+            Self::VerticalBending => "vertical bending",
+            Self::LateralBending => "lateral bending",
+            Self::Torsion => "torsion",
+            Self::RigidBody => "rigid body",
+            Self::Hull => "hull",
+            Self::Other => "other",
+        }
+    }
+}
+
+/// An ordered run of shoes with the links between consecutive ones.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Span {
+    /// Span number from the sprocket (1, 2, ...).
+    pub index: usize,
+    pub from: String,
+    pub to: String,
+    pub shoes: Vec<BodyId>,
+    /// Bushing indices of the links between `shoes[i]` and `shoes[i + 1]`.
+    pub links: Vec<usize>,
+    /// Columns: along the span, lateral (pin axis), normal (world axes).
+    pub axes: Mat3,
+}
+
+/// The chain layout classification works on: the spans vertical bending is numbered
+/// per, and the run that lateral bending and torsion belong to as a whole.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainLayout {
+    pub vertical_spans: Vec<Span>,
+    pub run: Span,
+    /// Span number reported for lateral bending and torsion (`None`: the whole run).
+    pub run_span: Option<usize>,
+}
+
+/// Thresholds of the classification.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ClassifyOptions {
+    /// Modes below this natural frequency are rigid-body modes [Hz].
+    pub rigid_below_hz: f64,
+    /// Least share of the mode's weight on the run's shoes.
+    pub min_run_share: f64,
+    /// Least share of the run's weight in the dominant family.
+    pub min_family_share: f64,
+    /// Largest pin-gap to pin-motion ratio (squared norms) of a chain mode.
+    pub max_gap_ratio: f64,
+}
+
+impl Default for ClassifyOptions {
+    fn default() -> Self {
+        Self {
+            rigid_below_hz: 0.01,
+            min_run_share: 0.5,
+            min_family_share: 0.6,
+            max_gap_ratio: 0.05,
+        }
+    }
+}
+
+/// Classification of one mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Label {
+    pub class: ModeClass,
+    pub span: Option<usize>,
+    pub harmonic: Option<usize>,
+}
+
+/// Real displacement `(u, φ)` per body from a complex shape (12 states per body), turned
+/// by the phase that maximizes the real part of the displacement states (the velocity
+/// states are λ times larger and a quarter period out of phase, so they are left out).
+fn realize(shape: &[Complex<f64>], n_bodies: usize) -> Vec<(Vec3, Vec3)> {
+    let s: Complex<f64> = shape
+        .chunks_exact(12)
+        .flat_map(|b| &b[..6])
+        .map(|v| v * v)
+        .sum();
+    let rot = Complex::from_polar(1.0, -0.5 * s.arg());
+    (0..n_bodies)
+        .map(|i| {
+            let c = |k: usize| (shape[12 * i + k] * rot).re;
+            (Vec3::new(c(0), c(1), c(2)), Vec3::new(c(3), c(4), c(5)))
+        })
+        .collect()
+}
+
+/// Kinetic weights of one body's displacement along the span axes: axial, lateral and
+/// normal translation; roll, pin and normal rotation.
+fn axis_weights(
+    mech: &Mechanism,
+    state: &State,
+    id: BodyId,
+    axes: &Mat3,
+    (u, phi): &(Vec3, Vec3),
+) -> [f64; 6] {
+    let m = mech.bodies[id.0].mass_kg;
+    let q = state.bodies[id.0].orientation;
+    let inertia = mech.bodies[id.0].inertia_kg_m2;
+    let mut w = [0.0; 6];
+    for k in 0..3 {
+        let e = axes.column(k).into_owned();
+        let e_body = q.inverse() * e;
+        let i_axis = e_body.dot(&inertia.component_mul(&e_body));
+        w[k] = m * u.dot(&e).powi(2);
+        w[3 + k] = i_axis * phi.dot(&e).powi(2);
+    }
+    w
+}
+
+fn body_weight(mech: &Mechanism, state: &State, id: BodyId, (u, phi): &(Vec3, Vec3)) -> f64 {
+    let body = &mech.bodies[id.0];
+    let phi_body = state.bodies[id.0].orientation.inverse() * phi;
+    body.mass_kg * u.norm_squared() + phi_body.dot(&body.inertia_kg_m2.component_mul(&phi_body))
+}
+
+/// Motion of a span's pins: per link, the pin point's displacement as carried by each
+/// of the two shoes, and the scale `|u|² + (ℓ|φ|)²` of both shoes' motion there.
+struct PinMotion {
+    on_first: Vec3,
+    on_second: Vec3,
+    scale: f64,
+}
+
+fn pin_motions(
+    mech: &Mechanism,
+    state: &State,
+    span: &Span,
+    disp: &[(Vec3, Vec3)],
+) -> Vec<PinMotion> {
+    let carried = |marker: &crate::engine::Marker| {
+        let id = marker.body.expect("span links join two shoes");
+        let (u, phi) = &disp[id.0];
+        let arm = state.bodies[id.0].orientation * marker.offset_m();
+        (
+            u + phi.cross(&arm),
+            u.norm_squared() + arm.norm_squared() * phi.norm_squared(),
+        )
+    };
+    span.links
+        .iter()
+        .map(|&l| {
+            let b = &mech.bushings[l];
+            let ((on_first, s1), (on_second, s2)) = (carried(&b.frame1), carried(&b.frame2));
+            PinMotion {
+                on_first,
+                on_second,
+                scale: s1 + s2,
+            }
+        })
+        .collect()
+}
+
+/// Σ|pin gap|² / Σ scale: small when the links stay closed.
+fn gap_ratio(pins: &[PinMotion]) -> f64 {
+    let gap: f64 = pins
+        .iter()
+        .map(|p| (p.on_second - p.on_first).norm_squared())
+        .sum();
+    let scale: f64 = pins.iter().map(|p| p.scale).sum();
+    if scale > 0.0 {
+        gap / scale
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Component `axis` of the pins' mean displacement, along the span.
+fn pin_component(pins: &[PinMotion], axis: &Vec3) -> Vec<f64> {
+    pins.iter()
+        .map(|p| 0.5 * (p.on_first + p.on_second).dot(axis))
+        .collect()
+}
+
+/// Number of sign changes along `values`, ignoring entries below 1e-3 of the largest
+/// (numerical zeros at nodes that fall on a shoe), plus one.
+pub fn harmonic_from_signs(values: &[f64]) -> usize {
+    let max = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let mut changes = 0;
+    let mut last = 0.0;
+    for &v in values.iter().filter(|v| v.abs() > 1e-3 * max) {
+        if last != 0.0 && v.signum() != last {
+            changes += 1;
+        }
+        last = v.signum();
+    }
+    changes + 1
+}
+
+/// Classifies the mode of natural frequency `freq_hz` with complex shape `shape`.
+pub fn classify(
+    mech: &Mechanism,
+    state: &State,
+    layout: &ChainLayout,
+    opts: &ClassifyOptions,
+    freq_hz: f64,
+    shape: &[Complex<f64>],
+) -> Label {
+    let unlabelled = |class| Label {
+        class,
+        span: None,
+        harmonic: None,
+    };
+    if freq_hz < opts.rigid_below_hz {
+        return unlabelled(ModeClass::RigidBody);
+    }
+    let disp = realize(shape, mech.n_bodies());
+    let total: f64 = (0..mech.n_bodies())
+        .map(|i| body_weight(mech, state, BodyId(i), &disp[i]))
+        .sum();
+    let run = &layout.run;
+    let run_w: Vec<[f64; 6]> = run
+        .shoes
+        .iter()
+        .map(|&id| axis_weights(mech, state, id, &run.axes, &disp[id.0]))
+        .collect();
+    let sum = |ks: &[usize]| {
+        run_w
+            .iter()
+            .map(|w| ks.iter().map(|&k| w[k]).sum::<f64>())
+            .sum::<f64>()
+    };
+    let run_total = sum(&[0, 1, 2, 3, 4, 5]);
+    let run_pins = pin_motions(mech, state, run, &disp);
+    if total <= 0.0
+        || run_total < opts.min_run_share * total
+        || gap_ratio(&run_pins) > opts.max_gap_ratio
+    {
+        return unlabelled(ModeClass::Other);
+    }
+    // (family, its weight, the component that counts the harmonic)
+    let families = [
+        (ModeClass::VerticalBending, sum(&[2, 4])),
+        (ModeClass::LateralBending, sum(&[1, 5])),
+        (ModeClass::Torsion, sum(&[3])),
+    ];
+    let (class, weight) =
+        families.iter().copied().fold(
+            (ModeClass::Other, 0.0),
+            |a, b| if b.1 > a.1 { b } else { a },
+        );
+    if weight < opts.min_family_share * run_total {
+        return unlabelled(ModeClass::Other);
+    }
+    match class {
+        ModeClass::VerticalBending => {
+            // The span that carries most of the vertical weight.
+            let vertical = |s: &Span| -> f64 {
+                s.shoes
+                    .iter()
+                    .map(|&id| axis_weights(mech, state, id, &s.axes, &disp[id.0]))
+                    .map(|w| w[2] + w[4])
+                    .sum()
+            };
+            let span = layout
+                .vertical_spans
+                .iter()
+                .map(|s| (s, vertical(s)))
+                .fold(None::<(&Span, f64)>, |best, (s, e)| match best {
+                    Some((_, be)) if be >= e => best,
+                    _ => Some((s, e)),
+                })
+                .map_or(run, |(s, _)| s);
+            let normal = pin_component(
+                &pin_motions(mech, state, span, &disp),
+                &span.axes.column(2).into_owned(),
+            );
+            Label {
+                class,
+                span: Some(span.index),
+                harmonic: Some(harmonic_from_signs(&normal)),
+            }
+        }
+        ModeClass::LateralBending => {
+            let lateral = pin_component(&run_pins, &run.axes.column(1).into_owned());
+            Label {
+                class,
+                span: layout.run_span,
+                harmonic: Some(harmonic_from_signs(&lateral)),
+            }
+        }
+        _ => {
+            // Roll of the free shoes (the end shoes' roll is held by the supports).
+            let axis = run.axes.column(0).into_owned();
+            let free = &run.shoes[1..run.shoes.len().saturating_sub(1).max(1)];
+            let roll: Vec<f64> = free.iter().map(|id| disp[id.0].1.dot(&axis)).collect();
+            Label {
+                class,
+                span: layout.run_span,
+                harmonic: Some(harmonic_from_signs(&roll)),
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::harmonic_from_signs;
+
+    #[test]
+    fn sign_changes_count_harmonics_and_skip_nodes() {
+        // sin(2π i/3) at i = 1..11: nodes fall exactly on every third shoe.
+        let v: Vec<f64> = (1..12)
+            .map(|i| (2.0 * std::f64::consts::PI * i as f64 / 3.0).sin())
+            .collect();
+        assert_eq!(harmonic_from_signs(&v), 8);
+        assert_eq!(harmonic_from_signs(&[0.0, 1.0, 2.0, 1.0, 1e-9]), 1);
+        assert_eq!(harmonic_from_signs(&[0.0, 1.0, -1.0, 0.0]), 2);
+    }
+}

@@ -1,0 +1,109 @@
+//! Modal analysis: linearize the nonlinear model at a state, solve the complex
+//! eigenproblem, and report modes — natural frequency `|λ|/2π`, damped frequency
+//! `|Im λ|/2π`, damping ratio `−Re λ/|λ|`, the mode shape, and its class.
+
+pub mod classify;
+pub mod eigen;
+pub mod linearize;
+
+pub use classify::{ChainLayout, ClassifyOptions, Label, ModeClass, Span};
+pub use linearize::{DifferenceSteps, STATES_PER_BODY, state_matrix};
+
+use crate::engine::{Mechanism, State};
+use nalgebra::Complex;
+use std::f64::consts::TAU;
+use std::time::{Duration, Instant};
+
+/// One mode: a complex-conjugate pair (reported once, `Im λ ≥ 0`) or a real eigenvalue.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Mode {
+    pub index: usize,
+    pub freq_hz: f64,
+    pub damped_freq_hz: f64,
+    pub damping_ratio: f64,
+    pub eig_re: f64,
+    pub eig_im: f64,
+    pub class: ModeClass,
+    pub span: Option<usize>,
+    pub harmonic: Option<usize>,
+    /// Right eigenvector, 12 tangent states per body (see [`linearize`]).
+    #[serde(skip)]
+    pub shape: Vec<Complex<f64>>,
+}
+
+/// Settings of a modal analysis.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ModalOptions {
+    pub steps: DifferenceSteps,
+    pub classify: ClassifyOptions,
+    /// Drop modes above this natural frequency from the report [Hz].
+    pub max_freq_hz: Option<f64>,
+}
+
+/// Modes at one state and the cost of getting them.
+#[derive(Debug, Clone)]
+pub struct ModalResult {
+    pub n_states: usize,
+    pub modes: Vec<Mode>,
+    pub linearize_time: Duration,
+    pub eigen_time: Duration,
+}
+
+/// Linearizes `mech` at `state`, solves and classifies.
+pub fn analyze(
+    mech: &Mechanism,
+    state: &State,
+    layout: &ChainLayout,
+    opts: &ModalOptions,
+) -> Result<ModalResult, eigen::EigenError> {
+    let t0 = Instant::now();
+    let a = state_matrix(mech, state, &opts.steps);
+    let t1 = Instant::now();
+    let sol = eigen::solve(&a)?;
+    let t2 = Instant::now();
+
+    let scale = sol.values.iter().fold(1.0_f64, |m, l| m.max(l.norm()));
+    let mut modes: Vec<Mode> = sol
+        .values
+        .iter()
+        .enumerate()
+        // One entry per conjugate pair; eigenvalues with a negligible imaginary part are real.
+        .filter(|(_, l)| l.im >= 0.0 || l.im.abs() <= 1e-12 * scale)
+        .map(|(j, l)| {
+            let shape: Vec<Complex<f64>> = sol.vectors.column(j).iter().copied().collect();
+            let freq_hz = l.norm() / TAU;
+            let label = classify::classify(mech, state, layout, &opts.classify, freq_hz, &shape);
+            Mode {
+                index: 0,
+                freq_hz,
+                damped_freq_hz: l.im.abs() / TAU,
+                damping_ratio: if l.norm() > 0.0 {
+                    -l.re / l.norm()
+                } else {
+                    0.0
+                },
+                eig_re: l.re,
+                eig_im: l.im.abs(),
+                class: label.class,
+                span: label.span,
+                harmonic: label.harmonic,
+                shape,
+            }
+        })
+        .filter(|m| opts.max_freq_hz.is_none_or(|f| m.freq_hz <= f))
+        .collect();
+    modes.sort_by(|a, b| {
+        a.freq_hz
+            .total_cmp(&b.freq_hz)
+            .then(a.eig_re.total_cmp(&b.eig_re))
+    });
+    for (i, m) in modes.iter_mut().enumerate() {
+        m.index = i;
+    }
+    Ok(ModalResult {
+        n_states: a.nrows(),
+        modes,
+        linearize_time: t1 - t0,
+        eigen_time: t2 - t1,
+    })
+}

@@ -1,0 +1,239 @@
+//! The straight-chain rig: a row of shoes along world x, held so that the analytic chain
+//! models apply exactly (REFERENCE.md §4). It is trackdyn's counterpart of a track test
+//! rig — one span of track, no vehicle.
+//!
+//! Boundary conditions: the centres of the first and last shoe are held in the two
+//! transverse directions (world y lateral, z normal) and are free along the chain; a dead
+//! load equal to the tension pulls the outer pin of each end shoe outward along x; the
+//! roll of the end shoes is held; all other rotations are free. The holds are stiff
+//! bushings to the ground.
+
+use super::track::{LinkSpec, ShoeSpec};
+use crate::analytic::{self, DiscreteChain};
+use crate::engine::force::{Bushing, BushingLaw, ConstantLoad};
+use crate::engine::{Body, BodyId, BodyState, Marker, Mat3, Mechanism, Pose, State, Vec3};
+use crate::input::Checker;
+use crate::modal::{ChainLayout, Span};
+use crate::output::{AnalyticReport, AnalyticSpan};
+use serde::{Deserialize, Serialize};
+
+/// The stiff holds of the end shoes.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnchorSpec {
+    /// Lateral and normal stiffness of the centre hold [N/m].
+    pub stiffness_n_per_m: f64,
+    /// Roll stiffness of the hold [N·m/rad].
+    pub rot_stiffness_nm_per_rad: f64,
+}
+
+/// A straight chain of identical shoes under tension.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StraightChainSpec {
+    pub shoes: usize,
+    pub shoe: ShoeSpec,
+    pub link: LinkSpec,
+    /// Chain tension, applied as the end dead loads [N].
+    pub tension_n: f64,
+    pub anchor: AnchorSpec,
+}
+
+/// The built rig: mechanism, its static equilibrium and the chain layout for modes.
+#[derive(Debug, Clone)]
+pub struct StraightChain {
+    pub mechanism: Mechanism,
+    pub equilibrium: State,
+    pub layout: ChainLayout,
+}
+
+impl StraightChainSpec {
+    pub fn check(&self, c: &mut Checker, field: &str) {
+        if self.shoes < 3 {
+            c.fail(
+                format!("{field}.shoes"),
+                format!(
+                    "must be at least 3 (two held ends and a free shoe), got {}",
+                    self.shoes
+                ),
+            );
+        }
+        self.shoe.check(c, &format!("{field}.shoe"));
+        self.link.check(c, &format!("{field}.link"));
+        c.non_negative(&format!("{field}.tension_n"), self.tension_n);
+        c.positive(
+            &format!("{field}.anchor.stiffness_n_per_m"),
+            self.anchor.stiffness_n_per_m,
+        );
+        c.positive(
+            &format!("{field}.anchor.rot_stiffness_nm_per_rad"),
+            self.anchor.rot_stiffness_nm_per_rad,
+        );
+    }
+
+    /// Pin-to-pin distance at equilibrium: the pitch plus the axial link stretch `T/k_x` [m].
+    pub fn loaded_pitch_m(&self) -> f64 {
+        self.shoe.pitch_m + self.tension_n / self.link.stiffness_n_per_m.x
+    }
+
+    /// Distance between the held centres of the end shoes [m].
+    pub fn held_length_m(&self) -> f64 {
+        (self.shoes - 1) as f64 * self.loaded_pitch_m()
+    }
+
+    /// Builds the rig under gravity `gravity_mps2` (world) at its static equilibrium, which
+    /// is exact when gravity is off: every link stretched by `T/k_x`, shoes aligned.
+    pub fn build(&self, gravity_mps2: Vec3) -> StraightChain {
+        let n = self.shoes;
+        let pitch = self.loaded_pitch_m();
+        let x_of = |i: usize| (i as f64 - 0.5 * (n - 1) as f64) * pitch;
+        let bodies = (0..n)
+            .map(|i| Body {
+                name: format!("shoe_{}", i + 1),
+                mass_kg: self.shoe.mass_kg,
+                inertia_kg_m2: self.shoe.inertia_body(),
+            })
+            .collect();
+        let mut mech = Mechanism::new(bodies, gravity_mps2);
+        let law = self.link.law();
+        for i in 0..n - 1 {
+            mech.bushings.push(Bushing {
+                name: format!("link_{}_{}", i + 1, i + 2),
+                frame1: Marker::on(BodyId(i), self.shoe.pin_frame(1.0)),
+                frame2: Marker::on(BodyId(i + 1), self.shoe.pin_frame(-1.0)),
+                law: law.clone(),
+            });
+        }
+        let (k, kr) = (
+            self.anchor.stiffness_n_per_m,
+            self.anchor.rot_stiffness_nm_per_rad,
+        );
+        let hold = BushingLaw {
+            stiffness_n_per_m: Vec3::new(0.0, k, k),
+            damping_ns_per_m: Vec3::zeros(),
+            rot_stiffness_nm_per_rad: Vec3::new(kr, 0.0, 0.0),
+            rot_damping_nms_per_rad: Vec3::zeros(),
+            unload_angle_rad: 0.0,
+        };
+        for (i, end, name) in [(0, -1.0, "first"), (n - 1, 1.0, "last")] {
+            mech.bushings.push(Bushing {
+                name: format!("hold_{name}"),
+                frame1: Marker::ground(Pose::translation(x_of(i), 0.0, 0.0)),
+                frame2: Marker::on(BodyId(i), Pose::identity()),
+                law: hold.clone(),
+            });
+            mech.loads.push(ConstantLoad {
+                name: format!("tension_{name}"),
+                body: BodyId(i),
+                point_body_m: Vec3::new(0.5 * end * self.shoe.pitch_m, 0.0, 0.0),
+                force_world_n: Vec3::new(end * self.tension_n, 0.0, 0.0),
+                torque_world_nm: Vec3::zeros(),
+            });
+        }
+        let equilibrium = State {
+            t_s: 0.0,
+            bodies: (0..n)
+                .map(|i| BodyState::at_rest(Vec3::new(x_of(i), 0.0, 0.0), Default::default()))
+                .collect(),
+        };
+        let span = Span {
+            index: 1,
+            from: "shoe_1".into(),
+            to: format!("shoe_{n}"),
+            shoes: (0..n).map(BodyId).collect(),
+            links: (0..n - 1).collect(),
+            axes: Mat3::identity(),
+        };
+        let layout = ChainLayout {
+            vertical_spans: vec![span.clone()],
+            run: span,
+            run_span: Some(1),
+        };
+        StraightChain {
+            mechanism: mech,
+            equilibrium,
+            layout,
+        }
+    }
+
+    /// The discrete vertical-bending model of this chain: normal link stiffness, pin
+    /// stiffness, pin-axis inertia.
+    pub fn discrete_vertical(&self, tension_n: f64) -> DiscreteChain {
+        self.discrete(
+            self.link.stiffness_n_per_m.y,
+            self.link.rot_stiffness_nm_per_rad.z,
+            self.shoe.inertia_kg_m2.pin,
+            tension_n,
+        )
+    }
+
+    /// The discrete lateral-bending model: lateral (pin-axis) link stiffness, rotational
+    /// stiffness about the shoe normal, normal-axis inertia; no support springs.
+    pub fn discrete_lateral(&self, tension_n: f64) -> DiscreteChain {
+        self.discrete(
+            self.link.stiffness_n_per_m.z,
+            self.link.rot_stiffness_nm_per_rad.y,
+            self.shoe.inertia_kg_m2.normal,
+            tension_n,
+        )
+    }
+
+    fn discrete(&self, k: f64, kt: f64, inertia: f64, tension_n: f64) -> DiscreteChain {
+        DiscreteChain {
+            shoes: self.shoes,
+            pitch_m: self.shoe.pitch_m,
+            mass_kg: self.shoe.mass_kg,
+            inertia_kg_m2: inertia,
+            k_trans_n_per_m: k,
+            k_rot_nm_per_rad: kt,
+            tension_n,
+            supports: Vec::new(),
+        }
+    }
+
+    /// Length of the string model of this rig [m]. The end shoes are levers pinned at
+    /// their centres with the tension at both pins; balancing the end shoe's moments
+    /// (`(l/2)·T·φ₁ = T·l·φ₀`) gives the string the end condition `w = (l/4)·w'` at the
+    /// inner pin, i.e. a node l/4 inboard of each held centre: `L = (n − 1.5)·l`.
+    pub fn string_length_m(&self) -> f64 {
+        (self.shoes as f64 - 1.5) * self.loaded_pitch_m()
+    }
+
+    /// The analytic chain models for this rig's parameters and boundary conditions.
+    pub fn analytic(&self, tension_n: f64) -> AnalyticReport {
+        let n = self.shoes;
+        let bending_branch = |c: DiscreteChain| {
+            c.frequencies_hz()
+                .into_iter()
+                .take(n - 1)
+                .collect::<Vec<_>>()
+        };
+        let density = self.shoe.mass_kg / self.shoe.pitch_m;
+        let span = AnalyticSpan {
+            index: 1,
+            shoes: n,
+            length_m: self.held_length_m(),
+            tension_n,
+            string_length_m: self.string_length_m(),
+            string_density_kg_per_m: density,
+            string_hz: analytic::string_hz(self.string_length_m(), tension_n, density, n - 1),
+            discrete_vertical_hz: bending_branch(self.discrete_vertical(tension_n)),
+        };
+        let (kt_roll, i_roll) = (
+            self.link.rot_stiffness_nm_per_rad.x,
+            self.shoe.inertia_kg_m2.along_track,
+        );
+        let ej = analytic::chain_bending_stiffness_n_m2(
+            self.link.rot_stiffness_nm_per_rad.y,
+            self.shoe.pitch_m,
+        );
+        AnalyticReport {
+            spans: vec![span],
+            torsion_shaft_hz: analytic::torsion_shaft_hz(kt_roll, i_roll, n, n - 2),
+            torsion_chain_hz: analytic::torsion_chain_hz(kt_roll, i_roll, n),
+            beam_hz: analytic::beam_hz(self.held_length_m(), ej, density, tension_n, n - 1),
+            beam_ej_n_m2: ej,
+            discrete_lateral_hz: bending_branch(self.discrete_lateral(tension_n)),
+        }
+    }
+}

@@ -1,0 +1,7 @@
+//! Serde types of model files, their validation, and builders into a [`Mechanism`]
+//! (converting to SI once, here; the engine never sees degrees or millimetres).
+//!
+//! [`Mechanism`]: crate::engine::Mechanism
+
+pub mod chain;
+pub mod track;

@@ -1,0 +1,62 @@
+//! Report types with the JSON shapes of CLI.md (`modal`, `analytic`).
+
+use crate::modal::Mode;
+use serde::Serialize;
+
+/// `trackdyn modal` output.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModalReport {
+    pub scenario: String,
+    pub instants: Vec<InstantReport>,
+}
+
+/// Modes at one instant.
+#[derive(Debug, Clone, Serialize)]
+pub struct InstantReport {
+    pub t: f64,
+    pub n_states: usize,
+    pub modes: Vec<Mode>,
+    pub spans: Vec<SpanReport>,
+}
+
+/// An upper-run span at the linearization state.
+#[derive(Debug, Clone, Serialize)]
+pub struct SpanReport {
+    pub index: usize,
+    pub from: String,
+    pub to: String,
+    pub shoes: usize,
+    pub length_m: f64,
+    /// Mean tension of the span's links [N].
+    pub tension_n: f64,
+}
+
+/// `trackdyn analytic` output.
+#[derive(Debug, Clone, Serialize)]
+pub struct AnalyticReport {
+    pub spans: Vec<AnalyticSpan>,
+    /// The study's shaft formula `(i/2)·sqrt(k_t/(n²I))`.
+    pub torsion_shaft_hz: Vec<f64>,
+    /// Exact discrete torsion chain with the end rolls held.
+    pub torsion_chain_hz: Vec<f64>,
+    /// Pinned–pinned beam under tension, `EJ = k_t·l` (lateral bending continuum).
+    pub beam_hz: Vec<f64>,
+    pub beam_ej_n_m2: f64,
+    /// Discrete lateral MDOF, bending branch.
+    pub discrete_lateral_hz: Vec<f64>,
+}
+
+/// Vertical-bending models of one span.
+#[derive(Debug, Clone, Serialize)]
+pub struct AnalyticSpan {
+    pub index: usize,
+    pub shoes: usize,
+    pub length_m: f64,
+    pub tension_n: f64,
+    /// Length the string model uses (see the rig's docs) [m].
+    pub string_length_m: f64,
+    pub string_density_kg_per_m: f64,
+    pub string_hz: Vec<f64>,
+    /// Discrete vertical MDOF, bending branch (the lowest `shoes − 1` modes).
+    pub discrete_vertical_hz: Vec<f64>,
+}

@@ -1,0 +1,36 @@
+//! The run loop: advance a mechanism with an integrator, watching for divergence.
+
+use crate::engine::energy::Ledger;
+use crate::engine::{Integrator, Mechanism, State, Workspace};
+
+/// Why a run stopped before its end.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    #[error("the state diverged at t = {t_s:.6} s (body `{body}` is no longer finite)")]
+    Diverged { t_s: f64, body: String },
+}
+
+/// Advances `state` to `t_end_s` (the last step may overshoot by less than one step),
+/// recording dissipated and external work in `ledger`.
+pub fn advance(
+    mech: &Mechanism,
+    state: &mut State,
+    integrator: &mut dyn Integrator,
+    ledger: &mut Ledger,
+    t_end_s: f64,
+) -> Result<(), SimError> {
+    let mut ws = Workspace::new(mech);
+    let dt = integrator.dt_s();
+    let steps = ((t_end_s - state.t_s) / dt - 1e-9).ceil().max(0.0) as u64;
+    for _ in 0..steps {
+        let p = integrator.step(mech, state, &mut ws);
+        ledger.record(p, dt);
+        if let Some(i) = state.bodies.iter().position(|b| !b.is_finite()) {
+            return Err(SimError::Diverged {
+                t_s: state.t_s,
+                body: mech.bodies[i].name.clone(),
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,158 @@
+//! The `trackdyn` binary: JSON contract, determinism, exit codes and error messages.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn trackdyn(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_trackdyn"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+fn scratch(name: &str, text: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Same input, byte-identical JSON on stdout.
+#[test]
+fn modal_json_is_deterministic() {
+    let a = trackdyn(&["modal", "scenarios/chain_span1.ron", "--format", "json"]);
+    let b = trackdyn(&["modal", "scenarios/chain_span1.ron", "--format", "json"]);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    assert!(a.stdout == b.stdout, "two runs printed different JSON");
+}
+
+/// The `modal` JSON shape of CLI.md.
+#[test]
+fn modal_json_has_the_documented_shape() {
+    let out = trackdyn(&["modal", "scenarios/chain_span2.ron", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON only");
+    assert_eq!(v["scenario"], "chain_span2");
+    let inst = &v["instants"][0];
+    assert_eq!(inst["n_states"], 13 * 12);
+    let mode = &inst["modes"][1];
+    for key in [
+        "index",
+        "freq_hz",
+        "damped_freq_hz",
+        "damping_ratio",
+        "eig_re",
+        "eig_im",
+        "class",
+        "span",
+        "harmonic",
+    ] {
+        assert!(mode.get(key).is_some(), "mode lacks `{key}`");
+    }
+    assert_eq!(mode["class"], "vertical_bending");
+    let span = &inst["spans"][0];
+    for key in ["index", "from", "to", "shoes", "length_m", "tension_n"] {
+        assert!(span.get(key).is_some(), "span lacks `{key}`");
+    }
+    assert!((span["tension_n"].as_f64().unwrap() - 11850.0).abs() < 1e-6 * 11850.0);
+}
+
+#[test]
+fn analytic_json_has_the_documented_shape() {
+    let out = trackdyn(&[
+        "analytic",
+        "scenarios/chain_span1.ron",
+        "--format",
+        "json",
+        "--tension-n",
+        "7939.91",
+    ]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "spans",
+        "torsion_shaft_hz",
+        "beam_hz",
+        "discrete_lateral_hz",
+    ] {
+        assert!(v.get(key).is_some(), "analytic lacks `{key}`");
+    }
+    let s = &v["spans"][0];
+    assert_eq!(s["tension_n"], 7939.91);
+    assert_eq!(s["discrete_vertical_hz"].as_array().unwrap().len(), 17);
+}
+
+#[test]
+fn syntax_errors_name_file_line_and_column() {
+    let p = scratch(
+        "syntax.ron",
+        "Scenario(\n    name: \"x\",\n    rig: StraightChain(shoes: 18,, ),\n)\n",
+    );
+    let out = trackdyn(&["check", p.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(&format!("{}:3:", p.display())), "{err}");
+}
+
+#[test]
+fn unknown_fields_are_refused_with_their_position() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/chain_span1.ron"),
+    )
+    .unwrap();
+    let p = scratch("unknown.ron", &text.replace("tension_n:", "tension_kn:"));
+    let out = trackdyn(&["check", p.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("tension_kn") && err.contains(&format!("{}:", p.display())),
+        "{err}"
+    );
+}
+
+#[test]
+fn physical_nonsense_names_the_field_and_rule() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/chain_span1.ron"),
+    )
+    .unwrap();
+    let p = scratch(
+        "nonsense.ron",
+        &text
+            .replace("mass_kg: 15.0", "mass_kg: -15.0")
+            .replace("shoes: 18", "shoes: 2"),
+    );
+    let out = trackdyn(&["modal", p.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("rig.StraightChain.shoe.mass_kg: must be a positive number, got -15"),
+        "{err}"
+    );
+    assert!(
+        err.contains("rig.StraightChain.shoes: must be at least 3"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn missing_files_and_bad_flags_exit_2() {
+    assert_eq!(
+        trackdyn(&["modal", "scenarios/nope.ron"]).status.code(),
+        Some(2)
+    );
+    assert_eq!(
+        trackdyn(&["modal", "scenarios/chain_span1.ron", "--format", "xml"])
+            .status
+            .code(),
+        Some(2)
+    );
+    assert_eq!(
+        trackdyn(&["modal", "scenarios/chain_span1.ron", "--at", "-1"])
+            .status
+            .code(),
+        Some(2)
+    );
+}
