@@ -3,7 +3,8 @@
 //! A mode's displacement shape (translations and world rotation vectors per body) is
 //! made real by the phase that maximizes its real part, then weighed by the bodies'
 //! masses and inertias (kinetic-energy weights). A mode is a chain mode of a run when
-//! most of that weight sits on the run's shoes and the links stay closed (the pin gaps
+//! most of that weight sits on the run's shoes, most of the run's on its free shoes
+//! (not the end shoes on the supports), and the links stay closed (the pin gaps
 //! are small against the pin motion — the kHz modes that load the stiff link axes fail
 //! this). Its family is the dominant weight of the run: vertical bending (normal
 //! translation + rotation about the pin axis, the X–Z plane), lateral bending (lateral
@@ -252,9 +253,16 @@ pub fn classify(
             .sum::<f64>()
     };
     let run_total = sum(&[0, 1, 2, 3, 4, 5]);
+    // The run's end shoes sit on its supports; a mode that lives there (a support's own
+    // mode) is not a chain mode.
+    let free_total: f64 = run_w[1..run_w.len().saturating_sub(1).max(1)]
+        .iter()
+        .map(|w| w.iter().sum::<f64>())
+        .sum();
     let run_pins = pin_motions(mech, state, run, &disp);
     if total <= 0.0
         || run_total < opts.min_run_share * total
+        || free_total < opts.min_run_share * run_total
         || gap_ratio(&run_pins) > opts.max_gap_ratio
     {
         return unlabelled(ModeClass::Other);
