@@ -13,6 +13,7 @@ fn chain() -> trackdyn::scenario::study::Prepared {
     Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/chain_span1.ron"))
         .unwrap()
         .prepare()
+        .unwrap()
 }
 
 fn engine(c: &mut Criterion) {

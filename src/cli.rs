@@ -3,11 +3,12 @@
 use anyhow::Result;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
-use trackdyn::input::InputError;
+use trackdyn::input::{InputError, Violation};
 use trackdyn::modal::ModeClass;
-use trackdyn::output::{AnalyticReport, ModalReport, Table};
-use trackdyn::scenario::study::modal_study;
-use trackdyn::scenario::{Rig, Scenario};
+use trackdyn::output::{AnalyticReport, Table};
+use trackdyn::scenario::Scenario;
+use trackdyn::scenario::settle::SettleReport;
+use trackdyn::scenario::study::{ModalStudy, analytic_study, modal_study, starting_state};
 
 #[derive(Parser)]
 #[command(
@@ -46,6 +47,12 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
+    /// Wrap the track and settle the vehicle to static equilibrium.
+    Settle {
+        scenario: PathBuf,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
     /// Validate a scenario file.
     Check { file: PathBuf },
 }
@@ -62,6 +69,7 @@ pub fn run() -> Result<()> {
             tension_n,
             format,
         } => analytic(&file, tension_n, format),
+        Command::Settle { scenario, format } => settle(&scenario, format),
         Command::Check { file } => {
             let s = Scenario::load(&file)?;
             eprintln!("{}: ok (scenario `{}`)", file.display(), s.name);
@@ -80,15 +88,18 @@ fn modal(path: &Path, at: &[f64], format: Format) -> Result<()> {
     if let Some(t) = at.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
         return Err(InputError::Invalid {
             path: path.to_owned(),
-            violations: vec![trackdyn::input::Violation {
+            violations: vec![Violation {
                 field: "--at".into(),
                 rule: format!("instants must be ≥ 0 s, got {t}"),
             }],
         }
         .into());
     }
-    let (report, timings) = modal_study(&scenario, at)?;
-    for t in &timings {
+    let study = modal_study(&scenario, at)?;
+    if let Some(settle) = &study.settle {
+        eprintln!("{}", settle_summary(settle));
+    }
+    for t in &study.timings {
         eprintln!(
             "t = {:.3} s: linearization {:.1} ms, eigen-solution {:.1} ms",
             t.t_s,
@@ -97,9 +108,9 @@ fn modal(path: &Path, at: &[f64], format: Format) -> Result<()> {
         );
     }
     match format {
-        Format::Json => print_json(&report),
+        Format::Json => print_json(&study.report),
         Format::Table => {
-            print!("{}", modal_table(&scenario, &report));
+            print!("{}", modal_table(&study));
             Ok(())
         }
     }
@@ -132,9 +143,10 @@ fn reference_hz(
     }
 }
 
-fn modal_table(scenario: &Scenario, report: &ModalReport) -> String {
+fn modal_table(study: &ModalStudy) -> String {
+    let report = &study.report;
     let mut out = String::new();
-    for inst in &report.instants {
+    for (inst, analytic) in report.instants.iter().zip(&study.analytic) {
         out += &format!(
             "{}: modes at t = {:.3} s ({} states, {} modes listed)\n\n",
             report.scenario,
@@ -154,8 +166,6 @@ fn modal_table(scenario: &Scenario, report: &ModalReport) -> String {
             ]);
         }
         out += &format!("{spans}\n");
-        let tension = inst.spans.first().map(|s| s.tension_n);
-        let analytic = scenario.analytic(tension);
         let mut t = Table::new([
             "#",
             "f_n [Hz]",
@@ -170,7 +180,7 @@ fn modal_table(scenario: &Scenario, report: &ModalReport) -> String {
         ]);
         for m in &inst.modes {
             let opt = |v: Option<usize>| v.map_or("-".to_string(), |v| v.to_string());
-            let (model, model_hz, diff) = match reference_hz(&analytic, m.class, m.span, m.harmonic)
+            let (model, model_hz, diff) = match reference_hz(analytic, m.class, m.span, m.harmonic)
             {
                 Some((name, f)) => (
                     name.to_string(),
@@ -199,34 +209,35 @@ fn modal_table(scenario: &Scenario, report: &ModalReport) -> String {
 
 fn analytic(path: &Path, tension_n: Option<f64>, format: Format) -> Result<()> {
     let scenario = Scenario::load(path)?;
-    let report = scenario.analytic(tension_n);
+    let report = analytic_study(&scenario, tension_n)?;
     if format == Format::Json {
         return print_json(&report);
     }
-    let Rig::StraightChain(spec) = &scenario.rig;
-    println!(
-        "{}: analytic chain models ({} shoes, pitch {} m)\n",
-        scenario.name, spec.shoes, spec.shoe.pitch_m
-    );
+    println!("{}: analytic chain models\n", scenario.name);
     for s in &report.spans {
         println!(
-            "span {}: {} shoes, held length {:.4} m, tension {:.1} N; string L = {:.4} m, mu = {:.3} kg/m\n",
+            "span {}: {} shoes, length {:.4} m, tension {:.1} N; string L = {:.4} m, mu = {:.3} kg/m",
             s.index, s.shoes, s.length_m, s.tension_n, s.string_length_m, s.string_density_kg_per_m
         );
     }
-    let cols: Vec<(&str, &[f64])> = vec![
-        ("string [Hz]", &report.spans[0].string_hz),
-        (
-            "discrete vertical [Hz]",
-            &report.spans[0].discrete_vertical_hz,
-        ),
-        ("discrete lateral [Hz]", &report.discrete_lateral_hz),
-        ("beam [Hz]", &report.beam_hz),
-        ("torsion chain [Hz]", &report.torsion_chain_hz),
-        ("torsion shaft (study) [Hz]", &report.torsion_shaft_hz),
-    ];
+    let mut cols: Vec<(String, &[f64])> = Vec::new();
+    for s in &report.spans {
+        cols.push((format!("span {} string [Hz]", s.index), &s.string_hz));
+        cols.push((
+            format!("span {} discrete vertical [Hz]", s.index),
+            &s.discrete_vertical_hz,
+        ));
+    }
+    cols.push(("discrete lateral [Hz]".into(), &report.discrete_lateral_hz));
+    cols.push(("beam [Hz]".into(), &report.beam_hz));
+    cols.push(("torsion chain [Hz]".into(), &report.torsion_chain_hz));
+    cols.push((
+        "torsion shaft (study) [Hz]".into(),
+        &report.torsion_shaft_hz,
+    ));
     let rows = cols.iter().map(|c| c.1.len()).max().unwrap_or(0);
-    let mut t = Table::new(std::iter::once("harmonic").chain(cols.iter().map(|c| c.0)));
+    let mut t =
+        Table::new(std::iter::once("harmonic".to_string()).chain(cols.iter().map(|c| c.0.clone())));
     for i in 0..rows {
         t.row(
             std::iter::once((i + 1).to_string()).chain(
@@ -235,10 +246,110 @@ fn analytic(path: &Path, tension_n: Option<f64>, format: Format) -> Result<()> {
             ),
         );
     }
-    print!("{t}");
+    print!("\n{t}");
     println!(
         "\nbeam: pinned-pinned under tension, EJ = k_t*l = {:.1} N*m^2 (continuum limit of the hinged chain)",
         report.beam_ej_n_m2
     );
+    Ok(())
+}
+
+fn settle_summary(r: &SettleReport) -> String {
+    format!(
+        "settled in {:.2} s ({} steps of {:.3e} s): residual {:.2e} of the weight (on {}), ground force {:.1} N of {:.1} N weight",
+        r.t_settle, r.steps, r.dt, r.residual, r.residual_body, r.ground_force_n, r.total_weight_n
+    )
+}
+
+fn settle(path: &Path, format: Format) -> Result<()> {
+    let scenario = Scenario::load(path)?;
+    let p = scenario.prepare()?;
+    if p.vehicle.is_none() {
+        return Err(InputError::Invalid {
+            path: path.to_owned(),
+            violations: vec![Violation {
+                field: "rig".into(),
+                rule:
+                    "settle needs a Vehicle rig (a StraightChain starts at its exact equilibrium)"
+                        .into(),
+            }],
+        }
+        .into());
+    }
+    let started = std::time::Instant::now();
+    let (_, report) = starting_state(&scenario, &p)?;
+    let report = report.expect("a vehicle settles");
+    eprintln!(
+        "{} in {:.2} s wall",
+        settle_summary(&report),
+        started.elapsed().as_secs_f64()
+    );
+    if format == Format::Json {
+        return print_json(&report);
+    }
+    println!("{}: static equilibrium\n", report.scenario);
+    println!(
+        "weight {:.1} N, ground force {:.1} N ({:+.3} %), residual {:.2e}",
+        report.total_weight_n,
+        report.ground_force_n,
+        100.0 * (report.ground_force_n / report.total_weight_n - 1.0),
+        report.residual
+    );
+    println!(
+        "hull: z {:.4} m, pitch {:.5} rad; tensioner {:.1} N\n",
+        report.hull.z_m, report.hull.pitch_rad, report.tensioner_force_n
+    );
+    let mut w = Table::new(["side", "wheel", "load [N]", "arm angle [deg]"]);
+    for x in &report.wheels {
+        w.row([
+            x.side.clone(),
+            x.name.clone(),
+            format!("{:.1}", x.normal_force_n),
+            format!("{:.3}", x.arm_angle_rad.to_degrees()),
+        ]);
+    }
+    println!("{w}");
+    let mut t = Table::new([
+        "span",
+        "from",
+        "to",
+        "shoes",
+        "length [m]",
+        "tension [N]",
+        "min [N]",
+        "max [N]",
+    ]);
+    for s in &report.spans {
+        t.row([
+            s.span.index.to_string(),
+            s.span.from.clone(),
+            s.span.to.clone(),
+            s.span.shoes.to_string(),
+            format!("{:.4}", s.span.length_m),
+            format!("{:.1}", s.span.tension_n),
+            format!("{:.1}", s.tension_min_n),
+            format!("{:.1}", s.tension_max_n),
+        ]);
+    }
+    println!("{t}");
+    let mut i = Table::new([
+        "side",
+        "tensioner [N]",
+        "upper run [N]",
+        "lower run [N]",
+        "track pull [N]",
+        "error [%]",
+    ]);
+    for b in &report.idlers {
+        i.row([
+            b.side.clone(),
+            format!("{:.1}", b.tensioner_force_n),
+            format!("{:.1}", b.upper_run_tension_n),
+            format!("{:.1}", b.lower_run_tension_n),
+            format!("{:.1}", b.track_pull_n),
+            format!("{:.3}", 100.0 * b.relative_error),
+        ]);
+    }
+    print!("{i}");
     Ok(())
 }

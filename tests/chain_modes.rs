@@ -21,10 +21,9 @@ fn modes_and_models(file: &str) -> (Vec<Mode>, AnalyticReport) {
         .join("scenarios")
         .join(file);
     let scenario = Scenario::load(&path).unwrap();
-    let (report, _) = modal_study(&scenario, &[]).unwrap();
-    let inst = report.instants.into_iter().next().unwrap();
-    let analytic = scenario.analytic(Some(inst.spans[0].tension_n));
-    (inst.modes, analytic)
+    let mut study = modal_study(&scenario, &[]).unwrap();
+    let inst = study.report.instants.remove(0);
+    (inst.modes, study.analytic.remove(0))
 }
 
 fn labelled(modes: &[Mode], class: ModeClass, harmonic: usize) -> &Mode {

@@ -14,7 +14,9 @@ fn rig(damped: bool) -> StraightChain {
     let s =
         Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/chain_span1.ron"))
             .unwrap();
-    let Rig::StraightChain(mut spec) = s.rig;
+    let Rig::StraightChain(mut spec) = s.rig else {
+        panic!("a chain rig")
+    };
     if !damped {
         spec.link.damping_ns_per_m = LinkAxes {
             x: 0.0,

@@ -19,7 +19,9 @@ fn chain_spec() -> StraightChainSpec {
         "/scenarios/chain_span1.ron"
     )))
     .unwrap();
-    let Rig::StraightChain(spec) = s.rig;
+    let Rig::StraightChain(spec) = s.rig else {
+        panic!("a chain rig")
+    };
     spec
 }
 

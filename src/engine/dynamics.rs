@@ -2,6 +2,8 @@
 //! body — `m a = F` in the world frame and `I ω̇ + ω × I ω = τ` in the body frame (the
 //! gyroscopic term included).
 
+use super::contact::dispatch::ContactTotals;
+use super::contact::pairs::PairFinder;
 use super::force::{ForceElement, Power, Wrenches};
 use super::{Mechanism, State, Vec3};
 
@@ -12,7 +14,17 @@ pub struct Workspace {
     pub gravity: Wrenches,
     pub bushings: Wrenches,
     pub loads: Wrenches,
+    pub tensioners: Wrenches,
+    pub contacts: Wrenches,
     pub total: Wrenches,
+    /// Contact pair finding (rapier); `None` when the mechanism has no contact model.
+    pub pair_finder: Option<PairFinder>,
+    /// Near (shoe collider, wheel collider) pairs of the last pair finding.
+    pub pairs: Vec<(usize, usize)>,
+    /// Find pairs again at the next evaluation; cleared to freeze the contact set (the
+    /// linearization perturbs the state with the pairs of the nominal state).
+    pub refresh_pairs: bool,
+    pub contact_totals: ContactTotals,
     /// Power dissipated and injected by the elements at the evaluated state.
     pub power: Power,
     /// Centre-of-mass accelerations, world frame [m/s²].
@@ -28,6 +40,15 @@ impl Workspace {
             gravity: Wrenches::zeros(n),
             bushings: Wrenches::zeros(n),
             loads: Wrenches::zeros(n),
+            tensioners: Wrenches::zeros(n),
+            contacts: Wrenches::zeros(n),
+            pair_finder: mech
+                .contact
+                .as_ref()
+                .map(|c| PairFinder::new(&c.colliders, c.prediction_m)),
+            pairs: Vec::new(),
+            refresh_pairs: true,
+            contact_totals: ContactTotals::default(),
             total: Wrenches::zeros(n),
             power: Power::default(),
             linear_acc: vec![Vec3::zeros(); n],
@@ -59,12 +80,25 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
     );
     apply_all(&mech.bushings, state, &mut ws.bushings, &mut power);
     apply_all(&mech.loads, state, &mut ws.loads, &mut power);
+    apply_all(&mech.tensioners, state, &mut ws.tensioners, &mut power);
+    if let (Some(model), Some(finder)) = (&mech.contact, &mut ws.pair_finder) {
+        if ws.refresh_pairs {
+            finder.find(&model.colliders, state, &mut ws.pairs);
+        }
+        let (p, totals) = model.apply(state, &ws.pairs, &mut ws.contacts);
+        power += p;
+        ws.contact_totals = totals;
+    }
     ws.power = power;
 
     ws.total.clear();
     ws.total.accumulate(&ws.gravity);
     ws.total.accumulate(&ws.bushings);
     ws.total.accumulate(&ws.loads);
+    ws.total.accumulate(&ws.tensioners);
+    if mech.contact.is_some() {
+        ws.total.accumulate(&ws.contacts);
+    }
 
     for (i, (body, bs)) in mech.bodies.iter().zip(&state.bodies).enumerate() {
         ws.linear_acc[i] = ws.total.force_n[i] / body.mass_kg;

@@ -12,7 +12,7 @@ pub struct Energy {
     pub elastic_j: f64,
     /// Gravity potential, zero at the world origin.
     pub gravity_j: f64,
-    /// Potential of the dead-load forces, zero when their points are at the world origin.
+    /// Potential of the applied forces (dead loads, tensioners), zero at the world origin.
     pub load_j: f64,
     /// Work dissipated by dampers since the ledger started.
     pub dissipated_j: f64,
@@ -40,7 +40,16 @@ impl Energy {
                 .map(|e| e.potential_energy_j(state))
                 .sum(),
             gravity_j: mech.gravity.potential_energy_j(state),
-            load_j: mech.loads.iter().map(|e| e.potential_energy_j(state)).sum(),
+            load_j: mech
+                .loads
+                .iter()
+                .map(|e| e.potential_energy_j(state))
+                .sum::<f64>()
+                + mech
+                    .tensioners
+                    .iter()
+                    .map(|e| e.potential_energy_j(state))
+                    .sum::<f64>(),
             dissipated_j: ledger.dissipated_j,
             external_work_j: ledger.external_work_j,
         }

@@ -1,7 +1,8 @@
 //! The mechanism: bodies and force elements, built once (by `model/`) and constant
 //! during a run — trackdyn's counterpart of MuJoCo's `mjModel`.
 
-use super::force::{Bushing, ConstantLoad, Gravity};
+use super::contact::dispatch::ContactModel;
+use super::force::{Bushing, ConstantLoad, Gravity, Tensioner};
 use super::{Body, BodyId, Vec3};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -10,6 +11,8 @@ pub struct Mechanism {
     pub gravity: Gravity,
     pub bushings: Vec<Bushing>,
     pub loads: Vec<ConstantLoad>,
+    pub tensioners: Vec<Tensioner>,
+    pub contact: Option<ContactModel>,
 }
 
 impl Mechanism {
@@ -21,6 +24,8 @@ impl Mechanism {
             gravity,
             bushings: Vec::new(),
             loads: Vec::new(),
+            tensioners: Vec::new(),
+            contact: None,
         }
     }
 

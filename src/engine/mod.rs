@@ -9,6 +9,7 @@
 //! per-element force buffers and scratch.
 
 pub mod body;
+pub mod contact;
 pub mod dynamics;
 pub mod energy;
 pub mod force;

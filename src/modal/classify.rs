@@ -54,6 +54,9 @@ pub struct Span {
     pub links: Vec<usize>,
     /// Columns: along the span, lateral (pin axis), normal (world axes).
     pub axes: Mat3,
+    /// The wheels the span runs between (a vehicle's); `None` for a rig, whose span runs
+    /// between its end shoes.
+    pub ends: Option<[BodyId; 2]>,
 }
 
 /// The chain layout classification works on: the spans vertical bending is numbered
@@ -97,6 +100,9 @@ pub struct Label {
     pub class: ModeClass,
     pub span: Option<usize>,
     pub harmonic: Option<usize>,
+    /// Share of the mode's whole weight that is in its family on the run (0 unlabelled):
+    /// which of two modes carrying the same label is the purer one.
+    pub score: f64,
 }
 
 /// Real displacement `(u, φ)` per body from a complex shape (12 states per body), turned
@@ -219,6 +225,30 @@ pub fn harmonic_from_signs(values: &[f64]) -> usize {
     changes + 1
 }
 
+/// Keeps each (family, span, harmonic) label on the purest of the modes that carry it
+/// (highest score); the others become `Other`. Two modes cannot both be the third
+/// lateral harmonic of the run: the impurer one is a coupled mode the shape test let by.
+pub fn resolve_duplicates(labels: &mut [Label]) {
+    for i in 0..labels.len() {
+        let key = (labels[i].class, labels[i].span, labels[i].harmonic);
+        if labels[i].harmonic.is_none() {
+            continue;
+        }
+        let best = (0..labels.len())
+            .filter(|&j| (labels[j].class, labels[j].span, labels[j].harmonic) == key)
+            .max_by(|&a, &b| labels[a].score.total_cmp(&labels[b].score).then(b.cmp(&a)))
+            .expect("i itself carries the key");
+        if best != i {
+            labels[i] = Label {
+                class: ModeClass::Other,
+                span: None,
+                harmonic: None,
+                score: 0.0,
+            };
+        }
+    }
+}
+
 /// Classifies the mode of natural frequency `freq_hz` with complex shape `shape`.
 pub fn classify(
     mech: &Mechanism,
@@ -232,6 +262,7 @@ pub fn classify(
         class,
         span: None,
         harmonic: None,
+        score: 0.0,
     };
     if freq_hz < opts.rigid_below_hz {
         return unlabelled(ModeClass::RigidBody);
@@ -281,6 +312,7 @@ pub fn classify(
     if weight < opts.min_family_share * run_total {
         return unlabelled(ModeClass::Other);
     }
+    let score = weight / total;
     match class {
         ModeClass::VerticalBending => {
             // The span that carries most of the vertical weight.
@@ -308,6 +340,7 @@ pub fn classify(
                 class,
                 span: Some(span.index),
                 harmonic: Some(harmonic_from_signs(&normal)),
+                score,
             }
         }
         ModeClass::LateralBending => {
@@ -316,6 +349,7 @@ pub fn classify(
                 class,
                 span: layout.run_span,
                 harmonic: Some(harmonic_from_signs(&lateral)),
+                score,
             }
         }
         _ => {
@@ -327,6 +361,7 @@ pub fn classify(
                 class,
                 span: layout.run_span,
                 harmonic: Some(harmonic_from_signs(&roll)),
+                score,
             }
         }
     }

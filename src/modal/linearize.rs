@@ -6,6 +6,8 @@
 //! velocity — no quaternion redundancy. Their rates are `δṗ = v`,
 //! `δφ̇ = J_l⁻¹(δφ) R ω` and the Newton–Euler accelerations, so `A = ∂ξ̇/∂ξ` is exact up
 //! to the difference error, also at states that move (spinning wheels, a driving hull).
+//! The contact pairs are found once at the nominal state and frozen for the perturbations;
+//! each pair's exact geometry and force law are still evaluated at the perturbed state.
 
 use crate::engine::rotation::{self, left_jacobian_inv};
 use crate::engine::{Mechanism, State, Vec3, Workspace, evaluate};
@@ -98,6 +100,9 @@ pub fn state_matrix(mech: &Mechanism, x0: &State, steps: &DifferenceSteps) -> DM
     let n = STATES_PER_BODY * mech.n_bodies();
     let mut a = DMatrix::zeros(n, n);
     let mut ws = Workspace::new(mech);
+    // Contact pairs of the nominal state, frozen for the perturbations.
+    evaluate(mech, x0, &mut ws);
+    ws.refresh_pairs = false;
     let mut plus = vec![0.0; n];
     let mut minus = vec![0.0; n];
     for body in 0..mech.n_bodies() {

@@ -63,19 +63,40 @@ pub fn analyze(
     let t2 = Instant::now();
 
     let scale = sol.values.iter().fold(1.0_f64, |m, l| m.max(l.norm()));
-    let mut modes: Vec<Mode> = sol
-        .values
+    // One entry per conjugate pair; eigenvalues with a negligible imaginary part are real.
+    let picked: Vec<usize> = (0..sol.values.len())
+        .filter(|&j| sol.values[j].im > 0.0 || sol.values[j].im.abs() <= 1e-12 * scale)
+        .collect();
+    let mut labels: Vec<Label> = picked
         .iter()
-        .enumerate()
-        // One entry per conjugate pair; eigenvalues with a negligible imaginary part are real.
-        .filter(|(_, l)| l.im >= 0.0 || l.im.abs() <= 1e-12 * scale)
-        .map(|(j, l)| {
+        .map(|&j| {
+            let l = sol.values[j];
             let shape: Vec<Complex<f64>> = sol.vectors.column(j).iter().copied().collect();
-            let freq_hz = l.norm() / TAU;
-            let label = classify::classify(mech, state, layout, &opts.classify, freq_hz, &shape);
+            let label =
+                classify::classify(mech, state, layout, &opts.classify, l.norm() / TAU, &shape);
+            // A real eigenvalue is an overdamped motion, not a chain vibration.
+            let oscillates = l.im.abs() > 1e-12 * scale;
+            if oscillates || label.class == ModeClass::RigidBody {
+                label
+            } else {
+                Label {
+                    class: ModeClass::Other,
+                    span: None,
+                    harmonic: None,
+                    score: 0.0,
+                }
+            }
+        })
+        .collect();
+    classify::resolve_duplicates(&mut labels);
+    let mut modes: Vec<Mode> = picked
+        .iter()
+        .zip(&labels)
+        .map(|(&j, label)| {
+            let l = sol.values[j];
             Mode {
                 index: 0,
-                freq_hz,
+                freq_hz: l.norm() / TAU,
                 damped_freq_hz: l.im.abs() / TAU,
                 damping_ratio: if l.norm() > 0.0 {
                     -l.re / l.norm()
@@ -87,7 +108,7 @@ pub fn analyze(
                 class: label.class,
                 span: label.span,
                 harmonic: label.harmonic,
-                shape,
+                shape: sol.vectors.column(j).iter().copied().collect(),
             }
         })
         .filter(|m| opts.max_freq_hz.is_none_or(|f| m.freq_hz <= f))

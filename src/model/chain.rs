@@ -8,13 +8,13 @@
 //! roll of the end shoes is held; all other rotations are free. The holds are stiff
 //! bushings to the ground.
 
+use super::chain_models::{ChainModels, ChainSpan};
 use super::track::{LinkSpec, ShoeSpec};
-use crate::analytic::{self, DiscreteChain};
 use crate::engine::force::{Bushing, BushingLaw, ConstantLoad};
 use crate::engine::{Body, BodyId, BodyState, Marker, Mat3, Mechanism, Pose, State, Vec3};
 use crate::input::Checker;
 use crate::modal::{ChainLayout, Span};
-use crate::output::{AnalyticReport, AnalyticSpan};
+use crate::output::AnalyticReport;
 use serde::{Deserialize, Serialize};
 
 /// The stiff holds of the end shoes.
@@ -143,6 +143,7 @@ impl StraightChainSpec {
             shoes: (0..n).map(BodyId).collect(),
             links: (0..n - 1).collect(),
             axes: Mat3::identity(),
+            ends: None,
         };
         let layout = ChainLayout {
             vertical_spans: vec![span.clone()],
@@ -156,41 +157,6 @@ impl StraightChainSpec {
         }
     }
 
-    /// The discrete vertical-bending model of this chain: normal link stiffness, pin
-    /// stiffness, pin-axis inertia.
-    pub fn discrete_vertical(&self, tension_n: f64) -> DiscreteChain {
-        self.discrete(
-            self.link.stiffness_n_per_m.y,
-            self.link.rot_stiffness_nm_per_rad.z,
-            self.shoe.inertia_kg_m2.pin,
-            tension_n,
-        )
-    }
-
-    /// The discrete lateral-bending model: lateral (pin-axis) link stiffness, rotational
-    /// stiffness about the shoe normal, normal-axis inertia; no support springs.
-    pub fn discrete_lateral(&self, tension_n: f64) -> DiscreteChain {
-        self.discrete(
-            self.link.stiffness_n_per_m.z,
-            self.link.rot_stiffness_nm_per_rad.y,
-            self.shoe.inertia_kg_m2.normal,
-            tension_n,
-        )
-    }
-
-    fn discrete(&self, k: f64, kt: f64, inertia: f64, tension_n: f64) -> DiscreteChain {
-        DiscreteChain {
-            shoes: self.shoes,
-            pitch_m: self.shoe.pitch_m,
-            mass_kg: self.shoe.mass_kg,
-            inertia_kg_m2: inertia,
-            k_trans_n_per_m: k,
-            k_rot_nm_per_rad: kt,
-            tension_n,
-            supports: Vec::new(),
-        }
-    }
-
     /// Length of the string model of this rig [m]. The end shoes are levers pinned at
     /// their centres with the tension at both pins; balancing the end shoe's moments
     /// (`(l/2)·T·φ₁ = T·l·φ₀`) gives the string the end condition `w = (l/4)·w'` at the
@@ -201,39 +167,17 @@ impl StraightChainSpec {
 
     /// The analytic chain models for this rig's parameters and boundary conditions.
     pub fn analytic(&self, tension_n: f64) -> AnalyticReport {
-        let n = self.shoes;
-        let bending_branch = |c: DiscreteChain| {
-            c.frequencies_hz()
-                .into_iter()
-                .take(n - 1)
-                .collect::<Vec<_>>()
-        };
-        let density = self.shoe.mass_kg / self.shoe.pitch_m;
-        let span = AnalyticSpan {
+        let span = ChainSpan {
             index: 1,
-            shoes: n,
+            shoes: self.shoes,
             length_m: self.held_length_m(),
-            tension_n,
             string_length_m: self.string_length_m(),
-            string_density_kg_per_m: density,
-            string_hz: analytic::string_hz(self.string_length_m(), tension_n, density, n - 1),
-            discrete_vertical_hz: bending_branch(self.discrete_vertical(tension_n)),
+            tension_n,
         };
-        let (kt_roll, i_roll) = (
-            self.link.rot_stiffness_nm_per_rad.x,
-            self.shoe.inertia_kg_m2.along_track,
-        );
-        let ej = analytic::chain_bending_stiffness_n_m2(
-            self.link.rot_stiffness_nm_per_rad.y,
-            self.shoe.pitch_m,
-        );
-        AnalyticReport {
-            spans: vec![span],
-            torsion_shaft_hz: analytic::torsion_shaft_hz(kt_roll, i_roll, n, n - 2),
-            torsion_chain_hz: analytic::torsion_chain_hz(kt_roll, i_roll, n),
-            beam_hz: analytic::beam_hz(self.held_length_m(), ej, density, tension_n, n - 1),
-            beam_ej_n_m2: ej,
-            discrete_lateral_hz: bending_branch(self.discrete_lateral(tension_n)),
+        ChainModels {
+            shoe: &self.shoe,
+            link: &self.link,
         }
+        .report(&[span], self.shoes, self.held_length_m(), tension_n)
     }
 }

@@ -3,5 +3,9 @@
 //!
 //! [`Mechanism`]: crate::engine::Mechanism
 
+pub mod build;
 pub mod chain;
+pub mod chain_models;
+pub mod joints;
 pub mod track;
+pub mod vehicle;

@@ -2,14 +2,16 @@
 //! step, and the analyses to run; plus the run loop that advances a mechanism in time.
 
 pub mod run;
+pub mod settle;
 pub mod study;
 
 use crate::engine::Vec3;
 use crate::input::{Checker, InputError, parse_ron};
 use crate::modal::{ClassifyOptions, DifferenceSteps, ModalOptions};
 use crate::model::chain::StraightChainSpec;
+use crate::model::vehicle::VehicleSpec;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Standard gravity [m/s²] (ISO 80000-3).
 pub const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
@@ -24,6 +26,64 @@ fn standard_gravity() -> f64 {
 pub enum Rig {
     /// A straight chain held at its end shoes (`model::chain`).
     StraightChain(StraightChainSpec),
+    /// A tracked vehicle from a model file.
+    Vehicle(Box<VehicleRig>),
+}
+
+/// What the drive does with the sprocket while the vehicle settles.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+pub enum SprocketHold {
+    /// Held at zero speed, as by the drive of a parked vehicle: the upper and lower runs
+    /// may carry different tensions (REFERENCE.md §2).
+    #[default]
+    Held,
+    /// Free to turn: one tension all round the loop.
+    Free,
+}
+
+/// A vehicle scenario's choices about its model.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleRig {
+    /// Model file, relative to the scenario file.
+    pub model: PathBuf,
+    /// One side, the hull (of half mass) held to the symmetry plane; else both sides.
+    #[serde(default = "yes")]
+    pub half_vehicle: bool,
+    /// Tensioner force per side [N]; default: the model's.
+    #[serde(default)]
+    pub tensioner_force_n: Option<f64>,
+    #[serde(default)]
+    pub sprocket: SprocketHold,
+    /// Flat ground height, model z [m].
+    pub ground_z_m: f64,
+    /// The model and its path, read by [`Scenario::load`].
+    #[serde(skip)]
+    pub spec: Option<(PathBuf, VehicleSpec)>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Static equilibrium by damped dynamic relaxation.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SettleSection {
+    /// Relaxation time [s].
+    pub duration_s: f64,
+    /// Mass-proportional damping rate of the relaxation [1/s]: about twice the lowest
+    /// suspension frequency in rad/s damps it critically.
+    pub damping_per_s: f64,
+}
+
+impl Default for SettleSection {
+    fn default() -> Self {
+        Self {
+            duration_s: 3.0,
+            damping_per_s: 20.0,
+        }
+    }
 }
 
 /// Modal-analysis settings of a scenario.
@@ -61,14 +121,26 @@ pub struct Scenario {
     #[serde(default)]
     pub step_s: Option<f64>,
     #[serde(default)]
+    pub settle: SettleSection,
+    #[serde(default)]
     pub modal: ModalSection,
 }
 
 impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Self, InputError> {
-        let s: Scenario = parse_ron(path)?;
+        let mut s: Scenario = parse_ron(path)?;
         s.check(path)?;
+        if let Rig::Vehicle(rig) = &mut s.rig {
+            let model_path = path.parent().unwrap_or(Path::new(".")).join(&rig.model);
+            let spec: VehicleSpec = parse_ron(&model_path)?;
+            let mut c = Checker::default();
+            spec.check(&mut c);
+            c.finish(&model_path)?;
+            rig.spec = Some((model_path, spec));
+        }
+        // Geometry that only the build can judge (a track that cannot close).
+        s.prepare()?;
         Ok(s)
     }
 
@@ -79,7 +151,15 @@ impl Scenario {
         }
         match &self.rig {
             Rig::StraightChain(chain) => chain.check(&mut c, "rig.StraightChain"),
+            Rig::Vehicle(v) => {
+                if let Some(f) = v.tensioner_force_n {
+                    c.non_negative("rig.Vehicle.tensioner_force_n", f);
+                }
+                c.finite("rig.Vehicle.ground_z_m", v.ground_z_m);
+            }
         }
+        c.positive("settle.duration_s", self.settle.duration_s);
+        c.non_negative("settle.damping_per_s", self.settle.damping_per_s);
         c.non_negative("gravity_mps2", self.gravity_mps2);
         if let Some(dt) = self.step_s {
             c.positive("step_s", dt);
@@ -95,5 +175,25 @@ impl Scenario {
 
     pub fn gravity_vector(&self) -> Vec3 {
         Vec3::new(0.0, 0.0, -self.gravity_mps2)
+    }
+}
+
+impl VehicleRig {
+    /// The model file's path and content (present once loaded).
+    pub fn model(&self) -> &(PathBuf, VehicleSpec) {
+        self.spec.as_ref().expect("Scenario::load reads the model")
+    }
+
+    pub fn build_options(&self, gravity_mps2: f64) -> crate::model::build::BuildOptions {
+        let (_, spec) = self.model();
+        crate::model::build::BuildOptions {
+            half: self.half_vehicle,
+            tensioner_force_n: self
+                .tensioner_force_n
+                .unwrap_or(spec.idler.tensioner.force_n),
+            sprocket_held: self.sprocket == SprocketHold::Held,
+            ground_z_m: Some(self.ground_z_m),
+            gravity_mps2,
+        }
     }
 }

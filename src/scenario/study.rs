@@ -2,10 +2,15 @@
 //! classify; and the analytic models for the same parameters.
 
 use super::run::{SimError, advance};
+use super::settle::{SettleReport, settle};
 use super::{Rig, Scenario};
 use crate::engine::energy::Ledger;
 use crate::engine::{Mechanism, SemiImplicitEuler, State, default_step};
+use crate::input::{InputError, Violation};
 use crate::modal::{self, ChainLayout, Span};
+use crate::model::build::VehicleParts;
+use crate::model::chain_models::{ChainModels, ChainSpan};
+use crate::model::vehicle::VehicleSpec;
 use crate::output::{AnalyticReport, InstantReport, ModalReport, SpanReport};
 use std::time::Duration;
 
@@ -14,32 +19,48 @@ use std::time::Duration;
 pub struct Prepared {
     pub mechanism: Mechanism,
     pub initial: State,
+    /// The chain layout modes are classified on (a vehicle's: its first side's upper run).
     pub layout: ChainLayout,
     /// Integration step [s]: the scenario's, else the default from the model.
     pub dt_s: f64,
+    /// A vehicle's parts; `None` for a rig.
+    pub vehicle: Option<VehicleParts>,
 }
 
 impl Scenario {
-    pub fn prepare(&self) -> Prepared {
-        let built = match &self.rig {
-            Rig::StraightChain(spec) => spec.build(self.gravity_vector()),
+    /// Builds the scenario's mechanism at its initial state. A vehicle whose track cannot
+    /// be wrapped is bad input, named by its model file and field.
+    pub fn prepare(&self) -> Result<Prepared, InputError> {
+        let (mechanism, initial, layout, vehicle) = match &self.rig {
+            Rig::StraightChain(spec) => {
+                let b = spec.build(self.gravity_vector());
+                (b.mechanism, b.equilibrium, b.layout, None)
+            }
+            Rig::Vehicle(rig) => {
+                let (path, spec) = rig.model();
+                let v = spec
+                    .build(&rig.build_options(self.gravity_mps2))
+                    .map_err(|e| InputError::Invalid {
+                        path: path.clone(),
+                        violations: vec![Violation {
+                            field: "track.shoes".into(),
+                            rule: e.to_string(),
+                        }],
+                    })?;
+                let layout = v.parts.sides[0].layout.clone();
+                (v.mechanism, v.initial, layout, Some(v.parts))
+            }
         };
         let dt_s = self
             .step_s
-            .unwrap_or_else(|| default_step(&built.mechanism, &built.equilibrium).dt_s);
-        Prepared {
-            mechanism: built.mechanism,
-            initial: built.equilibrium,
-            layout: built.layout,
+            .unwrap_or_else(|| default_step(&mechanism, &initial).dt_s);
+        Ok(Prepared {
+            mechanism,
+            initial,
+            layout,
             dt_s,
-        }
-    }
-
-    /// The analytic chain models at the scenario's tension, or at `tension_n` if given.
-    pub fn analytic(&self, tension_n: Option<f64>) -> AnalyticReport {
-        match &self.rig {
-            Rig::StraightChain(spec) => spec.analytic(tension_n.unwrap_or(spec.tension_n)),
-        }
+            vehicle,
+        })
     }
 }
 
@@ -60,9 +81,12 @@ pub struct ModalTiming {
     pub eigen: Duration,
 }
 
-/// Span length (first to last shoe centre) and mean link tension at `state`.
+/// Span length (between its wheel centres, else its end shoes' centres) and mean link
+/// tension at `state`.
 pub fn span_report(mech: &Mechanism, state: &State, span: &Span) -> SpanReport {
-    let (first, last) = (span.shoes[0], span.shoes[span.shoes.len() - 1]);
+    let [first, last] = span
+        .ends
+        .unwrap_or([span.shoes[0], span.shoes[span.shoes.len() - 1]]);
     let length_m = (state.bodies[last.0].position_m - state.bodies[first.0].position_m).norm();
     let tension_n = span
         .links
@@ -80,12 +104,99 @@ pub fn span_report(mech: &Mechanism, state: &State, span: &Span) -> SpanReport {
     }
 }
 
-/// Runs the modal study at `instants_s` (empty: the scenario's instants, else t = 0).
-pub fn modal_study(
+/// The analytic models of a vehicle's spans (lengths between wheel centres, as the
+/// study measures them) at their tensions.
+pub fn vehicle_analytic(
+    spec: &VehicleSpec,
+    spans: &[SpanReport],
+    run_shoes: usize,
+) -> AnalyticReport {
+    let chain_spans: Vec<ChainSpan> = spans
+        .iter()
+        .map(|s| ChainSpan {
+            index: s.index,
+            // Pinned at its end shoes' centres, with the tension on their outer pins, the
+            // discrete model bends like a string of (n − 1.5) pitches (see the straight
+            // rig's string length): the shoe count whose effective length is the span's.
+            shoes: (s.length_m / spec.track.shoe.pitch_m + 1.5).round() as usize,
+            length_m: s.length_m,
+            string_length_m: s.length_m,
+            tension_n: s.tension_n,
+        })
+        .collect();
+    let run_length: f64 = spans.iter().map(|s| s.length_m).sum();
+    let run_tension = spans
+        .iter()
+        .map(|s| s.tension_n * s.shoes as f64)
+        .sum::<f64>()
+        / spans.iter().map(|s| s.shoes).sum::<usize>().max(1) as f64;
+    ChainModels {
+        shoe: &spec.track.shoe,
+        link: &spec.track.link,
+    }
+    .report(&chain_spans, run_shoes, run_length, run_tension)
+}
+
+/// Where the studies start: the rig's equilibrium, or the vehicle settled (with its
+/// report), the clock reset to 0.
+pub fn starting_state(
     scenario: &Scenario,
-    instants_s: &[f64],
-) -> Result<(ModalReport, Vec<ModalTiming>), StudyError> {
-    let p = scenario.prepare();
+    p: &Prepared,
+) -> Result<(State, Option<SettleReport>), StudyError> {
+    if p.vehicle.is_none() {
+        return Ok((p.initial.clone(), None));
+    }
+    let (mut state, report) = settle(&scenario.name, p, &scenario.settle)?;
+    state.t_s = 0.0;
+    Ok((state, Some(report)))
+}
+
+/// The analytic chain models for the scenario's spans: a rig's at its tension (or
+/// `tension_n`); a vehicle's at `tension_n`, else at the settled span tensions.
+pub fn analytic_study(
+    scenario: &Scenario,
+    tension_n: Option<f64>,
+) -> Result<AnalyticReport, StudyError> {
+    match &scenario.rig {
+        Rig::StraightChain(spec) => Ok(spec.analytic(tension_n.unwrap_or(spec.tension_n))),
+        Rig::Vehicle(rig) => {
+            let p = scenario.prepare().expect("a loaded scenario builds");
+            let state = match tension_n {
+                Some(_) => p.initial.clone(),
+                None => starting_state(scenario, &p)?.0,
+            };
+            let mut spans: Vec<SpanReport> = p
+                .layout
+                .vertical_spans
+                .iter()
+                .map(|s| span_report(&p.mechanism, &state, s))
+                .collect();
+            if let Some(t) = tension_n {
+                spans.iter_mut().for_each(|s| s.tension_n = t);
+            }
+            Ok(vehicle_analytic(
+                &rig.model().1,
+                &spans,
+                p.layout.run.shoes.len(),
+            ))
+        }
+    }
+}
+
+/// Modes at each instant with the analytic models beside them.
+pub struct ModalStudy {
+    pub report: ModalReport,
+    pub timings: Vec<ModalTiming>,
+    /// Per instant, the analytic models at that instant's span tensions.
+    pub analytic: Vec<AnalyticReport>,
+    pub settle: Option<SettleReport>,
+}
+
+/// Runs the modal study at `instants_s` after the start (empty: the scenario's instants,
+/// else the starting state: a rig's equilibrium, a vehicle's settled state).
+pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy, StudyError> {
+    let p = scenario.prepare().expect("a loaded scenario builds");
+    let (mut state, settle) = starting_state(scenario, &p)?;
     let mut instants: Vec<f64> = if instants_s.is_empty() {
         scenario.modal.instants_s.clone()
     } else {
@@ -96,11 +207,9 @@ pub fn modal_study(
     }
     instants.sort_by(f64::total_cmp);
     let opts = scenario.modal.options();
-    let mut state = p.initial.clone();
     let mut integrator = SemiImplicitEuler { dt_s: p.dt_s };
     let mut ledger = Ledger::default();
-    let mut reports = Vec::new();
-    let mut timings = Vec::new();
+    let (mut reports, mut timings, mut analytic) = (Vec::new(), Vec::new(), Vec::new());
     for t in instants {
         advance(&p.mechanism, &mut state, &mut integrator, &mut ledger, t)?;
         let result = modal::analyze(&p.mechanism, &state, &p.layout, &opts)?;
@@ -109,23 +218,30 @@ pub fn modal_study(
             linearize: result.linearize_time,
             eigen: result.eigen_time,
         });
+        let spans: Vec<SpanReport> = p
+            .layout
+            .vertical_spans
+            .iter()
+            .map(|s| span_report(&p.mechanism, &state, s))
+            .collect();
+        analytic.push(match &scenario.rig {
+            Rig::StraightChain(spec) => spec.analytic(spans[0].tension_n),
+            Rig::Vehicle(rig) => vehicle_analytic(&rig.model().1, &spans, p.layout.run.shoes.len()),
+        });
         reports.push(InstantReport {
             t: state.t_s,
             n_states: result.n_states,
             modes: result.modes,
-            spans: p
-                .layout
-                .vertical_spans
-                .iter()
-                .map(|s| span_report(&p.mechanism, &state, s))
-                .collect(),
+            spans,
         });
     }
-    Ok((
-        ModalReport {
+    Ok(ModalStudy {
+        report: ModalReport {
             scenario: scenario.name.clone(),
             instants: reports,
         },
         timings,
-    ))
+        analytic,
+        settle,
+    })
 }

@@ -40,17 +40,6 @@ pub struct BushingLaw {
     pub unload_angle_rad: f64,
 }
 
-impl BushingLaw {
-    /// The same law with all damping removed.
-    pub fn undamped(&self) -> Self {
-        Self {
-            damping_ns_per_m: Vec3::zeros(),
-            rot_damping_nms_per_rad: Vec3::zeros(),
-            ..self.clone()
-        }
-    }
-}
-
 /// A bushing between `frame1` and `frame2` (either may be on the ground).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Bushing {

@@ -5,10 +5,12 @@
 pub mod bushing;
 pub mod constant_load;
 pub mod gravity;
+pub mod tensioner;
 
 pub use bushing::{Bushing, BushingLaw};
 pub use constant_load::ConstantLoad;
 pub use gravity::Gravity;
+pub use tensioner::Tensioner;
 
 use super::{BodyId, State, Vec3};
 

@@ -1,0 +1,293 @@
+//! Per-step evaluation of the contacts: for every near pair the pair finder returned,
+//! the exact geometry of its kind, the normal law and friction of its kind, and the
+//! wrenches on the two bodies. Shoes also meet the ground at sample points of their
+//! ground faces (no pair finding: the road answers height and normal analytically).
+//!
+//! Every pair yields one point per feature (a face against a wheel, a pin against each
+//! of the two nearest teeth, a sample point against the ground), so no point is found
+//! twice and nothing needs merging.
+
+use super::friction::FrictionLaw;
+use super::geometry::{
+    ContactPoint, circle_circle, circle_segment, normal_and_slip, point_surface,
+};
+use super::guide::GuideLaw;
+use super::law::{NormalLaw, step};
+use super::pairs::Collider;
+use crate::engine::force::{Power, Wrenches};
+use crate::engine::{BodyId, State, Vec3};
+use std::f64::consts::TAU;
+
+/// Normal law and friction of a pair kind.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairLaw {
+    pub normal: NormalLaw,
+    pub friction: FrictionLaw,
+}
+
+/// The kinds of wheel a shoe can meet, each with its own law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum WheelKind {
+    RoadWheel,
+    Sprocket,
+    Idler,
+    SupportRoll,
+}
+
+/// Sprocket teeth: circles centred on the pitch circle, between the pin seats.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Teeth {
+    pub count: usize,
+    pub pitch_radius_m: f64,
+    pub tooth_radius_m: f64,
+    /// Angle of the first pin seat about the axis, from body x towards body z [rad].
+    pub seat_phase_rad: f64,
+}
+
+/// What a shoe offers to contacts, in its body frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShoeContact {
+    pub body: BodyId,
+    /// Ends of the face the wheels roll on, rear to front (along +x).
+    pub wheel_face_m: [Vec3; 2],
+    /// The shoe's front pin (the rear one belongs to the shoe ahead).
+    pub pin_m: Vec3,
+    pub pin_radius_m: f64,
+    /// Sample points of the ground face.
+    pub ground_points_m: Vec<Vec3>,
+}
+
+/// A wheel a shoe can meet; its axis is the body's y.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WheelContact {
+    pub body: BodyId,
+    pub kind: WheelKind,
+    /// Radius of the surface the wheel faces roll on (the hub for a sprocket) [m].
+    pub radius_m: f64,
+    pub teeth: Option<Teeth>,
+}
+
+/// Flat ground at a world height.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlatGround {
+    pub height_m: f64,
+    pub law: PairLaw,
+}
+
+/// Who owns a collider.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Owner {
+    Shoe(usize),
+    Wheel(usize),
+}
+
+/// The contact model of a mechanism.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactModel {
+    pub shoes: Vec<ShoeContact>,
+    pub wheels: Vec<WheelContact>,
+    /// Colliders for pair finding and who owns each.
+    pub colliders: Vec<Collider>,
+    pub owners: Vec<Owner>,
+    pub road_wheel: PairLaw,
+    pub sprocket: PairLaw,
+    pub idler: PairLaw,
+    pub support_roll: PairLaw,
+    pub ground: Option<FlatGround>,
+    /// Lateral guidance of the shoes by the wheels they touch.
+    pub guide: GuideLaw,
+    /// Gaps up to this distance count as pairs [m].
+    pub prediction_m: f64,
+}
+
+/// Totals of one evaluation, for statics and logs.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactTotals {
+    /// Sum of the ground's vertical force on the shoes [N].
+    pub ground_force_n: f64,
+    pub points: usize,
+    /// Elastic energy in the contact springs [J].
+    pub energy_j: f64,
+}
+
+fn world_point(state: &State, body: BodyId, local: &Vec3) -> Vec3 {
+    let b = &state.bodies[body.0];
+    b.position_m + b.orientation * local
+}
+
+fn material_velocity(state: &State, body: Option<BodyId>, point: &Vec3) -> Vec3 {
+    body.map_or(Vec3::zeros(), |id| {
+        let b = &state.bodies[id.0];
+        b.velocity_mps + b.angular_velocity_world().cross(&(point - b.position_m))
+    })
+}
+
+impl ContactModel {
+    fn law(&self, kind: WheelKind) -> &PairLaw {
+        match kind {
+            WheelKind::RoadWheel => &self.road_wheel,
+            WheelKind::Sprocket => &self.sprocket,
+            WheelKind::Idler => &self.idler,
+            WheelKind::SupportRoll => &self.support_roll,
+        }
+    }
+
+    /// Forces of the point `cp` between body 1 (the wheel, `None` for the ground) and
+    /// body 2 (the shoe), added to `out`.
+    fn apply_point(
+        state: &State,
+        body1: Option<BodyId>,
+        body2: BodyId,
+        cp: &ContactPoint,
+        law: &PairLaw,
+        out: &mut Wrenches,
+        totals: &mut ContactTotals,
+    ) -> (Power, Vec3) {
+        if cp.depth_m <= 0.0 {
+            return (Power::default(), Vec3::zeros());
+        }
+        let v_rel = material_velocity(state, Some(body2), &cp.point_m)
+            - material_velocity(state, body1, &cp.point_m);
+        let (approach, slip) = normal_and_slip(&cp.normal, &v_rel);
+        let normal = law.normal.force_n(cp.depth_m, approach);
+        let friction = law.friction.force_n(normal, &slip);
+        let f = normal * cp.normal + friction;
+        out.add_force_at(body2, f, cp.point_m - state.bodies[body2.0].position_m);
+        if let Some(b1) = body1 {
+            out.add_force_at(b1, -f, cp.point_m - state.bodies[b1.0].position_m);
+        }
+        let elastic = law.normal.force_n(cp.depth_m, 0.0);
+        totals.points += 1;
+        totals.energy_j += law.normal.energy_j(cp.depth_m);
+        let dissipated_w = (normal - elastic) * approach - friction.dot(&slip);
+        (
+            Power {
+                dissipated_w,
+                external_w: 0.0,
+            },
+            f,
+        )
+    }
+
+    /// The guide horn of `shoe` against the flanges of `wheel` (axis `axis`, world).
+    fn apply_guide(
+        &self,
+        state: &State,
+        wheel: &WheelContact,
+        shoe: &ShoeContact,
+        axis: &Vec3,
+        engagement: f64,
+        out: &mut Wrenches,
+    ) -> Power {
+        let (w, s) = (&state.bodies[wheel.body.0], &state.bodies[shoe.body.0]);
+        let offset = (s.position_m - w.position_m).dot(axis);
+        let rate =
+            (s.velocity_mps - material_velocity(state, Some(wheel.body), &s.position_m)).dot(axis);
+        let lateral = self.guide.force_n(offset, rate, engagement);
+        let damping = lateral - self.guide.force_n(offset, 0.0, engagement);
+        let f = lateral * axis;
+        out.add_force_at(shoe.body, f, Vec3::zeros());
+        out.add_force_at(wheel.body, -f, s.position_m - w.position_m);
+        Power {
+            dissipated_w: -damping * rate,
+            external_w: 0.0,
+        }
+    }
+
+    /// Adds the forces of the near `pairs` (shoe collider, wheel collider) and of the
+    /// ground to `out`.
+    pub fn apply(
+        &self,
+        state: &State,
+        pairs: &[(usize, usize)],
+        out: &mut Wrenches,
+    ) -> (Power, ContactTotals) {
+        out.clear();
+        let mut power = Power::default();
+        let mut totals = ContactTotals::default();
+        for &(ci, cj) in pairs {
+            let (Owner::Shoe(s), Owner::Wheel(w)) = (self.owners[ci], self.owners[cj]) else {
+                continue;
+            };
+            let (shoe, wheel) = (&self.shoes[s], &self.wheels[w]);
+            let law = self.law(wheel.kind);
+            let wb = &state.bodies[wheel.body.0];
+            let axis = wb.orientation * Vec3::y();
+            let a = world_point(state, shoe.body, &shoe.wheel_face_m[0]);
+            let b = world_point(state, shoe.body, &shoe.wheel_face_m[1]);
+            let cp = circle_segment(&wb.position_m, wheel.radius_m, &axis, &a, &b);
+            power += Self::apply_point(
+                state,
+                Some(wheel.body),
+                shoe.body,
+                &cp,
+                law,
+                out,
+                &mut totals,
+            )
+            .0;
+            if cp.depth_m > 0.0 {
+                power += self.apply_guide(
+                    state,
+                    wheel,
+                    shoe,
+                    &axis,
+                    step(cp.depth_m, 0.0, 0.0, law.normal.damping_ramp_m, 1.0),
+                    out,
+                );
+            }
+            if let Some(teeth) = &wheel.teeth {
+                let pin = world_point(state, shoe.body, &shoe.pin_m);
+                for centre in
+                    nearest_teeth(teeth, &(wb.orientation.inverse() * (pin - wb.position_m)))
+                {
+                    let tooth = wb.position_m + wb.orientation * centre;
+                    let cp =
+                        circle_circle(&tooth, teeth.tooth_radius_m, &pin, shoe.pin_radius_m, &axis);
+                    power += Self::apply_point(
+                        state,
+                        Some(wheel.body),
+                        shoe.body,
+                        &cp,
+                        law,
+                        out,
+                        &mut totals,
+                    )
+                    .0;
+                }
+            }
+        }
+        if let Some(ground) = &self.ground {
+            let up = Vec3::z();
+            for shoe in &self.shoes {
+                for p in &shoe.ground_points_m {
+                    let cp = point_surface(&world_point(state, shoe.body, p), ground.height_m, &up);
+                    let (p, f) = Self::apply_point(
+                        state,
+                        None,
+                        shoe.body,
+                        &cp,
+                        &ground.law,
+                        out,
+                        &mut totals,
+                    );
+                    power += p;
+                    totals.ground_force_n += f.z;
+                }
+            }
+        }
+        (power, totals)
+    }
+}
+
+/// Centres (sprocket body frame) of the two teeth either side of a point at `local`.
+fn nearest_teeth(teeth: &Teeth, local: &Vec3) -> [Vec3; 2] {
+    let spacing = TAU / teeth.count as f64;
+    let angle = local.z.atan2(local.x) - teeth.seat_phase_rad;
+    // Teeth sit half a spacing from the seats: k + ½.
+    let k = (angle / spacing - 0.5).floor();
+    [k, k + 1.0].map(|j| {
+        let a = teeth.seat_phase_rad + (j + 0.5) * spacing;
+        teeth.pitch_radius_m * Vec3::new(a.cos(), 0.0, a.sin())
+    })
+}

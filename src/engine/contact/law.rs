@@ -1,0 +1,287 @@
+//! The compliant normal force of a contact point, in the style of the Adams `IMPACT`
+//! function, and the Adams `STEP` cubic it (and the friction law) is built from.
+//!
+//! **Force.** For a penetration depth `δ` (> 0 in contact) and penetration rate `δ̇`
+//! (> 0 approaching), the force pushing the two bodies apart is
+//!
+//! ```text
+//! F(δ, δ̇) = max(0, k·δ^e + STEP(δ; 0, 0, d_max, 1)·c·δ̇)   for δ > 0,
+//! F(δ, δ̇) = 0                                               for δ ≤ 0,
+//! ```
+//!
+//! with stiffness `k` [N/m^e], exponent `e`, damping `c` [N·s/m] and damping ramp
+//! `d_max` [m], the depth at which the full damping is reached (MSC Adams/Solver
+//! reference, `IMPACT` function: `k`, `e`, `cmax`, `d`). The elastic part is the
+//! potential force of `V(δ) = k·δ^(e+1)/(e+1)`; the damping part is dissipative.
+//!
+//! **Smoothness.** `STEP` starts with zero value and zero slope, so the damping part
+//! grows from nothing as the contact closes: the force is continuous when a pair starts
+//! touching at any closing speed, unlike the linear spring–dashpot `kδ + cδ̇`, which jumps
+//! by `cδ̇` at `δ = 0`. For `e > 1` the elastic part is C1 at `δ = 0` too; for `e = 1` it has
+//! the kink of a linear spring (slope `0` outside, `k` inside), which is standard and not
+//! regularized here. The clamp at zero, which stops the damper from pulling the bodies
+//! together when they separate fast, is a kink where the sum crosses zero.
+//!
+//! The Hunt–Crossley law (damping proportional to `δ^e·δ̇`) is not used.
+
+use serde::{Deserialize, Serialize};
+
+/// The Adams `STEP` function: `h0` for `x ≤ x0`, `h1` for `x ≥ x1`, and in between the
+/// cubic `h0 + (h1 − h0)·s²·(3 − 2s)` with `s = (x − x0)/(x1 − x0)`, which has zero slope
+/// at both ends, so the result is C1 in `x`.
+///
+/// Meant for `x0 < x1`; for `x1 ≤ x0` it degenerates to a jump from `h0` to `h1` just
+/// past `x0` (never a division by zero).
+pub fn step(x: f64, x0: f64, h0: f64, x1: f64, h1: f64) -> f64 {
+    if x <= x0 {
+        h0
+    } else if x >= x1 {
+        h1
+    } else {
+        let s = (x - x0) / (x1 - x0);
+        h0 + (h1 - h0) * s * s * (3.0 - 2.0 * s)
+    }
+}
+
+/// Parameters of the compliant normal force of one contact pair kind (see the module
+/// docs for the formula). Meant for `k ≥ 0`, `e ≥ 1` (`e > 0` at least, or the stiffness
+/// is infinite at first touch), `c ≥ 0`, `d_max ≥ 0`; a zero ramp applies the full damping
+/// at first touch.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct NormalLaw {
+    /// Stiffness `k` [N/m^exponent].
+    pub stiffness: f64,
+    /// Force exponent `e` [-]: 1 for a linear spring, 1.5 for Hertz point contact.
+    pub exponent: f64,
+    /// Full damping `c` [N·s/m], reached at the ramp depth.
+    pub damping_ns_per_m: f64,
+    /// Penetration `d_max` at which the full damping is reached [m].
+    pub damping_ramp_m: f64,
+}
+
+impl NormalLaw {
+    /// Normal force [N] (≥ 0, pushing the bodies apart) for penetration `depth_m`
+    /// (> 0 in contact) and penetration rate `depth_rate_mps` (> 0 approaching).
+    pub fn force_n(&self, depth_m: f64, depth_rate_mps: f64) -> f64 {
+        if depth_m <= 0.0 {
+            return 0.0;
+        }
+        let elastic = self.stiffness * depth_m.powf(self.exponent);
+        let ramp = step(depth_m, 0.0, 0.0, self.damping_ramp_m, 1.0);
+        (elastic + ramp * self.damping_ns_per_m * depth_rate_mps).max(0.0)
+    }
+
+    /// Elastic potential energy stored at `depth_m` [J]: `∫₀^δ k·x^e dx = k·δ^(e+1)/(e+1)`,
+    /// zero out of contact.
+    pub fn energy_j(&self, depth_m: f64) -> f64 {
+        if depth_m <= 0.0 {
+            return 0.0;
+        }
+        self.stiffness * depth_m.powf(self.exponent + 1.0) / (self.exponent + 1.0)
+    }
+
+    /// Contact stiffness `dF/dδ = k·e·δ^(e−1)` of the elastic part at `depth_m` [N/m],
+    /// zero out of contact (for the stable time-step estimate). For `e = 1` it is `k` at any
+    /// depth > 0; for `e > 1` it grows with depth, so evaluate it at the deepest expected
+    /// penetration.
+    pub fn stiffness_at(&self, depth_m: f64) -> f64 {
+        if depth_m <= 0.0 {
+            return 0.0;
+        }
+        self.stiffness * self.exponent * depth_m.powf(self.exponent - 1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A shoe pad on a road wheel: linear, 2e8 N/m, 1e4 N·s/m over a 1 mm ramp.
+    fn linear() -> NormalLaw {
+        NormalLaw {
+            stiffness: 2e8,
+            exponent: 1.0,
+            damping_ns_per_m: 1e4,
+            damping_ramp_m: 1e-3,
+        }
+    }
+
+    fn rel_err(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs()
+    }
+
+    /// Source: Adams STEP definition. Tolerance 1e-15 absolute (values of order 1).
+    #[test]
+    fn step_matches_the_adams_cubic() {
+        assert_eq!(step(-1.0, 0.0, 2.0, 1.0, 5.0), 2.0);
+        assert_eq!(step(0.0, 0.0, 2.0, 1.0, 5.0), 2.0);
+        assert_eq!(step(1.0, 0.0, 2.0, 1.0, 5.0), 5.0);
+        assert_eq!(step(7.0, 0.0, 2.0, 1.0, 5.0), 5.0);
+        for &(s, shape) in &[(0.25, 0.15625), (0.5, 0.5), (0.75, 0.84375)] {
+            let x = 1.0 + 2.0 * s; // x0 = 1, x1 = 3
+            assert!((step(x, 1.0, 2.0, 3.0, 5.0) - (2.0 + 3.0 * shape)).abs() < 1e-15);
+        }
+        // Degenerate interval: a jump at x0, finite everywhere.
+        assert_eq!(step(1.0, 1.0, 2.0, 1.0, 5.0), 2.0);
+        assert_eq!(step(1.0 + 1e-15, 1.0, 2.0, 1.0, 5.0), 5.0);
+    }
+
+    /// STEP is C1: one-sided finite-difference slopes at both ends are zero (to O(h):
+    /// 3·h·Δh/Δx² with h = 1e-7, tolerance 1e-6), and the midpoint slope is 1.5·Δh/Δx
+    /// (tolerance 1e-6 relative, central difference error O(h²)).
+    #[test]
+    fn step_is_c1() {
+        let f = |x| step(x, 1.0, 2.0, 3.0, 5.0);
+        let h = 1e-7;
+        for &x in &[1.0, 3.0] {
+            assert!(((f(x + h) - f(x)) / h).abs() < 1e-6);
+            assert!(((f(x) - f(x - h)) / h).abs() < 1e-6);
+        }
+        let mid = (f(2.0 + h) - f(2.0 - h)) / (2.0 * h);
+        assert!(rel_err(mid, 1.5 * 3.0 / 2.0) < 1e-6);
+    }
+
+    /// With zero rate the force is exactly the elastic `k·δ^e` (tolerance 1e-15 relative,
+    /// one rounding of `powf`), and zero out of contact.
+    #[test]
+    fn zero_rate_force_is_elastic() {
+        for law in [
+            linear(),
+            NormalLaw {
+                exponent: 2.2,
+                ..linear()
+            },
+        ] {
+            for &d in &[1e-6_f64, 1e-4, 5e-4, 2e-3, 1e-2] {
+                let expected = law.stiffness * d.powf(law.exponent);
+                assert!(rel_err(law.force_n(d, 0.0), expected) < 1e-15);
+            }
+            assert_eq!(law.force_n(0.0, 0.0), 0.0);
+            assert_eq!(law.force_n(-1e-3, 0.0), 0.0);
+        }
+    }
+
+    /// The damping share is `STEP(δ; 0, 0, d_max, 1)·c·δ̇`: 5/32 at d_max/4, 1/2 at d_max/2,
+    /// 1 at and beyond d_max (closed form of the cubic; tolerance 1e-9 relative on the
+    /// damping share, which is a difference of forces of order 1e5 N).
+    #[test]
+    fn damping_ramps_with_the_cubic_step() {
+        let law = linear();
+        let rate = 0.3;
+        let full = law.damping_ns_per_m * rate;
+        for &(fraction, share) in &[(0.25, 0.15625), (0.5, 0.5), (1.0, 1.0), (3.0, 1.0)] {
+            let d = fraction * law.damping_ramp_m;
+            let damping = law.force_n(d, rate) - law.force_n(d, 0.0);
+            assert!(
+                rel_err(damping, share * full) < 1e-9,
+                "δ = {fraction}·d_max: damping {damping}, expected {}",
+                share * full
+            );
+        }
+        // Zero ramp: the full damping at first touch.
+        let abrupt = NormalLaw {
+            damping_ramp_m: 0.0,
+            ..law
+        };
+        let d = 1e-9;
+        assert!(rel_err(abrupt.force_n(d, rate) - abrupt.force_n(d, 0.0), full) < 1e-6);
+    }
+
+    /// The force is never negative: separating fast it is clamped to zero, not a pull;
+    /// out of contact it is zero whatever the rate. Exact.
+    #[test]
+    fn force_never_pulls() {
+        let law = linear();
+        // Elastic 2e4 N at 0.1 mm, damping 1e4·0.028·(−100) = −2.8e4 N: clamped.
+        assert_eq!(law.force_n(1e-4, -100.0), 0.0);
+        assert_eq!(law.force_n(-1e-4, 100.0), 0.0);
+        for i in -10..=40 {
+            for j in -20..=20 {
+                let f = law.force_n(i as f64 * 1e-4, j as f64 * 5.0);
+                assert!(f >= 0.0, "negative force {f}");
+            }
+        }
+    }
+
+    /// `energy_j` is the integral of the elastic force actually returned by `force_n`
+    /// (zero rate). Quadrature: composite Simpson, 1000 intervals, after the substitution
+    /// `x = δ·u²` that makes the integrand `F(δu²)·2δu` smooth at 0 for `e ≥ 1`
+    /// (a polynomial for e = 1, 1.5). Tolerance 1e-10 relative.
+    #[test]
+    fn energy_is_the_integral_of_the_elastic_force() {
+        for exponent in [1.0, 1.5, 2.2] {
+            let law = NormalLaw {
+                exponent,
+                ..linear()
+            };
+            for &depth in &[1e-4, 2e-3, 1.5e-2] {
+                let integrand = |u: f64| law.force_n(depth * u * u, 0.0) * 2.0 * depth * u;
+                let n = 1000;
+                let h = 1.0 / n as f64;
+                let inner: f64 = (1..n)
+                    .map(|i| integrand(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 })
+                    .sum();
+                let simpson = h / 3.0 * (integrand(0.0) + inner + integrand(1.0));
+                let energy = law.energy_j(depth);
+                assert!(
+                    rel_err(energy, simpson) < 1e-10,
+                    "e = {exponent}, δ = {depth}: {energy} vs {simpson}"
+                );
+            }
+            assert_eq!(law.energy_j(-1e-3), 0.0);
+        }
+    }
+
+    /// Hertz sphere (R = 0.05 m) on a flat, both steel (E = 210 GPa, ν = 0.3):
+    /// `F = 4/3·E*·√R·δ^(3/2)` and contact stiffness `dF/dδ = 2·E*·√(Rδ)` with
+    /// `1/E* = 2(1 − ν²)/E` (K. L. Johnson, Contact Mechanics, 1985, eqs. 4.22–4.23).
+    /// Tolerance 1e-14 relative.
+    #[test]
+    fn hertz_exponent_matches_the_closed_form() {
+        let (e_mod, nu, radius) = (210e9_f64, 0.3_f64, 0.05_f64);
+        let e_star = e_mod / (2.0 * (1.0 - nu * nu));
+        let law = NormalLaw {
+            stiffness: 4.0 / 3.0 * e_star * radius.sqrt(),
+            exponent: 1.5,
+            damping_ns_per_m: 0.0,
+            damping_ramp_m: 1e-4,
+        };
+        for &d in &[1e-7, 1e-6, 1e-5, 1e-4] {
+            let hertz = 4.0 / 3.0 * e_star * radius.sqrt() * d * d.sqrt();
+            assert!(rel_err(law.force_n(d, 0.0), hertz) < 1e-14);
+            assert!(rel_err(law.stiffness_at(d), 2.0 * e_star * (radius * d).sqrt()) < 1e-14);
+        }
+    }
+
+    /// `stiffness_at` is the derivative of the zero-rate force: central difference with
+    /// h = 1e-4·δ, truncation ~ (e−1)(e−2)/6·(h/δ)² ≲ 1e-9; tolerance 1e-7 relative.
+    #[test]
+    fn stiffness_is_the_force_derivative() {
+        for exponent in [1.0, 1.5, 2.2] {
+            let law = NormalLaw {
+                exponent,
+                ..linear()
+            };
+            for &d in &[1e-5, 3e-4, 2e-3] {
+                let h = 1e-4 * d;
+                let fd = (law.force_n(d + h, 0.0) - law.force_n(d - h, 0.0)) / (2.0 * h);
+                assert!(
+                    rel_err(law.stiffness_at(d), fd) < 1e-7,
+                    "e = {exponent}, δ = {d}: {} vs {fd}",
+                    law.stiffness_at(d)
+                );
+            }
+            assert_eq!(law.stiffness_at(0.0), 0.0);
+        }
+    }
+
+    /// Model files: the law reads from RON by field name and refuses unknown fields.
+    #[test]
+    fn reads_from_ron_and_refuses_unknown_fields() {
+        let text = "(stiffness: 2e8, exponent: 1.0, damping_ns_per_m: 1e4, damping_ramp_m: 1e-3)";
+        assert_eq!(ron::from_str::<NormalLaw>(text).unwrap(), linear());
+        let typo = "(stiffness: 2e8, exponent: 1.0, damping: 1e4, damping_ramp_m: 1e-3)";
+        assert!(ron::from_str::<NormalLaw>(typo).is_err());
+    }
+}

@@ -1,0 +1,456 @@
+//! Serde types of a vehicle model file (`models/*.ron`) and their validation.
+//!
+//! Positions are in the vehicle model frame of the reference study (its Adams/ATV frame):
+//! origin on the mid-plane at the sprocket axis, x rearward (sprocket → idler), y to the
+//! right, z up; the left track's mid-plane at `track_y_m`. Points in the track plane are
+//! given as `(x, z)`. One side is described; the other is its mirror image in y.
+
+use super::track::{LinkSpec, ShoeSpec};
+use crate::engine::contact::friction::FrictionLaw;
+use crate::engine::contact::guide::GuideLaw;
+use crate::engine::contact::law::NormalLaw;
+use crate::input::Checker;
+use serde::{Deserialize, Serialize};
+
+/// A point in the track plane (model x, z) [m].
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointXz {
+    pub x: f64,
+    pub z: f64,
+}
+
+/// Principal inertia of a body about its centre of mass, model axes [kg·m²].
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Inertia {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+/// A wheel (sprocket, idler, road wheel, support roll): spins about the lateral axis.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelSpec {
+    /// Radius of the surface the shoes' wheel faces roll on [m].
+    pub radius_m: f64,
+    pub width_m: f64,
+    pub mass_kg: f64,
+    /// About the axle and about a diameter [kg·m²].
+    pub spin_inertia_kg_m2: f64,
+    pub tilt_inertia_kg_m2: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct HullSpec {
+    /// Mass of the whole hull (both sides' share; a half vehicle takes half) [kg].
+    pub mass_kg: f64,
+    pub inertia_kg_m2: Inertia,
+    /// Centre of mass, model frame (y = 0 on the mid-plane) [m].
+    pub cg_m: PointXz,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SprocketSpec {
+    pub centre_m: PointXz,
+    /// Hub: the wheel the shoes' inner faces can touch between the teeth.
+    pub hub: WheelSpec,
+    pub teeth: usize,
+    /// Radius of the pin seats [m]; `pitch / (2 sin(π/teeth))` for a chain that fits.
+    pub pitch_radius_m: f64,
+    /// Teeth are circles centred between the seats at the pitch radius [m].
+    pub tooth_radius_m: f64,
+}
+
+/// The idler's tensioner: a constant force along the slide, an optional spring, a damper.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TensionerSpec {
+    pub force_n: f64,
+    pub stiffness_n_per_m: f64,
+    pub damping_ns_per_m: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct IdlerSpec {
+    /// Nominal centre (the slide's zero) [m].
+    pub centre_m: PointXz,
+    pub wheel: WheelSpec,
+    /// Direction the tensioner pushes the idler, from +x (rearward) towards +z [°].
+    pub slide_angle_deg: f64,
+    /// Allowed travel along the slide from the nominal centre [m].
+    pub travel_min_m: f64,
+    pub travel_max_m: f64,
+    pub tensioner: TensionerSpec,
+}
+
+/// Torsion bar of a road-wheel arm: torque `preload + k·(angle − design angle)` holding the
+/// wheel down.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorsionSpringSpec {
+    pub stiffness_nm_per_rad: f64,
+    /// Torque at the design arm angle [N·m].
+    pub preload_nm: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmSpec {
+    /// Pivot to wheel centre [m].
+    pub length_m: f64,
+    pub mass_kg: f64,
+    /// About the pivot axis (lateral) and the two others, at its centre of mass [kg·m²].
+    pub spin_inertia_kg_m2: f64,
+    pub tilt_inertia_kg_m2: f64,
+}
+
+/// A road-wheel station template: wheel on a trailing arm with torsion bar and damper.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoadWheelSpec {
+    pub wheel: WheelSpec,
+    pub arm: ArmSpec,
+    pub spring: TorsionSpringSpec,
+    /// Rotational damper of the arm [N·m·s/rad].
+    pub damper_nms_per_rad: f64,
+}
+
+/// Where a station sits: the wheel centre at the design position and the arm's angle.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StationSpec {
+    pub wheel_m: PointXz,
+    /// Angle of the arm below the horizontal, pivot → wheel pointing rearward [°].
+    pub arm_angle_deg: f64,
+}
+
+/// Shoe geometry for contacts and wrapping, relative to the pin line.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PadSpec {
+    pub width_m: f64,
+    /// From the pin line to the face the wheels roll on (inside the loop) [m].
+    pub wheel_face_offset_m: f64,
+    /// From the pin line to the ground face (outside the loop) [m].
+    pub ground_face_offset_m: f64,
+    pub pin_radius_m: f64,
+    /// Sample points on the ground face: along the shoe × across it.
+    pub ground_samples_along: usize,
+    pub ground_samples_across: usize,
+}
+
+/// How many shoes: a count, or the count that closes the loop nearest the nominal idler.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+pub enum ShoeCount {
+    Auto,
+    Count(usize),
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSpec {
+    pub shoes: ShoeCount,
+    pub shoe: ShoeSpec,
+    pub link: LinkSpec,
+    pub pad: PadSpec,
+}
+
+/// Stiffness of the locked axes of the compliant joints.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointLockSpec {
+    pub stiffness_n_per_m: f64,
+    pub damping_ns_per_m: f64,
+    pub rot_stiffness_nm_per_rad: f64,
+    pub rot_damping_nms_per_rad: f64,
+}
+
+/// Normal law and friction of one pair kind.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairSpec {
+    pub normal: NormalLaw,
+    pub friction: FrictionLaw,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    pub shoe_road_wheel: PairSpec,
+    pub shoe_sprocket: PairSpec,
+    pub shoe_idler: PairSpec,
+    pub shoe_support_roll: PairSpec,
+    pub shoe_ground: PairSpec,
+    /// Lateral guidance of the shoes by every wheel that presses on them.
+    pub guide: GuideLaw,
+}
+
+/// A vehicle model file (`Vehicle(..)` in RON).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, rename = "Vehicle")]
+pub struct VehicleSpec {
+    pub name: String,
+    pub hull: HullSpec,
+    /// Lateral position of the left track's mid-plane, model y [m].
+    pub track_y_m: f64,
+    pub sprocket: SprocketSpec,
+    pub idler: IdlerSpec,
+    pub road_wheel: RoadWheelSpec,
+    /// Stations from the idler side (road wheel 1) to the sprocket side.
+    pub stations: Vec<StationSpec>,
+    pub support_roll: WheelSpec,
+    /// Support roll centres from the sprocket towards the idler.
+    pub support_rolls: Vec<PointXz>,
+    pub track: TrackSpec,
+    pub joints: JointLockSpec,
+    pub contact: ContactSpec,
+}
+
+impl WheelSpec {
+    fn check(&self, c: &mut Checker, f: &str) {
+        c.positive(&format!("{f}.radius_m"), self.radius_m);
+        c.positive(&format!("{f}.width_m"), self.width_m);
+        c.positive(&format!("{f}.mass_kg"), self.mass_kg);
+        c.positive(&format!("{f}.spin_inertia_kg_m2"), self.spin_inertia_kg_m2);
+        c.positive(&format!("{f}.tilt_inertia_kg_m2"), self.tilt_inertia_kg_m2);
+    }
+}
+
+fn check_point(c: &mut Checker, f: &str, p: &PointXz) {
+    c.finite(&format!("{f}.x"), p.x);
+    c.finite(&format!("{f}.z"), p.z);
+}
+
+fn check_pair(c: &mut Checker, f: &str, p: &PairSpec) {
+    c.positive(&format!("{f}.normal.stiffness"), p.normal.stiffness);
+    if !(p.normal.exponent.is_finite() && p.normal.exponent >= 1.0) {
+        c.fail(
+            format!("{f}.normal.exponent"),
+            format!("must be ≥ 1, got {}", p.normal.exponent),
+        );
+    }
+    c.non_negative(
+        &format!("{f}.normal.damping_ns_per_m"),
+        p.normal.damping_ns_per_m,
+    );
+    c.positive(
+        &format!("{f}.normal.damping_ramp_m"),
+        p.normal.damping_ramp_m,
+    );
+    c.non_negative(
+        &format!("{f}.friction.static_coefficient"),
+        p.friction.static_coefficient,
+    );
+    c.non_negative(
+        &format!("{f}.friction.dynamic_coefficient"),
+        p.friction.dynamic_coefficient,
+    );
+    c.positive(
+        &format!("{f}.friction.stiction_velocity_mps"),
+        p.friction.stiction_velocity_mps,
+    );
+    if p.friction.transition_velocity_mps <= p.friction.stiction_velocity_mps
+        || p.friction.transition_velocity_mps.is_nan()
+    {
+        c.fail(
+            format!("{f}.friction.transition_velocity_mps"),
+            format!(
+                "must exceed the stiction velocity {} m/s, got {}",
+                p.friction.stiction_velocity_mps, p.friction.transition_velocity_mps
+            ),
+        );
+    }
+}
+
+/// Distance between two points of the track plane [m].
+fn distance(a: &PointXz, b: &PointXz) -> f64 {
+    (a.x - b.x).hypot(a.z - b.z)
+}
+
+impl VehicleSpec {
+    /// Physical sense of the whole model; field paths as in the file.
+    pub fn check(&self, c: &mut Checker) {
+        if self.name.trim().is_empty() {
+            c.fail("name", "must not be empty");
+        }
+        c.positive("hull.mass_kg", self.hull.mass_kg);
+        let i = &self.hull.inertia_kg_m2;
+        for (axis, v) in [("x", i.x), ("y", i.y), ("z", i.z)] {
+            c.positive(&format!("hull.inertia_kg_m2.{axis}"), v);
+        }
+        check_point(c, "hull.cg_m", &self.hull.cg_m);
+        c.finite("track_y_m", self.track_y_m);
+
+        let s = &self.sprocket;
+        check_point(c, "sprocket.centre_m", &s.centre_m);
+        s.hub.check(c, "sprocket.hub");
+        if s.teeth < 3 {
+            c.fail(
+                "sprocket.teeth",
+                format!("must be at least 3, got {}", s.teeth),
+            );
+        }
+        c.positive("sprocket.pitch_radius_m", s.pitch_radius_m);
+        c.positive("sprocket.tooth_radius_m", s.tooth_radius_m);
+        let fit =
+            self.track.shoe.pitch_m / (2.0 * (std::f64::consts::PI / s.teeth.max(3) as f64).sin());
+        if (s.pitch_radius_m - fit).abs() > 0.01 * fit {
+            c.fail(
+                "sprocket.pitch_radius_m",
+                format!(
+                    "must fit the chain: pitch/(2 sin(π/teeth)) = {fit:.5} m for {} teeth and pitch {} m, got {}",
+                    s.teeth, self.track.shoe.pitch_m, s.pitch_radius_m
+                ),
+            );
+        }
+
+        let id = &self.idler;
+        check_point(c, "idler.centre_m", &id.centre_m);
+        id.wheel.check(c, "idler.wheel");
+        c.finite("idler.slide_angle_deg", id.slide_angle_deg);
+        if !(id.travel_min_m <= 0.0 && id.travel_max_m >= 0.0) {
+            c.fail("idler.travel_min_m", format!(
+                "the travel must contain the nominal centre: need travel_min_m ≤ 0 ≤ travel_max_m, got [{}, {}]",
+                id.travel_min_m, id.travel_max_m
+            ));
+        }
+        c.non_negative("idler.tensioner.force_n", id.tensioner.force_n);
+        c.non_negative(
+            "idler.tensioner.stiffness_n_per_m",
+            id.tensioner.stiffness_n_per_m,
+        );
+        c.non_negative(
+            "idler.tensioner.damping_ns_per_m",
+            id.tensioner.damping_ns_per_m,
+        );
+
+        let rw = &self.road_wheel;
+        rw.wheel.check(c, "road_wheel.wheel");
+        c.positive("road_wheel.arm.length_m", rw.arm.length_m);
+        c.positive("road_wheel.arm.mass_kg", rw.arm.mass_kg);
+        c.positive(
+            "road_wheel.arm.spin_inertia_kg_m2",
+            rw.arm.spin_inertia_kg_m2,
+        );
+        c.positive(
+            "road_wheel.arm.tilt_inertia_kg_m2",
+            rw.arm.tilt_inertia_kg_m2,
+        );
+        c.non_negative(
+            "road_wheel.spring.stiffness_nm_per_rad",
+            rw.spring.stiffness_nm_per_rad,
+        );
+        c.finite("road_wheel.spring.preload_nm", rw.spring.preload_nm);
+        c.non_negative("road_wheel.damper_nms_per_rad", rw.damper_nms_per_rad);
+        if self.stations.is_empty() {
+            c.fail("stations", "must list at least one road-wheel station");
+        }
+        for (k, st) in self.stations.iter().enumerate() {
+            check_point(c, &format!("stations[{k}].wheel_m"), &st.wheel_m);
+            c.finite(&format!("stations[{k}].arm_angle_deg"), st.arm_angle_deg);
+        }
+        self.support_roll.check(c, "support_roll");
+        for (k, p) in self.support_rolls.iter().enumerate() {
+            check_point(c, &format!("support_rolls[{k}]"), p);
+        }
+
+        self.track.shoe.check(c, "track.shoe");
+        self.track.link.check(c, "track.link");
+        let pad = &self.track.pad;
+        c.positive("track.pad.width_m", pad.width_m);
+        c.non_negative("track.pad.wheel_face_offset_m", pad.wheel_face_offset_m);
+        c.non_negative("track.pad.ground_face_offset_m", pad.ground_face_offset_m);
+        c.positive("track.pad.pin_radius_m", pad.pin_radius_m);
+        for (name, n) in [
+            ("ground_samples_along", pad.ground_samples_along),
+            ("ground_samples_across", pad.ground_samples_across),
+        ] {
+            if n == 0 {
+                c.fail(format!("track.pad.{name}"), "must be at least 1");
+            }
+        }
+        if let ShoeCount::Count(n) = self.track.shoes
+            && n < 8
+        {
+            c.fail(
+                "track.shoes",
+                format!("a closed track needs more than a handful of shoes, got Count({n})"),
+            );
+        }
+
+        let j = &self.joints;
+        c.positive("joints.stiffness_n_per_m", j.stiffness_n_per_m);
+        c.non_negative("joints.damping_ns_per_m", j.damping_ns_per_m);
+        c.positive(
+            "joints.rot_stiffness_nm_per_rad",
+            j.rot_stiffness_nm_per_rad,
+        );
+        c.non_negative("joints.rot_damping_nms_per_rad", j.rot_damping_nms_per_rad);
+
+        let k = &self.contact;
+        for (name, p) in [
+            ("shoe_road_wheel", &k.shoe_road_wheel),
+            ("shoe_sprocket", &k.shoe_sprocket),
+            ("shoe_idler", &k.shoe_idler),
+            ("shoe_support_roll", &k.shoe_support_roll),
+            ("shoe_ground", &k.shoe_ground),
+        ] {
+            check_pair(c, &format!("contact.{name}"), p);
+        }
+        c.non_negative("contact.guide.clearance_m", k.guide.clearance_m);
+        c.non_negative("contact.guide.stiffness_n_per_m", k.guide.stiffness_n_per_m);
+        c.non_negative("contact.guide.damping_ns_per_m", k.guide.damping_ns_per_m);
+        self.check_clearances(c);
+    }
+
+    /// Wheels that overlap each other cannot be assembled.
+    fn check_clearances(&self, c: &mut Checker) {
+        let mut wheels: Vec<(String, PointXz, f64)> = vec![
+            (
+                "sprocket".into(),
+                self.sprocket.centre_m,
+                self.sprocket.pitch_radius_m + self.sprocket.tooth_radius_m,
+            ),
+            (
+                "idler".into(),
+                self.idler.centre_m,
+                self.idler.wheel.radius_m,
+            ),
+        ];
+        for (k, st) in self.stations.iter().enumerate() {
+            wheels.push((
+                format!("stations[{k}]"),
+                st.wheel_m,
+                self.road_wheel.wheel.radius_m,
+            ));
+        }
+        for (k, p) in self.support_rolls.iter().enumerate() {
+            wheels.push((
+                format!("support_rolls[{k}]"),
+                *p,
+                self.support_roll.radius_m,
+            ));
+        }
+        for a in 0..wheels.len() {
+            for b in a + 1..wheels.len() {
+                let (na, pa, ra) = &wheels[a];
+                let (nb, pb, rb) = &wheels[b];
+                let d = distance(pa, pb);
+                if d < ra + rb {
+                    c.fail(
+                        nb.clone(),
+                        format!(
+                            "overlaps {na}: centres {d:.4} m apart, radii add up to {:.4} m",
+                            ra + rb
+                        ),
+                    );
+                }
+            }
+        }
+    }
+}
