@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use trackdyn::input::{InputError, Violation};
 use trackdyn::modal::ModeClass;
+use trackdyn::model::vehicle::VehicleSpec;
 use trackdyn::output::{AnalyticReport, Table};
 use trackdyn::scenario::Scenario;
 use trackdyn::scenario::settle::SettleReport;
@@ -53,7 +54,7 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
-    /// Validate a scenario file.
+    /// Validate a scenario or a vehicle model file.
     Check { file: PathBuf },
 }
 
@@ -70,12 +71,24 @@ pub fn run() -> Result<()> {
             format,
         } => analytic(&file, tension_n, format),
         Command::Settle { scenario, format } => settle(&scenario, format),
-        Command::Check { file } => {
-            let s = Scenario::load(&file)?;
-            eprintln!("{}: ok (scenario `{}`)", file.display(), s.name);
-            Ok(())
-        }
+        Command::Check { file } => check(&file),
     }
+}
+
+/// Validates a scenario or a vehicle model file, told apart by their top-level name.
+fn check(path: &Path) -> Result<()> {
+    let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    if trackdyn::input::top_level_name(&text) == Some("Vehicle") {
+        let v = VehicleSpec::load(path)?;
+        eprintln!("{}: ok (vehicle model `{}`)", path.display(), v.name);
+    } else {
+        let s = Scenario::load(path)?;
+        eprintln!("{}: ok (scenario `{}`)", path.display(), s.name);
+    }
+    Ok(())
 }
 
 fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {

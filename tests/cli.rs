@@ -156,3 +156,53 @@ fn missing_files_and_bad_flags_exit_2() {
         Some(2)
     );
 }
+
+/// The `settle` JSON shape of CLI.md, on the default tank.
+#[test]
+fn settle_json_has_the_documented_shape() {
+    let out = trackdyn(&[
+        "settle",
+        "scenarios/atv_default_static_15kN.ron",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON only");
+    for key in [
+        "scenario",
+        "t_settle",
+        "residual",
+        "total_weight_n",
+        "ground_force_n",
+        "hull",
+        "wheels",
+        "spans",
+        "tensioner_force_n",
+    ] {
+        assert!(v.get(key).is_some(), "settle lacks `{key}`");
+    }
+    for key in ["z_m", "pitch_rad"] {
+        assert!(v["hull"].get(key).is_some(), "hull lacks `{key}`");
+    }
+    for key in ["name", "normal_force_n", "arm_angle_rad"] {
+        assert!(v["wheels"][0].get(key).is_some(), "wheel lacks `{key}`");
+    }
+    for key in [
+        "index",
+        "from",
+        "to",
+        "shoes",
+        "length_m",
+        "tension_n",
+        "tension_min_n",
+        "tension_max_n",
+    ] {
+        assert!(v["spans"][0].get(key).is_some(), "span lacks `{key}`");
+    }
+    assert_eq!(v["spans"][0]["from"], "sprocket");
+    assert_eq!(v["tensioner_force_n"], 15000.0);
+}

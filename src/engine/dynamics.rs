@@ -21,9 +21,11 @@ pub struct Workspace {
     pub pair_finder: Option<PairFinder>,
     /// Near (shoe collider, wheel collider) pairs of the last pair finding.
     pub pairs: Vec<(usize, usize)>,
-    /// Find pairs again at the next evaluation; cleared to freeze the contact set (the
-    /// linearization perturbs the state with the pairs of the nominal state).
+    /// Find pairs again every `pair_interval` evaluations; cleared to freeze the contact
+    /// set (the linearization perturbs the state with the pairs of the nominal state).
     pub refresh_pairs: bool,
+    /// Evaluations since the pairs were last found.
+    pub evaluations_since_pairs: usize,
     pub contact_totals: ContactTotals,
     /// Power dissipated and injected by the elements at the evaluated state.
     pub power: Power,
@@ -48,6 +50,7 @@ impl Workspace {
                 .map(|c| PairFinder::new(&c.colliders, c.prediction_m)),
             pairs: Vec::new(),
             refresh_pairs: true,
+            evaluations_since_pairs: 0,
             contact_totals: ContactTotals::default(),
             total: Wrenches::zeros(n),
             power: Power::default(),
@@ -82,9 +85,11 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
     apply_all(&mech.loads, state, &mut ws.loads, &mut power);
     apply_all(&mech.tensioners, state, &mut ws.tensioners, &mut power);
     if let (Some(model), Some(finder)) = (&mech.contact, &mut ws.pair_finder) {
-        if ws.refresh_pairs {
+        if ws.refresh_pairs && ws.evaluations_since_pairs % model.pair_interval.max(1) == 0 {
             finder.find(&model.colliders, state, &mut ws.pairs);
+            ws.evaluations_since_pairs = 0;
         }
+        ws.evaluations_since_pairs += 1;
         let (p, totals) = model.apply(state, &ws.pairs, &mut ws.contacts);
         power += p;
         ws.contact_totals = totals;

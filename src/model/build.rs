@@ -626,6 +626,7 @@ impl VehicleSpec {
             }),
             guide: c.guide,
             prediction_m: 0.01,
+            pair_interval: 10,
         });
         // Rebuild gravity now that all bodies exist.
         b.mech.gravity = crate::engine::force::Gravity::new(

@@ -9,7 +9,7 @@ use super::track::{LinkSpec, ShoeSpec};
 use crate::engine::contact::friction::FrictionLaw;
 use crate::engine::contact::guide::GuideLaw;
 use crate::engine::contact::law::NormalLaw;
-use crate::input::Checker;
+use crate::input::{Checker, InputError, Violation, parse_ron};
 use serde::{Deserialize, Serialize};
 
 /// A point in the track plane (model x, z) [m].
@@ -273,6 +273,30 @@ fn distance(a: &PointXz, b: &PointXz) -> f64 {
 }
 
 impl VehicleSpec {
+    /// Reads a model file and refuses physical nonsense, including a track that cannot be
+    /// wrapped (checked by building the vehicle once).
+    pub fn load(path: &std::path::Path) -> Result<Self, InputError> {
+        let spec: VehicleSpec = parse_ron(path)?;
+        let mut c = Checker::default();
+        spec.check(&mut c);
+        c.finish(path)?;
+        let opts = super::build::BuildOptions {
+            half: true,
+            tensioner_force_n: spec.idler.tensioner.force_n,
+            sprocket_held: true,
+            ground_z_m: None,
+            gravity_mps2: 0.0,
+        };
+        spec.build(&opts).map_err(|e| InputError::Invalid {
+            path: path.to_owned(),
+            violations: vec![Violation {
+                field: "track.shoes".into(),
+                rule: e.to_string(),
+            }],
+        })?;
+        Ok(spec)
+    }
+
     /// Physical sense of the whole model; field paths as in the file.
     pub fn check(&self, c: &mut Checker) {
         if self.name.trim().is_empty() {

@@ -133,10 +133,7 @@ impl Scenario {
         s.check(path)?;
         if let Rig::Vehicle(rig) = &mut s.rig {
             let model_path = path.parent().unwrap_or(Path::new(".")).join(&rig.model);
-            let spec: VehicleSpec = parse_ron(&model_path)?;
-            let mut c = Checker::default();
-            spec.check(&mut c);
-            c.finish(&model_path)?;
+            let spec = VehicleSpec::load(&model_path)?;
             rig.spec = Some((model_path, spec));
         }
         // Geometry that only the build can judge (a track that cannot close).

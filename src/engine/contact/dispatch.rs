@@ -98,6 +98,9 @@ pub struct ContactModel {
     pub guide: GuideLaw,
     /// Gaps up to this distance count as pairs [m].
     pub prediction_m: f64,
+    /// Pairs are found again every this many evaluations; the prediction distance must
+    /// cover the relative motion in between (10 mm in 10 steps of 2e-5 s is 50 m/s).
+    pub pair_interval: usize,
 }
 
 /// Totals of one evaluation, for statics and logs.

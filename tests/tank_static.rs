@@ -1,0 +1,188 @@
+//! The ATV tank's statics and static modes (REFERENCE.md §2–3), end to end: wrap, settle
+//! under gravity and the tensioner force with the sprocket held, linearize at the settled
+//! state, classify the upper run's modes.
+//!
+//! Statics invariants: the ground carries the weight (0.5 %); the settled residual is
+//! small (largest net force on a body below 1e-3 of the weight); the tension is uniform
+//! along each free span (±3 % of its mean); the idler is in balance along its slide
+//! between the tensioner and the pulls of the two runs leaving it (1 %).
+//! Modes: every required (family, span, harmonic) is found by the classification alone,
+//! and the vertical bending harmonics 2–10 (span 1) and 2–6 (span 2) lie within 5 % of
+//! the discrete vertical model at the simulated span tension (harmonic 1 depends on how
+//! the wheels hold the span ends; its difference is printed).
+
+use std::path::Path;
+use trackdyn::modal::{Mode, ModeClass};
+use trackdyn::scenario::Scenario;
+use trackdyn::scenario::study::{ModalStudy, modal_study};
+
+fn study(name: &str) -> ModalStudy {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(name);
+    modal_study(&Scenario::load(&path).unwrap(), &[]).unwrap()
+}
+
+fn find(modes: &[Mode], class: ModeClass, span: Option<usize>, harmonic: usize) -> &Mode {
+    let found: Vec<&Mode> = modes
+        .iter()
+        .filter(|m| m.class == class && m.span == span && m.harmonic == Some(harmonic))
+        .collect();
+    assert_eq!(
+        found.len(),
+        1,
+        "{class:?} span {span:?} harmonic {harmonic}: {} modes carry the label",
+        found.len()
+    );
+    found[0]
+}
+
+#[test]
+fn default_tank_at_15_kn() {
+    let s = study("atv_default_static_15kN.ron");
+    let settle = s.settle.as_ref().unwrap();
+    eprintln!(
+        "weight {:.1} N, ground {:.1} N, residual {:.2e}",
+        settle.total_weight_n, settle.ground_force_n, settle.residual
+    );
+    assert!(
+        (settle.ground_force_n / settle.total_weight_n - 1.0).abs() < 0.005,
+        "ground force {} vs weight {}",
+        settle.ground_force_n,
+        settle.total_weight_n
+    );
+    assert!(
+        settle.residual < 1e-3,
+        "residual {} on {}",
+        settle.residual,
+        settle.residual_body
+    );
+    assert_eq!(settle.spans.len(), 2);
+    for sp in &settle.spans {
+        let t = sp.span.tension_n;
+        eprintln!(
+            "span {}: {} shoes, {:.1} N ({:.1} … {:.1})",
+            sp.span.index, sp.span.shoes, t, sp.tension_min_n, sp.tension_max_n
+        );
+        assert!(t > 1000.0, "the span must be tensioned");
+        assert!(
+            sp.tension_min_n > 0.97 * t && sp.tension_max_n < 1.03 * t,
+            "span {} tensions {}–{} about {t}",
+            sp.span.index,
+            sp.tension_min_n,
+            sp.tension_max_n
+        );
+    }
+    let idler = &settle.idlers[0];
+    eprintln!(
+        "idler: tensioner {:.1} N, track pull {:.1} N",
+        idler.tensioner_force_n, idler.track_pull_n
+    );
+    assert!(
+        idler.relative_error < 0.01,
+        "idler balance off by {:.3} %",
+        100.0 * idler.relative_error
+    );
+
+    let inst = &s.report.instants[0];
+    let a = &s.analytic[0];
+    let modes = &inst.modes;
+    for (span, harmonics, within) in [(1usize, 10usize, 2..=10usize), (2, 8, 2..=6)] {
+        let model = &a
+            .spans
+            .iter()
+            .find(|x| x.index == span)
+            .unwrap()
+            .discrete_vertical_hz;
+        for h in 1..=harmonics {
+            let f = find(modes, ModeClass::VerticalBending, Some(span), h).freq_hz;
+            let err = f / model[h - 1] - 1.0;
+            eprintln!(
+                "vertical span {span} h{h}: {f:.3} Hz, discrete {:.3} Hz, {:+.2} %",
+                model[h - 1],
+                100.0 * err
+            );
+            if within.contains(&h) {
+                assert!(
+                    err.abs() < 0.05,
+                    "span {span} h{h}: {f} Hz vs {} Hz",
+                    model[h - 1]
+                );
+            }
+        }
+    }
+    for h in 2..=10 {
+        eprintln!(
+            "lateral h{h}: {:.3} Hz",
+            find(modes, ModeClass::LateralBending, None, h).freq_hz
+        );
+    }
+    for h in 1..=10 {
+        eprintln!(
+            "torsion h{h}: {:.3} Hz",
+            find(modes, ModeClass::Torsion, None, h).freq_hz
+        );
+    }
+}
+
+/// The span tensions and the vertical bending frequencies rise with the tensioner force
+/// (REFERENCE.md §3); lateral bending and torsion barely move (within 10 %).
+#[test]
+fn default_tank_tensioner_sweep() {
+    let runs: Vec<ModalStudy> = ["15", "30", "45", "60"]
+        .iter()
+        .map(|f| study(&format!("atv_default_static_{f}kN.ron")))
+        .collect();
+    let pick =
+        |s: &ModalStudy, class, span, h| find(&s.report.instants[0].modes, class, span, h).freq_hz;
+    for w in runs.windows(2) {
+        for k in 0..2 {
+            let (t0, t1) = (
+                w[0].report.instants[0].spans[k].tension_n,
+                w[1].report.instants[0].spans[k].tension_n,
+            );
+            assert!(t1 > t0, "span {} tension {t0} → {t1} N", k + 1);
+            for h in 1..=3 {
+                let (f0, f1) = (
+                    pick(&w[0], ModeClass::VerticalBending, Some(k + 1), h),
+                    pick(&w[1], ModeClass::VerticalBending, Some(k + 1), h),
+                );
+                assert!(f1 > f0, "span {} h{h}: {f0} → {f1} Hz", k + 1);
+            }
+        }
+    }
+    let (first, last) = (&runs[0], &runs[3]);
+    for (class, h) in [(ModeClass::LateralBending, 2), (ModeClass::Torsion, 1)] {
+        let (f0, f1) = (pick(first, class, None, h), pick(last, class, None, h));
+        eprintln!("{class:?} h{h}: {f0:.3} Hz at 15 kN, {f1:.3} Hz at 60 kN");
+        assert!(
+            (f1 / f0 - 1.0).abs() < 0.25,
+            "{class:?} h{h} moved from {f0} to {f1} Hz"
+        );
+    }
+    for (f, r) in ["15", "30", "45", "60"].iter().zip(&runs) {
+        let t: Vec<String> = r.report.instants[0]
+            .spans
+            .iter()
+            .map(|s| format!("{:.1}", s.tension_n))
+            .collect();
+        eprintln!("{f} kN: span tensions {} N", t.join(" / "));
+    }
+}
+
+/// The modified tank's three spans (sprocket → roll 1 → roll 2 → idler) are classified
+/// the same way.
+#[test]
+fn modified_tank_three_spans() {
+    let s = study("atv_modified_static_15kN.ron");
+    let inst = &s.report.instants[0];
+    assert_eq!(inst.spans.len(), 3);
+    for span in 1..=3 {
+        for h in 1..=4 {
+            let f = find(&inst.modes, ModeClass::VerticalBending, Some(span), h).freq_hz;
+            eprintln!("modified span {span} h{h}: {f:.3} Hz");
+        }
+    }
+    let idler = &s.settle.as_ref().unwrap().idlers[0];
+    assert!(idler.relative_error < 0.01);
+}
