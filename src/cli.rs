@@ -190,6 +190,7 @@ fn modal_table(study: &ModalStudy) -> String {
             "model",
             "model [Hz]",
             "diff [%]",
+            "string [Hz]",
         ]);
         for m in &inst.modes {
             let opt = |v: Option<usize>| v.map_or("-".to_string(), |v| v.to_string());
@@ -202,6 +203,15 @@ fn modal_table(study: &ModalStudy) -> String {
                 ),
                 None => ("-".into(), "-".into(), "-".into()),
             };
+            let string_hz = match (m.class, m.harmonic) {
+                (ModeClass::VerticalBending, Some(h)) => analytic
+                    .spans
+                    .iter()
+                    .find(|s| Some(s.index) == m.span)
+                    .and_then(|s| s.string_hz.get(h - 1))
+                    .map_or("-".into(), |f| format!("{f:.3}")),
+                _ => "-".into(),
+            };
             t.row([
                 m.index.to_string(),
                 format!("{:.3}", m.freq_hz),
@@ -213,6 +223,7 @@ fn modal_table(study: &ModalStudy) -> String {
                 model,
                 model_hz,
                 diff,
+                string_hz,
             ]);
         }
         out += &format!("{t}\n");

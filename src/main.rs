@@ -6,8 +6,6 @@ mod cli;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    // One case is one thread: deterministic eigen-solutions whatever the machine.
-    faer::set_global_parallelism(faer::Par::Seq);
     match cli::run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

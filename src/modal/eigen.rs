@@ -14,8 +14,8 @@ pub struct EigenSolution {
 #[error("the eigen-solution did not converge ({0:?})")]
 pub struct EigenError(faer::linalg::evd::EvdError);
 
-/// Solves `A v = λ v`. Uses faer's global parallelism, which `main` sets to sequential
-/// for deterministic output.
+/// Solves `A v = λ v`, sequentially (faer is built without its rayon feature), so the
+/// result is bit-identical whatever the machine's thread count.
 pub fn solve(a: &DMatrix<f64>) -> Result<EigenSolution, EigenError> {
     let n = a.nrows();
     let m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
