@@ -85,7 +85,11 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
     apply_all(&mech.loads, state, &mut ws.loads, &mut power);
     apply_all(&mech.tensioners, state, &mut ws.tensioners, &mut power);
     if let (Some(model), Some(finder)) = (&mech.contact, &mut ws.pair_finder) {
-        if ws.refresh_pairs && ws.evaluations_since_pairs % model.pair_interval.max(1) == 0 {
+        if ws.refresh_pairs
+            && ws
+                .evaluations_since_pairs
+                .is_multiple_of(model.pair_interval.max(1))
+        {
             finder.find(&model.colliders, state, &mut ws.pairs);
             ws.evaluations_since_pairs = 0;
         }

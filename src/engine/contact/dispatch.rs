@@ -135,43 +135,6 @@ impl ContactModel {
         }
     }
 
-    /// Forces of the point `cp` between body 1 (the wheel, `None` for the ground) and
-    /// body 2 (the shoe), added to `out`.
-    fn apply_point(
-        state: &State,
-        body1: Option<BodyId>,
-        body2: BodyId,
-        cp: &ContactPoint,
-        law: &PairLaw,
-        out: &mut Wrenches,
-        totals: &mut ContactTotals,
-    ) -> (Power, Vec3) {
-        if cp.depth_m <= 0.0 {
-            return (Power::default(), Vec3::zeros());
-        }
-        let v_rel = material_velocity(state, Some(body2), &cp.point_m)
-            - material_velocity(state, body1, &cp.point_m);
-        let (approach, slip) = normal_and_slip(&cp.normal, &v_rel);
-        let normal = law.normal.force_n(cp.depth_m, approach);
-        let friction = law.friction.force_n(normal, &slip);
-        let f = normal * cp.normal + friction;
-        out.add_force_at(body2, f, cp.point_m - state.bodies[body2.0].position_m);
-        if let Some(b1) = body1 {
-            out.add_force_at(b1, -f, cp.point_m - state.bodies[b1.0].position_m);
-        }
-        let elastic = law.normal.force_n(cp.depth_m, 0.0);
-        totals.points += 1;
-        totals.energy_j += law.normal.energy_j(cp.depth_m);
-        let dissipated_w = (normal - elastic) * approach - friction.dot(&slip);
-        (
-            Power {
-                dissipated_w,
-                external_w: 0.0,
-            },
-            f,
-        )
-    }
-
     /// The guide horn of `shoe` against the flanges of `wheel` (axis `axis`, world).
     fn apply_guide(
         &self,
@@ -180,8 +143,8 @@ impl ContactModel {
         shoe: &ShoeContact,
         axis: &Vec3,
         engagement: f64,
-        out: &mut Wrenches,
-    ) -> Power {
+        sink: &mut Sink<'_>,
+    ) {
         let (w, s) = (&state.bodies[wheel.body.0], &state.bodies[shoe.body.0]);
         let offset = (s.position_m - w.position_m).dot(axis);
         let rate =
@@ -189,12 +152,10 @@ impl ContactModel {
         let lateral = self.guide.force_n(offset, rate, engagement);
         let damping = lateral - self.guide.force_n(offset, 0.0, engagement);
         let f = lateral * axis;
-        out.add_force_at(shoe.body, f, Vec3::zeros());
-        out.add_force_at(wheel.body, -f, s.position_m - w.position_m);
-        Power {
-            dissipated_w: -damping * rate,
-            external_w: 0.0,
-        }
+        sink.out.add_force_at(shoe.body, f, Vec3::zeros());
+        sink.out
+            .add_force_at(wheel.body, -f, s.position_m - w.position_m);
+        sink.power.dissipated_w -= damping * rate;
     }
 
     /// Adds the forces of the near `pairs` (shoe collider, wheel collider) and of the
@@ -206,8 +167,11 @@ impl ContactModel {
         out: &mut Wrenches,
     ) -> (Power, ContactTotals) {
         out.clear();
-        let mut power = Power::default();
-        let mut totals = ContactTotals::default();
+        let mut sink = Sink {
+            out,
+            power: Power::default(),
+            totals: ContactTotals::default(),
+        };
         for &(ci, cj) in pairs {
             let (Owner::Shoe(s), Owner::Wheel(w)) = (self.owners[ci], self.owners[cj]) else {
                 continue;
@@ -219,44 +183,19 @@ impl ContactModel {
             let a = world_point(state, shoe.body, &shoe.wheel_face_m[0]);
             let b = world_point(state, shoe.body, &shoe.wheel_face_m[1]);
             let cp = circle_segment(&wb.position_m, wheel.radius_m, &axis, &a, &b);
-            power += Self::apply_point(
-                state,
-                Some(wheel.body),
-                shoe.body,
-                &cp,
-                law,
-                out,
-                &mut totals,
-            )
-            .0;
+            sink.point(state, Some(wheel.body), shoe.body, &cp, law);
             if cp.depth_m > 0.0 {
-                power += self.apply_guide(
-                    state,
-                    wheel,
-                    shoe,
-                    &axis,
-                    step(cp.depth_m, 0.0, 0.0, law.normal.damping_ramp_m, 1.0),
-                    out,
-                );
+                let engagement = step(cp.depth_m, 0.0, 0.0, law.normal.damping_ramp_m, 1.0);
+                self.apply_guide(state, wheel, shoe, &axis, engagement, &mut sink);
             }
             if let Some(teeth) = &wheel.teeth {
                 let pin = world_point(state, shoe.body, &shoe.pin_m);
-                for centre in
-                    nearest_teeth(teeth, &(wb.orientation.inverse() * (pin - wb.position_m)))
-                {
+                let local = wb.orientation.inverse() * (pin - wb.position_m);
+                for centre in nearest_teeth(teeth, &local) {
                     let tooth = wb.position_m + wb.orientation * centre;
                     let cp =
                         circle_circle(&tooth, teeth.tooth_radius_m, &pin, shoe.pin_radius_m, &axis);
-                    power += Self::apply_point(
-                        state,
-                        Some(wheel.body),
-                        shoe.body,
-                        &cp,
-                        law,
-                        out,
-                        &mut totals,
-                    )
-                    .0;
+                    sink.point(state, Some(wheel.body), shoe.body, &cp, law);
                 }
             }
         }
@@ -265,21 +204,53 @@ impl ContactModel {
             for shoe in &self.shoes {
                 for p in &shoe.ground_points_m {
                     let cp = point_surface(&world_point(state, shoe.body, p), ground.height_m, &up);
-                    let (p, f) = Self::apply_point(
-                        state,
-                        None,
-                        shoe.body,
-                        &cp,
-                        &ground.law,
-                        out,
-                        &mut totals,
-                    );
-                    power += p;
-                    totals.ground_force_n += f.z;
+                    let f = sink.point(state, None, shoe.body, &cp, &ground.law);
+                    sink.totals.ground_force_n += f.z;
                 }
             }
         }
-        (power, totals)
+        (sink.power, sink.totals)
+    }
+}
+
+/// Where an evaluation's contact forces, power and totals go.
+struct Sink<'a> {
+    out: &'a mut Wrenches,
+    power: Power,
+    totals: ContactTotals,
+}
+
+impl Sink<'_> {
+    /// Forces of the point `cp` between body 1 (the wheel, `None` for the ground) and
+    /// body 2 (the shoe); returns the force on body 2.
+    fn point(
+        &mut self,
+        state: &State,
+        body1: Option<BodyId>,
+        body2: BodyId,
+        cp: &ContactPoint,
+        law: &PairLaw,
+    ) -> Vec3 {
+        if cp.depth_m <= 0.0 {
+            return Vec3::zeros();
+        }
+        let v_rel = material_velocity(state, Some(body2), &cp.point_m)
+            - material_velocity(state, body1, &cp.point_m);
+        let (approach, slip) = normal_and_slip(&cp.normal, &v_rel);
+        let normal = law.normal.force_n(cp.depth_m, approach);
+        let friction = law.friction.force_n(normal, &slip);
+        let f = normal * cp.normal + friction;
+        self.out
+            .add_force_at(body2, f, cp.point_m - state.bodies[body2.0].position_m);
+        if let Some(b1) = body1 {
+            self.out
+                .add_force_at(b1, -f, cp.point_m - state.bodies[b1.0].position_m);
+        }
+        let elastic = law.normal.force_n(cp.depth_m, 0.0);
+        self.totals.points += 1;
+        self.totals.energy_j += law.normal.energy_j(cp.depth_m);
+        self.power.dissipated_w += (normal - elastic) * approach - friction.dot(&slip);
+        f
     }
 }
 
