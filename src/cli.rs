@@ -38,6 +38,12 @@ enum Command {
         at: Vec<f64>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Mode indices (of the first instant) to animate into `--out`.
+        #[arg(long, value_delimiter = ',', requires = "out")]
+        animate: Vec<usize>,
+        /// MCAP file for the mode animations.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// The analytic chain models for a scenario's spans.
     Analytic {
@@ -48,6 +54,18 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
+    /// Run a scenario: settle, then simulate; writes DIR/<name>.mcap and DIR/<name>.summary.json.
+    Run {
+        scenario: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// No progress on stderr.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// List an MCAP log's channels, schemas, message counts and time range.
+    Inspect { log: PathBuf },
     /// Wrap the track and settle the vehicle to static equilibrium.
     Settle {
         scenario: PathBuf,
@@ -64,13 +82,21 @@ pub fn run() -> Result<()> {
             scenario,
             at,
             format,
-        } => modal(&scenario, &at, format),
+            animate,
+            out,
+        } => modal(&scenario, &at, format, &animate, out.as_deref()),
         Command::Analytic {
             file,
             tension_n,
             format,
         } => analytic(&file, tension_n, format),
         Command::Settle { scenario, format } => settle(&scenario, format),
+        Command::Run {
+            scenario,
+            out,
+            quiet,
+        } => run_scenario(&scenario, &out, quiet),
+        Command::Inspect { log } => inspect(&log),
         Command::Check { file } => check(&file),
     }
 }
@@ -91,12 +117,59 @@ fn check(path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Set by SIGINT/SIGTERM; the run loop stops at the next step and finishes its log.
+static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+fn run_scenario(path: &Path, out: &Path, quiet: bool) -> Result<()> {
+    let scenario = Scenario::load(path)?;
+    ctrlc::set_handler(|| STOP.store(true, std::sync::atomic::Ordering::Relaxed))?;
+    if !quiet {
+        eprintln!(
+            "running `{}` → {}",
+            scenario.name,
+            out.join(format!("{}.mcap", scenario.name)).display()
+        );
+    }
+    let (summary, _) = trackdyn::scenario::runner::run(&scenario, out, &STOP)?;
+    if !quiet {
+        eprintln!(
+            "{:?}: {} — {} steps of {:.3e} s in {:.2} s wall (real-time factor {:.3}, {:.0} steps/s); log {:.1} kB, {:.0} B per simulated s, writer {:.1} % of the wall time",
+            summary.status,
+            summary.message,
+            summary.steps,
+            summary.dt,
+            summary.wall_s,
+            summary.real_time_factor,
+            summary.steps as f64 / summary.wall_s.max(1e-9),
+            summary.log.file_bytes as f64 / 1e3,
+            summary.log.bytes_per_simulated_s,
+            100.0 * summary.log.writer_wall_s / summary.wall_s.max(1e-9)
+        );
+    }
+    match summary.status {
+        trackdyn::scenario::runner::Status::Completed => Ok(()),
+        _ => Err(anyhow::anyhow!("{}", summary.message)),
+    }
+}
+
+fn inspect(path: &Path) -> Result<()> {
+    let report = trackdyn::output::inspect::inspect(path)?;
+    print!("{report}");
+    Ok(())
+}
+
 fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
     println!("{}", serde_json::to_string_pretty(value)?);
     Ok(())
 }
 
-fn modal(path: &Path, at: &[f64], format: Format) -> Result<()> {
+fn modal(
+    path: &Path,
+    at: &[f64],
+    format: Format,
+    animate: &[usize],
+    out: Option<&Path>,
+) -> Result<()> {
     let scenario = Scenario::load(path)?;
     if let Some(t) = at.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
         return Err(InputError::Invalid {
@@ -118,6 +191,36 @@ fn modal(path: &Path, at: &[f64], format: Format) -> Result<()> {
             t.t_s,
             t.linearize.as_secs_f64() * 1e3,
             t.eigen.as_secs_f64() * 1e3
+        );
+    }
+    if let Some(out) = out {
+        let modes = &study.report.instants[0].modes;
+        let chosen = animate
+            .iter()
+            .map(|&i| {
+                modes
+                    .iter()
+                    .find(|m| m.index == i)
+                    .ok_or_else(|| InputError::Invalid {
+                        path: path.to_owned(),
+                        violations: vec![Violation {
+                            field: "--animate".into(),
+                            rule: format!("no mode {i} (the listing has 0..{})", modes.len()),
+                        }],
+                    })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        trackdyn::output::animate::write(
+            out,
+            &study.prepared.mechanism,
+            &study.states[0],
+            &chosen,
+        )?;
+        eprintln!(
+            "animated {} modes into {} (largest translation {} m, one cycle per second)",
+            chosen.len(),
+            out.display(),
+            trackdyn::output::animate::AMPLITUDE_M
         );
     }
     match format {

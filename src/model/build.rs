@@ -37,6 +37,8 @@ pub struct BuildOptions {
 pub struct TrackSide {
     pub name: &'static str,
     pub sprocket: BodyId,
+    /// Bushing index of the sprocket's revolute (its pin torque is the drive's).
+    pub sprocket_joint: usize,
     pub idler: BodyId,
     pub arms: Vec<BodyId>,
     pub road_wheels: Vec<BodyId>,
@@ -184,6 +186,7 @@ impl Builder<'_> {
             body,
             kind,
             radius_m,
+            width_m,
             teeth,
         });
     }
@@ -209,7 +212,7 @@ impl Builder<'_> {
         } else {
             (0.0, 0.0)
         };
-        self.joint(
+        let sprocket_joint = self.joint(
             format!("{name}_sprocket_revolute"),
             hull,
             sprocket,
@@ -293,6 +296,10 @@ impl Builder<'_> {
         let id = &s.idler;
         let slide = id.slide_angle_deg.to_radians();
         let face = s.track.pad.wheel_face_offset_m;
+        // Shoes lie on a wheel as chords: with the pins on a circle of radius
+        // sqrt((r + face)² + (l/2)²) the middle of each shoe's wheel face just touches it.
+        let half_pitch = 0.5 * s.track.shoe.pitch_m;
+        let pin_circle = |r: f64| (r + face).hypot(half_pitch);
         let circle = |name: &str, c: &PointXz, r: f64| PinCircle {
             name: name.into(),
             centre_m: Vector2::new(c.x, c.z),
@@ -307,16 +314,16 @@ impl Builder<'_> {
             circles.push(circle(
                 &format!("support_roll_{}", k + 1),
                 p,
-                s.support_roll.radius_m + face,
+                pin_circle(s.support_roll.radius_m),
             ));
         }
         let idler_index = circles.len();
-        circles.push(circle("idler", &id.centre_m, id.wheel.radius_m + face));
+        circles.push(circle("idler", &id.centre_m, pin_circle(id.wheel.radius_m)));
         for (k, st) in s.stations.iter().enumerate() {
             circles.push(circle(
                 &format!("road_wheel_{}", k + 1),
                 &st.wheel_m,
-                rw.wheel.radius_m + face,
+                pin_circle(rw.wheel.radius_m),
             ));
         }
         let input = WrapInput {
@@ -454,6 +461,7 @@ impl Builder<'_> {
         Ok(TrackSide {
             name,
             sprocket,
+            sprocket_joint,
             idler,
             arms,
             road_wheels: wheels,
@@ -501,6 +509,7 @@ impl Builder<'_> {
             ],
             pin_m: Vec3::new(0.5 * l, 0.0, 0.0),
             pin_radius_m: pad.pin_radius_m,
+            width_m: pad.width_m,
             ground_points_m,
         });
     }

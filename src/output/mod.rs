@@ -1,6 +1,11 @@
 //! What trackdyn writes: the JSON shapes of CLI.md and their tables for people.
 
+pub mod animate;
+pub mod inspect;
+pub mod mcap_log;
 pub mod report;
+pub mod scene;
+pub mod signals;
 pub mod table;
 
 pub use report::{AnalyticReport, AnalyticSpan, InstantReport, ModalReport, SpanReport};

@@ -2,6 +2,7 @@
 //! step, and the analyses to run; plus the run loop that advances a mechanism in time.
 
 pub mod run;
+pub mod runner;
 pub mod settle;
 pub mod study;
 
@@ -66,6 +67,20 @@ fn yes() -> bool {
     true
 }
 
+/// What `trackdyn run` logs.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSection {
+    /// Samples per simulated second on every channel [Hz].
+    pub rate_hz: f64,
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        Self { rate_hz: 100.0 }
+    }
+}
+
 /// Static equilibrium by damped dynamic relaxation.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
@@ -122,6 +137,12 @@ pub struct Scenario {
     pub step_s: Option<f64>,
     #[serde(default)]
     pub settle: SettleSection,
+    /// Simulated time after the settle (a vehicle) or from the start (a rig) [s].
+    #[serde(default)]
+    pub duration_s: f64,
+    /// Logging of `trackdyn run`; a scenario without it cannot be run.
+    #[serde(default)]
+    pub output: Option<OutputSection>,
     #[serde(default)]
     pub modal: ModalSection,
 }
@@ -156,6 +177,10 @@ impl Scenario {
             }
         }
         c.positive("settle.duration_s", self.settle.duration_s);
+        c.non_negative("duration_s", self.duration_s);
+        if let Some(o) = &self.output {
+            c.positive("output.rate_hz", o.rate_hz);
+        }
         c.non_negative("settle.damping_per_s", self.settle.damping_per_s);
         c.non_negative("gravity_mps2", self.gravity_mps2);
         if let Some(dt) = self.step_s {

@@ -8,6 +8,10 @@ use crate::engine::{Integrator, Mechanism, State, Workspace};
 pub enum SimError {
     #[error("the state diverged at t = {t_s:.6} s (body `{body}` is no longer finite)")]
     Diverged { t_s: f64, body: String },
+    #[error("interrupted at t = {t_s:.6} s")]
+    Interrupted { t_s: f64 },
+    #[error("the log could not be written: {0}")]
+    Log(String),
 }
 
 /// Advances `state` to `t_end_s` (the last step may overshoot by less than one step),
@@ -25,12 +29,7 @@ pub fn advance(
     for _ in 0..steps {
         let p = integrator.step(mech, state, &mut ws);
         ledger.record(p, dt);
-        if let Some(i) = state.bodies.iter().position(|b| !b.is_finite()) {
-            return Err(SimError::Diverged {
-                t_s: state.t_s,
-                body: mech.bodies[i].name.clone(),
-            });
-        }
+        super::settle::check_finite(mech, state)?;
     }
     Ok(())
 }

@@ -11,6 +11,7 @@
 use super::SettleSection;
 use super::run::SimError;
 use super::study::{Prepared, span_report};
+use crate::engine::contact::geometry::circle_segment;
 use crate::engine::{
     BodyId, Integrator, Mechanism, SemiImplicitEuler, State, Vec3, Workspace, evaluate,
 };
@@ -48,7 +49,7 @@ pub struct SettledSpan {
 pub struct IdlerBalance {
     pub side: String,
     pub tensioner_force_n: f64,
-    /// The two runs' link tensions leaving the idler, projected on the slide [N].
+    /// The two runs' link forces leaving the idler, projected on the slide [N].
     pub track_pull_n: f64,
     pub upper_run_tension_n: f64,
     pub lower_run_tension_n: f64,
@@ -75,6 +76,61 @@ pub struct SettleReport {
     pub dt: f64,
 }
 
+/// First and last shoe (loop order) lying on the idler at `state`: the contiguous block of
+/// shoes whose wheel face is within 1 mm of its rim, around the shoes the wrap put there.
+fn idler_wrap(mech: &Mechanism, state: &State, side: &TrackSide) -> (usize, usize) {
+    let n = side.shoes.len();
+    let contact = mech.contact.as_ref().expect("a vehicle has contacts");
+    let idler = contact
+        .wheels
+        .iter()
+        .find(|w| w.body == side.idler)
+        .expect("the idler is a contact wheel");
+    let ib = &state.bodies[side.idler.0];
+    let on_idler = |k: usize| {
+        let shoe = &contact
+            .shoes
+            .iter()
+            .find(|s| s.body == side.shoes[k])
+            .expect("every shoe has contact data");
+        let b = &state.bodies[shoe.body.0];
+        let [a, c] = shoe.wheel_face_m.map(|p| b.position_m + b.orientation * p);
+        circle_segment(
+            &ib.position_m,
+            idler.radius_m,
+            &(ib.orientation * Vec3::y()),
+            &a,
+            &c,
+        )
+        .depth_m
+            > -1e-3
+    };
+    let circle = Some(1 + side.support_rolls.len()); // the wrap's circles: sprocket, rolls, idler, ...
+    let wrapped: Vec<usize> = (0..n)
+        .filter(|&k| side.wrap.shoes[k].on == circle)
+        .collect();
+    let seed = wrapped[wrapped.len() / 2];
+    let (mut first, mut last) = (seed, seed);
+    while on_idler((first + n - 1) % n) && (first + n - 1) % n != last {
+        first = (first + n - 1) % n;
+    }
+    while on_idler((last + 1) % n) && (last + 1) % n != first {
+        last = (last + 1) % n;
+    }
+    (first, last)
+}
+
+/// `Err(Diverged)` naming the first body whose state is no longer finite.
+pub fn check_finite(mech: &Mechanism, state: &State) -> Result<(), SimError> {
+    match state.bodies.iter().position(|b| !b.is_finite()) {
+        Some(i) => Err(SimError::Diverged {
+            t_s: state.t_s,
+            body: mech.bodies[i].name.clone(),
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Link tensions (`k·d_x` of each link) [N].
 fn tensions(mech: &Mechanism, state: &State, links: &[usize]) -> Vec<f64> {
     links
@@ -89,6 +145,17 @@ pub fn settle(
     p: &Prepared,
     section: &SettleSection,
 ) -> Result<(State, SettleReport), SimError> {
+    settle_observed(name, p, section, &mut |_, _| Ok(()))
+}
+
+/// [`settle`], calling `observe` after every step (a logger, an interrupt check); an error
+/// from it stops the relaxation.
+pub fn settle_observed(
+    name: &str,
+    p: &Prepared,
+    section: &SettleSection,
+    observe: &mut dyn FnMut(&State, &Workspace) -> Result<(), SimError>,
+) -> Result<(State, SettleReport), SimError> {
     let mech = &p.mechanism;
     let mut state = p.initial.clone();
     let mut ws = Workspace::new(mech);
@@ -97,16 +164,12 @@ pub fn settle(
     let keep = 1.0 - section.damping_per_s * p.dt_s;
     for _ in 0..steps {
         integ.step(mech, &mut state, &mut ws);
-        for (i, b) in state.bodies.iter_mut().enumerate() {
+        for b in state.bodies.iter_mut() {
             b.velocity_mps *= keep;
             b.angular_velocity_radps *= keep;
-            if !b.is_finite() {
-                return Err(SimError::Diverged {
-                    t_s: state.t_s,
-                    body: mech.bodies[i].name.clone(),
-                });
-            }
         }
+        check_finite(mech, &state)?;
+        observe(&state, &ws)?;
     }
     for b in &mut state.bodies {
         b.velocity_mps = Vec3::zeros();
@@ -170,7 +233,7 @@ fn hull_report(state: &State, hull: BodyId) -> HullReport {
     }
 }
 
-fn wheel_reports(
+pub fn wheel_reports(
     mech: &Mechanism,
     state: &State,
     ws: &Workspace,
@@ -211,15 +274,10 @@ fn settled_span(mech: &Mechanism, state: &State, span: &crate::modal::Span) -> S
 }
 
 /// The tensioner force against the pull of the two runs leaving the idler: the link
-/// that brings the upper run onto the idler and the one that takes the lower run off it,
-/// each pulling along its off-idler shoe's axis.
+/// that brings the upper run onto the idler and the one that takes the lower run off it.
 fn idler_balance(mech: &Mechanism, state: &State, side: &TrackSide) -> IdlerBalance {
-    let idler = Some(1 + side.support_rolls.len()); // circles: sprocket, rolls, idler, ...
-    let on: Vec<usize> = (0..side.shoes.len())
-        .filter(|&k| side.wrap.shoes[k].on == idler)
-        .collect();
     let n = side.shoes.len();
-    let (first, last) = (on[0], on[on.len() - 1]);
+    let (first, last) = idler_wrap(mech, state, side);
     let tensioner = &mech.tensioners[side.tensioner];
     let (_, force) = tensioner.stroke_and_force(state);
     let push = {
@@ -227,16 +285,20 @@ fn idler_balance(mech: &Mechanism, state: &State, side: &TrackSide) -> IdlerBala
         let h = &state.bodies[m.body.expect("the slide is on the hull").0];
         h.orientation * m.pose.rotation * Vec3::x()
     };
-    // Link k joins shoe k to shoe k+1; shoes' x axes point along the loop (upper run
-    // towards the idler, lower run away from it).
-    let pull = |link: usize, shoe: usize, sense: f64| {
-        let t = -mech.bushings[side.links[link]].response(state).force_n.x;
-        let axis = state.bodies[side.shoes[shoe].0].orientation * Vec3::x();
-        (t, t * (sense * axis).dot(&-push))
+    // The shoes on the idler and the idler are one free body along the slide: the
+    // tensioner, the two cut links and gravity (normal to a level slide) act on it. Link
+    // k joins shoe k (frame 1) to shoe k+1 (frame 2); its force on the wrapped shoe is
+    // taken whole (tension and shear).
+    let link_force_on = |link: usize, wrapped_is_frame2: bool| {
+        let b = &mech.bushings[side.links[link]];
+        let r = b.response(state);
+        let frame1 = &state.bodies[b.frame1.body.expect("links join shoes").0];
+        let f = frame1.orientation * b.frame1.pose.rotation * r.force_n;
+        (-r.force_n.x, if wrapped_is_frame2 { f } else { -f })
     };
-    let before = (first + n - 1) % n;
-    let (t_up, p_up) = pull(before, before, -1.0);
-    let (t_low, p_low) = pull(last, (last + 1) % n, 1.0);
+    let (t_up, f_up) = link_force_on((first + n - 1) % n, true);
+    let (t_low, f_low) = link_force_on(last, false);
+    let (p_up, p_low) = (-f_up.dot(&push), -f_low.dot(&push));
     let track_pull_n = p_up + p_low;
     IdlerBalance {
         side: side.name.to_string(),

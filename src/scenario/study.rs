@@ -190,6 +190,9 @@ pub struct ModalStudy {
     /// Per instant, the analytic models at that instant's span tensions.
     pub analytic: Vec<AnalyticReport>,
     pub settle: Option<SettleReport>,
+    /// The mechanism and the states it was linearized at, for mode animations.
+    pub prepared: Prepared,
+    pub states: Vec<State>,
 }
 
 /// Runs the modal study at `instants_s` after the start (empty: the scenario's instants,
@@ -209,7 +212,8 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
     let opts = scenario.modal.options();
     let mut integrator = SemiImplicitEuler { dt_s: p.dt_s };
     let mut ledger = Ledger::default();
-    let (mut reports, mut timings, mut analytic) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut reports, mut timings, mut analytic, mut states) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for t in instants {
         advance(&p.mechanism, &mut state, &mut integrator, &mut ledger, t)?;
         let result = modal::analyze(&p.mechanism, &state, &p.layout, &opts)?;
@@ -228,6 +232,7 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
             Rig::StraightChain(spec) => spec.analytic(spans[0].tension_n),
             Rig::Vehicle(rig) => vehicle_analytic(&rig.model().1, &spans, p.layout.run.shoes.len()),
         });
+        states.push(state.clone());
         reports.push(InstantReport {
             t: state.t_s,
             n_states: result.n_states,
@@ -243,5 +248,7 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
         timings,
         analytic,
         settle,
+        prepared: p,
+        states,
     })
 }

@@ -53,6 +53,8 @@ pub struct ShoeContact {
     /// The shoe's front pin (the rear one belongs to the shoe ahead).
     pub pin_m: Vec3,
     pub pin_radius_m: f64,
+    /// Width of the pad across the track [m].
+    pub width_m: f64,
     /// Sample points of the ground face.
     pub ground_points_m: Vec<Vec3>,
 }
@@ -64,6 +66,7 @@ pub struct WheelContact {
     pub kind: WheelKind,
     /// Radius of the surface the wheel faces roll on (the hub for a sprocket) [m].
     pub radius_m: f64,
+    pub width_m: f64,
     pub teeth: Option<Teeth>,
 }
 

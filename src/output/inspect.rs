@@ -1,0 +1,98 @@
+//! `trackdyn inspect`: what an MCAP log holds — channels with their schemas, message
+//! counts, time range, and one decoded sample of each JSON channel.
+
+use super::Table;
+use std::collections::BTreeMap;
+use std::fmt::Write;
+use std::path::Path;
+
+#[derive(Debug, thiserror::Error)]
+pub enum InspectError {
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: not a readable MCAP log: {source}")]
+    Mcap {
+        path: String,
+        source: mcap::McapError,
+    },
+}
+
+#[derive(Default)]
+struct Topic {
+    schema: String,
+    encoding: String,
+    count: u64,
+    first_ns: u64,
+    last_ns: u64,
+    sample: Option<String>,
+}
+
+/// The report for `path`.
+pub fn inspect(path: &Path) -> Result<String, InspectError> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| InspectError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    let mut topics: BTreeMap<String, Topic> = BTreeMap::new();
+    for message in mcap::MessageStream::new(&bytes).map_err(|source| InspectError::Mcap {
+        path: name.clone(),
+        source,
+    })? {
+        let m = message.map_err(|source| InspectError::Mcap {
+            path: name.clone(),
+            source,
+        })?;
+        let t = topics.entry(m.channel.topic.clone()).or_default();
+        if t.count == 0 {
+            t.schema = m
+                .channel
+                .schema
+                .as_ref()
+                .map_or("-".into(), |s| s.name.clone());
+            t.encoding = m.channel.message_encoding.clone();
+            t.first_ns = m.log_time;
+            if t.encoding == "json" {
+                t.sample = Some(String::from_utf8_lossy(&m.data).into_owned());
+            }
+        }
+        t.count += 1;
+        t.last_ns = m.log_time;
+    }
+    let finished = mcap::Summary::read(&bytes).ok().flatten().is_some();
+    let mut out = format!(
+        "{name}: {} bytes, {}\n\n",
+        bytes.len(),
+        if finished {
+            "finished (summary and footer present)"
+        } else {
+            "NOT finished (no summary)"
+        }
+    );
+    let mut table = Table::new([
+        "topic",
+        "schema",
+        "encoding",
+        "messages",
+        "first [s]",
+        "last [s]",
+    ]);
+    for (topic, t) in &topics {
+        table.row([
+            topic.clone(),
+            t.schema.clone(),
+            t.encoding.clone(),
+            t.count.to_string(),
+            format!("{:.3}", t.first_ns as f64 * 1e-9),
+            format!("{:.3}", t.last_ns as f64 * 1e-9),
+        ]);
+    }
+    let _ = write!(out, "{table}");
+    for (topic, t) in topics.iter().filter(|(_, t)| t.sample.is_some()) {
+        let _ = write!(out, "\n{topic}:\n  {}\n", t.sample.as_deref().unwrap_or(""));
+    }
+    Ok(out)
+}

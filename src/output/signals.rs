@@ -1,0 +1,139 @@
+//! The JSON plot channels of CLI.md and their JSON Schemas: `/vehicle/hull`, `/drive`,
+//! `/track/spans`, `/wheels`, `/run`. Every field a schema lists is required, so a
+//! reader can rely on it (Foxglove's own schemas do the same).
+
+use crate::engine::energy::Energy;
+use crate::engine::{BodyState, Vec3};
+use serde_json::{Value, json};
+
+const DRAFT: &str = "https://json-schema.org/draft/2020-12/schema";
+
+fn number() -> Value {
+    json!({"type": "number"})
+}
+
+fn xyz() -> Value {
+    json!({"type": "object", "properties": {"x": number(), "y": number(), "z": number()}, "required": ["x", "y", "z"]})
+}
+
+fn object(title: &str, properties: Value) -> Value {
+    let required: Vec<String> = properties
+        .as_object()
+        .map(|o| o.keys().cloned().collect())
+        .unwrap_or_default();
+    json!({"$schema": DRAFT, "title": title, "type": "object", "properties": properties, "required": required})
+}
+
+fn array_of(items: Value) -> Value {
+    json!({"type": "array", "items": items})
+}
+
+fn v(x: &Vec3) -> Value {
+    json!({"x": x.x, "y": x.y, "z": x.z})
+}
+
+/// `/vehicle/hull`: the hull's centre of mass in the world frame.
+pub fn hull_schema() -> Value {
+    object(
+        "trackdyn.Hull",
+        json!({"t": number(), "position": xyz(), "roll_rad": number(), "pitch_rad": number(), "yaw_rad": number(),
+               "velocity": xyz(), "acceleration": xyz()}),
+    )
+}
+
+pub fn hull(t_s: f64, b: &BodyState, acceleration: &Vec3) -> Value {
+    let (roll, pitch, yaw) = b.orientation.euler_angles();
+    json!({"t": t_s, "position": v(&b.position_m), "roll_rad": roll, "pitch_rad": pitch, "yaw_rad": yaw,
+           "velocity": v(&b.velocity_mps), "acceleration": v(acceleration)})
+}
+
+/// One sprocket on `/drive`.
+pub struct SprocketSignal {
+    pub side: String,
+    pub omega_radps: f64,
+    pub torque_nm: f64,
+}
+
+pub fn drive_schema() -> Value {
+    let sprocket = json!({"type": "object", "properties": {"side": {"type": "string"}, "omega_radps": number(), "torque_nm": number()},
+                          "required": ["side", "omega_radps", "torque_nm"]});
+    object(
+        "trackdyn.Drive",
+        json!({"t": number(), "target_speed_mps": number(), "speed_mps": number(), "sprockets": array_of(sprocket)}),
+    )
+}
+
+pub fn drive(
+    t_s: f64,
+    target_speed_mps: f64,
+    speed_mps: f64,
+    sprockets: &[SprocketSignal],
+) -> Value {
+    let s: Vec<Value> = sprockets
+        .iter()
+        .map(|s| json!({"side": s.side, "omega_radps": s.omega_radps, "torque_nm": s.torque_nm}))
+        .collect();
+    json!({"t": t_s, "target_speed_mps": target_speed_mps, "speed_mps": speed_mps, "sprockets": s})
+}
+
+pub fn spans_schema() -> Value {
+    let span = json!({"type": "object", "properties": {"index": {"type": "integer"}, "tension_n": number()}, "required": ["index", "tension_n"]});
+    let side = json!({"type": "object", "properties": {"side": {"type": "string"}, "spans": array_of(span)}, "required": ["side", "spans"]});
+    object(
+        "trackdyn.TrackSpans",
+        json!({"t": number(), "sides": array_of(side)}),
+    )
+}
+
+/// `/track/spans` from (side, [(span index, mean tension)]).
+pub fn spans(t_s: f64, sides: &[(String, Vec<(usize, f64)>)]) -> Value {
+    let s: Vec<Value> = sides
+        .iter()
+        .map(|(side, spans)| {
+            json!({"side": side, "spans": spans.iter().map(|(i, t)| json!({"index": i, "tension_n": t})).collect::<Vec<_>>()})
+        })
+        .collect();
+    json!({"t": t_s, "sides": s})
+}
+
+/// One road wheel on `/wheels`.
+pub struct WheelSignal {
+    pub name: String,
+    pub side: String,
+    pub normal_force_n: f64,
+    pub arm_angle_rad: f64,
+}
+
+pub fn wheels_schema() -> Value {
+    let wheel = json!({"type": "object", "properties": {"name": {"type": "string"}, "side": {"type": "string"},
+                       "normal_force_n": number(), "arm_angle_rad": number()},
+                       "required": ["name", "side", "normal_force_n", "arm_angle_rad"]});
+    object(
+        "trackdyn.Wheels",
+        json!({"t": number(), "wheels": array_of(wheel)}),
+    )
+}
+
+pub fn wheels(t_s: f64, wheels: &[WheelSignal]) -> Value {
+    let w: Vec<Value> = wheels
+        .iter()
+        .map(|w| json!({"name": w.name, "side": w.side, "normal_force_n": w.normal_force_n, "arm_angle_rad": w.arm_angle_rad}))
+        .collect();
+    json!({"t": t_s, "wheels": w})
+}
+
+pub fn run_schema() -> Value {
+    let energy = json!({"type": "object", "properties": {"kinetic_j": number(), "elastic_j": number(), "gravity_j": number(),
+                        "load_j": number(), "dissipated_j": number(), "external_work_j": number()},
+                        "required": ["kinetic_j", "elastic_j", "gravity_j", "load_j", "dissipated_j", "external_work_j"]});
+    object(
+        "trackdyn.Run",
+        json!({"t": number(), "step": {"type": "integer"}, "dt": number(), "phase": {"type": "string"}, "energy": energy}),
+    )
+}
+
+pub fn run(t_s: f64, step: u64, dt_s: f64, phase: &str, e: &Energy) -> Value {
+    json!({"t": t_s, "step": step, "dt": dt_s, "phase": phase,
+           "energy": {"kinetic_j": e.kinetic_j, "elastic_j": e.elastic_j, "gravity_j": e.gravity_j, "load_j": e.load_j,
+                      "dissipated_j": e.dissipated_j, "external_work_j": e.external_work_j}})
+}

@@ -1,0 +1,353 @@
+//! `trackdyn run`: settle (a vehicle), then simulate `duration_s`, logging everything to
+//! MCAP at the output rate; a summary JSON beside the log says how the run ended.
+//!
+//! Every exit path finishes the log: the normal end, a diverged state (the time and the
+//! body), a panic inside the simulation (caught, status `failed`) and an interrupt (the
+//! `stop` flag, set by SIGINT/SIGTERM: status `interrupted`). Nothing already computed is
+//! lost: the log holds every sample up to the stop, the summary the settle report if the
+//! settle finished.
+
+use super::run::SimError;
+use super::settle::{SettleReport, check_finite, settle_observed, wheel_reports};
+use super::study::{Prepared, span_report};
+use super::{Rig, Scenario};
+use crate::engine::energy::{Energy, Ledger};
+use crate::engine::{Integrator, SemiImplicitEuler, State, Vec3, Workspace};
+use crate::input::InputError;
+use crate::output::mcap_log::{Level, LogError, McapLog};
+use crate::output::{scene, signals};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// How a run ended (CLI.md `status`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Completed,
+    Diverged,
+    Interrupted,
+    Failed,
+}
+
+/// The log's size and the writer's cost.
+#[derive(Debug, Clone, Serialize)]
+pub struct LogStats {
+    pub file_bytes: u64,
+    pub payload_bytes: u64,
+    pub samples: u64,
+    /// Wall time spent building and writing messages [s].
+    pub writer_wall_s: f64,
+    pub bytes_per_simulated_s: f64,
+}
+
+/// `<name>.summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    pub scenario: String,
+    pub status: Status,
+    pub message: String,
+    /// Simulated time reached, the settle included [s].
+    pub t_end: f64,
+    pub steps: u64,
+    pub dt: f64,
+    pub wall_s: f64,
+    pub real_time_factor: f64,
+    pub mcap: PathBuf,
+    pub settle: Option<SettleReport>,
+    pub modal: Vec<crate::output::InstantReport>,
+    pub ride: Option<serde_json::Value>,
+    pub log: LogStats,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Input(#[from] InputError),
+    #[error(transparent)]
+    Log(#[from] LogError),
+    #[error("cannot write {path}: {source}")]
+    Summary {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+/// Writes the samples of a run.
+struct Logger<'a> {
+    p: &'a Prepared,
+    log: McapLog,
+    period_s: f64,
+    next_s: f64,
+    steps: u64,
+    samples: u64,
+    /// Time of the last sample written [s].
+    last_sample_s: f64,
+    writer: Duration,
+    ledger: Ledger,
+    stop: &'a AtomicBool,
+}
+
+impl Logger<'_> {
+    /// After each step: interrupt and divergence checks, then a sample if one is due.
+    fn observe(&mut self, state: &State, ws: &Workspace, phase: &str) -> Result<(), SimError> {
+        self.steps += 1;
+        self.ledger.record(ws.power, self.p.dt_s);
+        if self.stop.load(Ordering::Relaxed) {
+            return Err(SimError::Interrupted { t_s: state.t_s });
+        }
+        check_finite(&self.p.mechanism, state)?;
+        if state.t_s + 1e-12 >= self.next_s {
+            self.next_s += self.period_s;
+            let started = Instant::now();
+            self.sample(state, ws, phase)
+                .map_err(|e| SimError::Log(e.to_string()))?;
+            self.writer += started.elapsed();
+        }
+        Ok(())
+    }
+
+    fn sample(&mut self, state: &State, ws: &Workspace, phase: &str) -> Result<(), LogError> {
+        let (t, mech) = (state.t_s, &self.p.mechanism);
+        self.samples += 1;
+        self.last_sample_s = t;
+        self.log
+            .write_typed("/tf", t, &scene::frame_transforms(mech, state))?;
+        let energy = Energy::at(mech, state, &self.ledger);
+        self.log.write_json(
+            "/run",
+            "trackdyn.Run",
+            &signals::run_schema(),
+            t,
+            &signals::run(t, self.steps, self.p.dt_s, phase, &energy),
+        )?;
+        let Some(parts) = &self.p.vehicle else {
+            return Ok(());
+        };
+        let hull = &state.bodies[parts.hull.0];
+        self.log.write_json(
+            "/vehicle/hull",
+            "trackdyn.Hull",
+            &signals::hull_schema(),
+            t,
+            &signals::hull(t, hull, &ws.linear_acc[parts.hull.0]),
+        )?;
+        let sprockets: Vec<signals::SprocketSignal> = parts
+            .sides
+            .iter()
+            .map(|s| signals::SprocketSignal {
+                side: s.name.to_string(),
+                omega_radps: (state.bodies[s.sprocket.0].angular_velocity_world()
+                    - hull.angular_velocity_world())
+                .y,
+                torque_nm: mech.bushings[s.sprocket_joint].response(state).torque_nm.z,
+            })
+            .collect();
+        let speed = hull.velocity_mps.dot(&(hull.orientation * Vec3::x()));
+        self.log.write_json(
+            "/drive",
+            "trackdyn.Drive",
+            &signals::drive_schema(),
+            t,
+            &signals::drive(t, 0.0, speed, &sprockets),
+        )?;
+        let sides: Vec<(String, Vec<(usize, f64)>)> = parts
+            .sides
+            .iter()
+            .map(|s| {
+                let spans = s
+                    .layout
+                    .vertical_spans
+                    .iter()
+                    .map(|sp| (sp.index, span_report(mech, state, sp).tension_n))
+                    .collect();
+                (s.name.to_string(), spans)
+            })
+            .collect();
+        self.log.write_json(
+            "/track/spans",
+            "trackdyn.TrackSpans",
+            &signals::spans_schema(),
+            t,
+            &signals::spans(t, &sides),
+        )?;
+        let wheels: Vec<signals::WheelSignal> = parts
+            .sides
+            .iter()
+            .flat_map(|s| wheel_reports(mech, state, ws, s))
+            .map(|w| signals::WheelSignal {
+                name: w.name,
+                side: w.side,
+                normal_force_n: w.normal_force_n,
+                arm_angle_rad: w.arm_angle_rad,
+            })
+            .collect();
+        self.log.write_json(
+            "/wheels",
+            "trackdyn.Wheels",
+            &signals::wheels_schema(),
+            t,
+            &signals::wheels(t, &wheels),
+        )
+    }
+}
+
+/// Runs `scenario`, writing `out_dir/<name>.mcap` and `out_dir/<name>.summary.json`;
+/// returns the summary and the last finite state (the one logged last on `/tf`).
+pub fn run(
+    scenario: &Scenario,
+    out_dir: &Path,
+    stop: &AtomicBool,
+) -> Result<(RunSummary, Option<State>), RunError> {
+    let output = scenario.output.clone().ok_or_else(|| InputError::Invalid {
+        path: PathBuf::from(&scenario.name),
+        violations: vec![crate::input::Violation {
+            field: "output".into(),
+            rule: "`trackdyn run` needs an output section, e.g. `output: (rate_hz: 100.0)`".into(),
+        }],
+    })?;
+    let p = scenario.prepare()?;
+    std::fs::create_dir_all(out_dir).map_err(|source| RunError::Summary {
+        path: out_dir.to_owned(),
+        source,
+    })?;
+    let mcap_path = out_dir.join(format!("{}.mcap", scenario.name));
+    let mut log = McapLog::create(&mcap_path)?;
+    log.write_typed("/scene", 0.0, &scene::scene(&p.mechanism, 0.0))?;
+    if let Rig::Vehicle(rig) = &scenario.rig {
+        let hull = p
+            .vehicle
+            .as_ref()
+            .map_or(Vec3::zeros(), |v| p.initial.bodies[v.hull.0].position_m);
+        log.write_typed("/road", 0.0, &scene::flat_road(rig.ground_z_m, &hull, 0.0))?;
+    }
+    log.log(
+        0.0,
+        Level::Info,
+        &format!(
+            "run of `{}` started: step {:.3e} s, output {} Hz",
+            scenario.name, p.dt_s, output.rate_hz
+        ),
+    )?;
+    let mut logger = Logger {
+        p: &p,
+        log,
+        period_s: 1.0 / output.rate_hz,
+        next_s: 0.0,
+        steps: 0,
+        samples: 0,
+        last_sample_s: f64::NEG_INFINITY,
+        writer: Duration::ZERO,
+        ledger: Ledger::default(),
+        stop,
+    };
+    let started = Instant::now();
+    let mut settle: Option<SettleReport> = None;
+    let mut t_end = 0.0;
+    let mut last: Option<State> = None;
+    let outcome =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| -> Result<(), SimError> {
+            let mut state = if p.vehicle.is_some() {
+                let (state, report) =
+                    settle_observed(&scenario.name, &p, &scenario.settle, &mut |s, ws| {
+                        logger.observe(s, ws, "settle")
+                    })?;
+                settle = Some(report);
+                state
+            } else {
+                p.initial.clone()
+            };
+            t_end = state.t_s;
+            let mut integ = SemiImplicitEuler { dt_s: p.dt_s };
+            let mut ws = Workspace::new(&p.mechanism);
+            let end = state.t_s + scenario.duration_s;
+            let result = (|| {
+                while state.t_s + 0.5 * p.dt_s < end {
+                    integ.step(&p.mechanism, &mut state, &mut ws);
+                    t_end = state.t_s;
+                    logger.observe(&state, &ws, "run")?;
+                }
+                Ok(())
+            })();
+            last = Some(state);
+            result
+        }));
+    let wall = started.elapsed().as_secs_f64();
+    let t_reached = (logger.steps as f64) * p.dt_s;
+    let (status, message) = match outcome {
+        Ok(Ok(())) => (
+            Status::Completed,
+            format!("completed {:.3} s of simulated time", t_end.max(t_reached)),
+        ),
+        Ok(Err(e @ SimError::Diverged { .. })) => (Status::Diverged, e.to_string()),
+        Ok(Err(e @ SimError::Interrupted { .. })) => (Status::Interrupted, e.to_string()),
+        Ok(Err(e)) => (Status::Failed, e.to_string()),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned());
+            (
+                Status::Failed,
+                format!(
+                    "the engine panicked: {}",
+                    what.unwrap_or_else(|| "unknown cause".into())
+                ),
+            )
+        }
+    };
+    let level = if status == Status::Completed {
+        Level::Info
+    } else {
+        Level::Error
+    };
+    // The final state closes every channel, unless it was just sampled or is not finite.
+    if let Some(state) = last
+        .as_ref()
+        .filter(|s| s.is_finite() && s.t_s > logger.last_sample_s)
+    {
+        let mut ws = Workspace::new(&p.mechanism);
+        crate::engine::evaluate(&p.mechanism, state, &mut ws);
+        logger.sample(state, &ws, "end")?;
+    }
+    // The stop reason goes to /log even if sampling failed; then the log is finished.
+    let (samples, writer_s, payload) = (
+        logger.samples,
+        logger.writer.as_secs_f64(),
+        logger.log.payload_bytes,
+    );
+    let mut log = logger.log;
+    let _ = log.log(t_reached, level, &message);
+    log.finish()?;
+    let file_bytes = std::fs::metadata(&mcap_path).map(|m| m.len()).unwrap_or(0);
+    let summary = RunSummary {
+        scenario: scenario.name.clone(),
+        status,
+        message,
+        t_end: t_reached,
+        steps: logger.steps,
+        dt: p.dt_s,
+        wall_s: wall,
+        real_time_factor: if wall > 0.0 { t_reached / wall } else { 0.0 },
+        mcap: mcap_path,
+        settle,
+        modal: Vec::new(),
+        ride: None,
+        log: LogStats {
+            file_bytes,
+            payload_bytes: payload,
+            samples,
+            writer_wall_s: writer_s,
+            bytes_per_simulated_s: if t_reached > 0.0 {
+                file_bytes as f64 / t_reached
+            } else {
+                0.0
+            },
+        },
+    };
+    let path = out_dir.join(format!("{}.summary.json", scenario.name));
+    let text = serde_json::to_string_pretty(&summary).expect("the summary serializes");
+    std::fs::write(&path, text).map_err(|source| RunError::Summary { path, source })?;
+    Ok((summary, last.filter(State::is_finite)))
+}
