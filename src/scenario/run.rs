@@ -6,7 +6,9 @@ use crate::engine::{Integrator, Mechanism, State, Workspace};
 /// Why a run stopped before its end.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
-    #[error("the state diverged at t = {t_s:.6} s (body `{body}` is no longer finite)")]
+    #[error(
+        "the state diverged at t = {t_s:.6} s (body `{body}` is no longer finite or faster than 1 km/s)"
+    )]
     Diverged { t_s: f64, body: String },
     #[error("interrupted at t = {t_s:.6} s")]
     Interrupted { t_s: f64 },

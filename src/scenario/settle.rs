@@ -120,9 +120,15 @@ fn idler_wrap(mech: &Mechanism, state: &State, side: &TrackSide) -> (usize, usiz
     (first, last)
 }
 
-/// `Err(Diverged)` naming the first body whose state is no longer finite.
+/// A body faster than this has blown up (a tracked vehicle's parts stay far below) [m/s].
+pub const DIVERGED_SPEED_MPS: f64 = 1e3;
+
+/// `Err(Diverged)` naming the first body whose state is no longer finite, or faster
+/// than [`DIVERGED_SPEED_MPS`].
 pub fn check_finite(mech: &Mechanism, state: &State) -> Result<(), SimError> {
-    match state.bodies.iter().position(|b| !b.is_finite()) {
+    let blown =
+        |b: &crate::engine::BodyState| !b.is_finite() || b.velocity_mps.norm() > DIVERGED_SPEED_MPS;
+    match state.bodies.iter().position(blown) {
         Some(i) => Err(SimError::Diverged {
             t_s: state.t_s,
             body: mech.bodies[i].name.clone(),
