@@ -335,16 +335,41 @@ fn modal_table(study: &ModalStudy) -> String {
 }
 
 fn analytic(path: &Path, tension_n: Option<f64>, format: Format) -> Result<()> {
-    let scenario = Scenario::load(path)?;
-    let report = analytic_study(&scenario, tension_n)?;
+    let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    let (name, report) = if trackdyn::input::top_level_name(&text) == Some("Vehicle") {
+        let spec = VehicleSpec::load(path)?;
+        let tension = tension_n.ok_or_else(|| InputError::Invalid {
+            path: path.to_owned(),
+            violations: vec![Violation {
+                field: "--tension-n".into(),
+                rule: "a model file has no settled tension: give --tension-n, or run analytic on a scenario".into(),
+            }],
+        })?;
+        (
+            spec.name.clone(),
+            trackdyn::scenario::study::model_analytic(&spec, tension),
+        )
+    } else {
+        let scenario = Scenario::load(path)?;
+        (scenario.name.clone(), analytic_study(&scenario, tension_n)?)
+    };
     if format == Format::Json {
         return print_json(&report);
     }
-    println!("{}: analytic chain models\n", scenario.name);
+    println!("{name}: analytic chain models\n");
     for s in &report.spans {
         println!(
-            "span {}: {} shoes, length {:.4} m, tension {:.1} N; string L = {:.4} m, mu = {:.3} kg/m",
-            s.index, s.shoes, s.length_m, s.tension_n, s.string_length_m, s.string_density_kg_per_m
+            "span {}: {} shoes (discrete model: {}), length {:.4} m, tension {:.1} N; string L = {:.4} m, mu = {:.3} kg/m",
+            s.index,
+            s.shoes,
+            s.model_shoes,
+            s.length_m,
+            s.tension_n,
+            s.string_length_m,
+            s.string_density_kg_per_m
         );
     }
     let mut cols: Vec<(String, &[f64])> = Vec::new();

@@ -206,3 +206,32 @@ fn settle_json_has_the_documented_shape() {
     assert_eq!(v["spans"][0]["from"], "sprocket");
     assert_eq!(v["tensioner_force_n"], 15000.0);
 }
+
+/// `analytic` on a model file needs a tension; with one it reports the model's spans.
+#[test]
+fn analytic_on_a_model_file() {
+    assert_eq!(
+        trackdyn(&["analytic", "models/atv_default_tank.ron"])
+            .status
+            .code(),
+        Some(2)
+    );
+    let out = trackdyn(&[
+        "analytic",
+        "models/atv_default_tank.ron",
+        "--tension-n",
+        "11850",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let spans = v["spans"].as_array().unwrap();
+    assert_eq!(spans.len(), 2, "sprocket → support roll → idler");
+    assert_eq!(spans[0]["tension_n"], 11850.0);
+    assert_eq!(spans[0]["shoes"], 18);
+}

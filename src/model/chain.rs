@@ -170,6 +170,7 @@ impl StraightChainSpec {
         let span = ChainSpan {
             index: 1,
             shoes: self.shoes,
+            model_shoes: self.shoes,
             length_m: self.held_length_m(),
             string_length_m: self.string_length_m(),
             tension_n,

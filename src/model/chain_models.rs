@@ -15,6 +15,8 @@ use crate::output::{AnalyticReport, AnalyticSpan};
 pub struct ChainSpan {
     pub index: usize,
     pub shoes: usize,
+    /// Shoes of the discrete vertical model of the span.
+    pub model_shoes: usize,
     pub length_m: f64,
     /// Length the string model uses (the rig's effective length, a vehicle's span length).
     pub string_length_m: f64,
@@ -94,6 +96,7 @@ impl ChainModels<'_> {
             .map(|s| AnalyticSpan {
                 index: s.index,
                 shoes: s.shoes,
+                model_shoes: s.model_shoes,
                 length_m: s.length_m,
                 tension_n: s.tension_n,
                 string_length_m: s.string_length_m,
@@ -105,7 +108,7 @@ impl ChainModels<'_> {
                     s.shoes.saturating_sub(1),
                 ),
                 discrete_vertical_hz: bending_branch(
-                    self.discrete_vertical(s.shoes, s.tension_n),
+                    self.discrete_vertical(s.model_shoes, s.tension_n),
                     s.shoes,
                 ),
             })

@@ -51,6 +51,8 @@ pub struct AnalyticReport {
 pub struct AnalyticSpan {
     pub index: usize,
     pub shoes: usize,
+    /// Shoes of its discrete vertical model (a vehicle span's effective length in shoes).
+    pub model_shoes: usize,
     pub length_m: f64,
     pub tension_n: f64,
     /// Length the string model uses (see the rig's docs) [m].

@@ -115,10 +115,11 @@ pub fn vehicle_analytic(
         .iter()
         .map(|s| ChainSpan {
             index: s.index,
+            shoes: s.shoes,
             // Pinned at its end shoes' centres, with the tension on their outer pins, the
             // discrete model bends like a string of (n − 1.5) pitches (see the straight
             // rig's string length): the shoe count whose effective length is the span's.
-            shoes: (s.length_m / spec.track.shoe.pitch_m + 1.5).round() as usize,
+            model_shoes: (s.length_m / spec.track.shoe.pitch_m + 1.5).round() as usize,
             length_m: s.length_m,
             string_length_m: s.length_m,
             tension_n: s.tension_n,
@@ -135,6 +136,29 @@ pub fn vehicle_analytic(
         link: &spec.track.link,
     }
     .report(&chain_spans, run_shoes, run_length, run_tension)
+}
+
+/// The analytic models of a model file's spans at its design position (half vehicle,
+/// the track wrapped), all at `tension_n`.
+pub fn model_analytic(spec: &VehicleSpec, tension_n: f64) -> AnalyticReport {
+    let opts = crate::model::build::BuildOptions {
+        half: true,
+        tensioner_force_n: spec.idler.tensioner.force_n,
+        sprocket_held: true,
+        ground_z_m: None,
+        gravity_mps2: 0.0,
+    };
+    let v = spec
+        .build(&opts)
+        .expect("VehicleSpec::load wrapped this model");
+    let layout = &v.parts.sides[0].layout;
+    let mut spans: Vec<SpanReport> = layout
+        .vertical_spans
+        .iter()
+        .map(|s| span_report(&v.mechanism, &v.initial, s))
+        .collect();
+    spans.iter_mut().for_each(|s| s.tension_n = tension_n);
+    vehicle_analytic(spec, &spans, layout.run.shoes.len())
 }
 
 /// Where the studies start: the rig's equilibrium, or the vehicle settled (with its
