@@ -1,5 +1,8 @@
-//! Contacts: compliant normal force law, regularized Coulomb friction and the pair
-//! geometry they are evaluated on.
+//! Contacts, in two stages (DESIGN.md): pair finding with rapier's collision pipeline
+//! ([`pairs`], the only file that touches rapier), and per-step evaluation of each pair on
+//! its exact geometry ([`dispatch`] by pair kind, [`geometry`]) with the compliant normal
+//! law ([`law`]), regularized Coulomb friction ([`friction`]) and the guide horns' lateral
+//! hold ([`guide`]).
 
 pub mod dispatch;
 pub mod friction;
