@@ -45,10 +45,10 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// The analytic chain models for a scenario's spans.
+    /// The analytic chain models for a scenario's or a model file's spans.
     Analytic {
         file: PathBuf,
-        /// Chain tension [N] (default: the scenario's).
+        /// Chain tension [N] (default: the scenario's, or the settled span tensions; required for a model file).
         #[arg(long = "tension-n")]
         tension_n: Option<f64>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
