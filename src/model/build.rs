@@ -32,6 +32,20 @@ pub struct BuildOptions {
     pub gravity_mps2: f64,
 }
 
+impl BuildOptions {
+    /// The model at its design position and nothing else: half vehicle, its own tensioner
+    /// force, sprocket held, no ground, no gravity (for checks and analytic spans).
+    pub fn design(spec: &VehicleSpec) -> Self {
+        Self {
+            half: true,
+            tensioner_force_n: spec.idler.tensioner.force_n,
+            sprocket_held: true,
+            ground_z_m: None,
+            gravity_mps2: 0.0,
+        }
+    }
+}
+
 /// The bodies and elements of one side.
 #[derive(Debug, Clone)]
 pub struct TrackSide {

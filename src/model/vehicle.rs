@@ -280,13 +280,7 @@ impl VehicleSpec {
         let mut c = Checker::default();
         spec.check(&mut c);
         c.finish(path)?;
-        let opts = super::build::BuildOptions {
-            half: true,
-            tensioner_force_n: spec.idler.tensioner.force_n,
-            sprocket_held: true,
-            ground_z_m: None,
-            gravity_mps2: 0.0,
-        };
+        let opts = super::build::BuildOptions::design(&spec);
         spec.build(&opts).map_err(|e| InputError::Invalid {
             path: path.to_owned(),
             violations: vec![Violation {

@@ -8,5 +8,7 @@ pub mod scene;
 pub mod signals;
 pub mod table;
 
-pub use report::{AnalyticReport, AnalyticSpan, InstantReport, ModalReport, SpanReport};
+pub use report::{
+    AnalyticReport, AnalyticSpan, InstantReport, ModalReport, SpanReport, WheelReport,
+};
 pub use table::Table;

@@ -62,3 +62,14 @@ pub struct AnalyticSpan {
     /// Discrete vertical MDOF, bending branch (the lowest `shoes − 1` modes).
     pub discrete_vertical_hz: Vec<f64>,
 }
+
+/// A road wheel's load and arm angle (the settle report and `/wheels`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WheelReport {
+    pub name: String,
+    pub side: String,
+    /// Vertical force of the track on the wheel [N].
+    pub normal_force_n: f64,
+    /// Arm angle below the horizontal [rad].
+    pub arm_angle_rad: f64,
+}

@@ -2,6 +2,7 @@
 //! `/track/spans`, `/wheels`, `/run`. Every field a schema lists is required, so a
 //! reader can rely on it (Foxglove's own schemas do the same).
 
+use super::WheelReport;
 use crate::engine::energy::Energy;
 use crate::engine::{BodyState, Vec3};
 use serde_json::{Value, json};
@@ -96,14 +97,6 @@ pub fn spans(t_s: f64, sides: &[(String, Vec<(usize, f64)>)]) -> Value {
     json!({"t": t_s, "sides": s})
 }
 
-/// One road wheel on `/wheels`.
-pub struct WheelSignal {
-    pub name: String,
-    pub side: String,
-    pub normal_force_n: f64,
-    pub arm_angle_rad: f64,
-}
-
 pub fn wheels_schema() -> Value {
     let wheel = json!({"type": "object", "properties": {"name": {"type": "string"}, "side": {"type": "string"},
                        "normal_force_n": number(), "arm_angle_rad": number()},
@@ -114,12 +107,8 @@ pub fn wheels_schema() -> Value {
     )
 }
 
-pub fn wheels(t_s: f64, wheels: &[WheelSignal]) -> Value {
-    let w: Vec<Value> = wheels
-        .iter()
-        .map(|w| json!({"name": w.name, "side": w.side, "normal_force_n": w.normal_force_n, "arm_angle_rad": w.arm_angle_rad}))
-        .collect();
-    json!({"t": t_s, "wheels": w})
+pub fn wheels(t_s: f64, wheels: &[WheelReport]) -> Value {
+    json!({"t": t_s, "wheels": wheels})
 }
 
 pub fn run_schema() -> Value {

@@ -157,8 +157,6 @@ impl Scenario {
             let spec = VehicleSpec::load(&model_path)?;
             rig.spec = Some((model_path, spec));
         }
-        // Geometry that only the build can judge (a track that cannot close).
-        s.prepare()?;
         Ok(s)
     }
 

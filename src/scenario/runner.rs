@@ -172,16 +172,10 @@ impl Logger<'_> {
             t,
             &signals::spans(t, &sides),
         )?;
-        let wheels: Vec<signals::WheelSignal> = parts
+        let wheels: Vec<_> = parts
             .sides
             .iter()
             .flat_map(|s| wheel_reports(mech, state, ws, s))
-            .map(|w| signals::WheelSignal {
-                name: w.name,
-                side: w.side,
-                normal_force_n: w.normal_force_n,
-                arm_angle_rad: w.arm_angle_rad,
-            })
             .collect();
         self.log.write_json(
             "/wheels",

@@ -10,29 +10,19 @@
 
 use super::SettleSection;
 use super::run::SimError;
-use super::study::{Prepared, span_report};
+use super::study::{Prepared, link_tensions, span_report};
 use crate::engine::contact::geometry::circle_segment;
 use crate::engine::{
     BodyId, Integrator, Mechanism, SemiImplicitEuler, State, Vec3, Workspace, evaluate,
 };
 use crate::model::build::TrackSide;
-use crate::output::SpanReport;
+use crate::output::{SpanReport, WheelReport};
 use serde::Serialize;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct HullReport {
     pub z_m: f64,
     pub pitch_rad: f64,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct WheelReport {
-    pub name: String,
-    pub side: String,
-    /// Vertical force of the track on the wheel [N].
-    pub normal_force_n: f64,
-    /// Arm angle below the horizontal [rad].
-    pub arm_angle_rad: f64,
 }
 
 /// A span's tension statistics over its links.
@@ -135,14 +125,6 @@ pub fn check_finite(mech: &Mechanism, state: &State) -> Result<(), SimError> {
         }),
         None => Ok(()),
     }
-}
-
-/// Link tensions (`k·d_x` of each link) [N].
-fn tensions(mech: &Mechanism, state: &State, links: &[usize]) -> Vec<f64> {
-    links
-        .iter()
-        .map(|&l| -mech.bushings[l].response(state).force_n.x)
-        .collect()
 }
 
 /// Relaxes `p` to static equilibrium; returns the settled state (at rest) and its report.
@@ -271,7 +253,7 @@ pub fn wheel_reports(
 }
 
 fn settled_span(mech: &Mechanism, state: &State, span: &crate::modal::Span) -> SettledSpan {
-    let t = tensions(mech, state, &span.links);
+    let t = link_tensions(mech, state, &span.links);
     SettledSpan {
         span: span_report(mech, state, span),
         tension_min_n: t.iter().copied().fold(f64::INFINITY, f64::min),

@@ -81,6 +81,14 @@ pub struct ModalTiming {
     pub eigen: Duration,
 }
 
+/// Tension (`k·d_x`, the axial link force) of each of `links` [N].
+pub fn link_tensions(mech: &Mechanism, state: &State, links: &[usize]) -> Vec<f64> {
+    links
+        .iter()
+        .map(|&l| -mech.bushings[l].response(state).force_n.x)
+        .collect()
+}
+
 /// Span length (between its wheel centres, else its end shoes' centres) and mean link
 /// tension at `state`.
 pub fn span_report(mech: &Mechanism, state: &State, span: &Span) -> SpanReport {
@@ -88,11 +96,7 @@ pub fn span_report(mech: &Mechanism, state: &State, span: &Span) -> SpanReport {
         .ends
         .unwrap_or([span.shoes[0], span.shoes[span.shoes.len() - 1]]);
     let length_m = (state.bodies[last.0].position_m - state.bodies[first.0].position_m).norm();
-    let tension_n = span
-        .links
-        .iter()
-        .map(|&l| -mech.bushings[l].response(state).force_n.x)
-        .sum::<f64>()
+    let tension_n = link_tensions(mech, state, &span.links).iter().sum::<f64>()
         / span.links.len().max(1) as f64;
     SpanReport {
         index: span.index,
@@ -141,13 +145,7 @@ pub fn vehicle_analytic(
 /// The analytic models of a model file's spans at its design position (half vehicle,
 /// the track wrapped), all at `tension_n`.
 pub fn model_analytic(spec: &VehicleSpec, tension_n: f64) -> AnalyticReport {
-    let opts = crate::model::build::BuildOptions {
-        half: true,
-        tensioner_force_n: spec.idler.tensioner.force_n,
-        sprocket_held: true,
-        ground_z_m: None,
-        gravity_mps2: 0.0,
-    };
+    let opts = crate::model::build::BuildOptions::design(spec);
     let v = spec
         .build(&opts)
         .expect("VehicleSpec::load wrapped this model");
