@@ -5,7 +5,7 @@ use super::contact::dispatch::ContactModel;
 use super::force::{Bushing, ConstantLoad, Gravity, Tensioner};
 use super::{Body, BodyId, Vec3};
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Mechanism {
     pub bodies: Vec<Body>,
     pub gravity: Gravity,

@@ -8,8 +8,9 @@
 
 use super::vehicle::{PointXz, ShoeCount, VehicleSpec, WheelSpec};
 use crate::engine::contact::dispatch::{
-    ContactModel, FlatGround, Owner, PairLaw, ShoeContact, Teeth, WheelContact, WheelKind,
+    ContactModel, Ground, Owner, PairLaw, ShoeContact, Teeth, WheelContact, WheelKind,
 };
+use crate::engine::contact::ground::Level;
 use crate::engine::contact::pairs::{Collider, Shape, Side as ColliderSide};
 use crate::engine::force::{Bushing, Tensioner};
 use crate::engine::{Body, BodyId, BodyState, Marker, Mat3, Mechanism, Pose, Quat, State, Vec3};
@@ -643,8 +644,8 @@ impl VehicleSpec {
             sprocket: pair(&c.shoe_sprocket),
             idler: pair(&c.shoe_idler),
             support_roll: pair(&c.shoe_support_roll),
-            ground: opts.ground_z_m.map(|z| FlatGround {
-                height_m: z,
+            ground: opts.ground_z_m.map(|z| Ground {
+                surface: std::sync::Arc::new(Level { height_m: z }),
                 law: pair(&c.shoe_ground),
             }),
             guide: c.guide,

@@ -11,12 +11,14 @@ use super::friction::FrictionLaw;
 use super::geometry::{
     ContactPoint, circle_circle, circle_segment, normal_and_slip, point_surface,
 };
+use super::ground::Surface;
 use super::guide::GuideLaw;
 use super::law::{NormalLaw, step};
 use super::pairs::Collider;
 use crate::engine::force::{Power, Wrenches};
 use crate::engine::{BodyId, State, Vec3};
 use std::f64::consts::TAU;
+use std::sync::Arc;
 
 /// Normal law and friction of a pair kind.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,10 +72,10 @@ pub struct WheelContact {
     pub teeth: Option<Teeth>,
 }
 
-/// Flat ground at a world height.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FlatGround {
-    pub height_m: f64,
+/// The ground and the law of shoes against it.
+#[derive(Debug, Clone)]
+pub struct Ground {
+    pub surface: Arc<dyn Surface>,
     pub law: PairLaw,
 }
 
@@ -85,7 +87,7 @@ pub enum Owner {
 }
 
 /// The contact model of a mechanism.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct ContactModel {
     pub shoes: Vec<ShoeContact>,
     pub wheels: Vec<WheelContact>,
@@ -96,7 +98,7 @@ pub struct ContactModel {
     pub sprocket: PairLaw,
     pub idler: PairLaw,
     pub support_roll: PairLaw,
-    pub ground: Option<FlatGround>,
+    pub ground: Option<Ground>,
     /// Lateral guidance of the shoes by the wheels they touch.
     pub guide: GuideLaw,
     /// Gaps up to this distance count as pairs [m].
@@ -203,10 +205,12 @@ impl ContactModel {
             }
         }
         if let Some(ground) = &self.ground {
-            let up = Vec3::z();
             for shoe in &self.shoes {
                 for p in &shoe.ground_points_m {
-                    let cp = point_surface(&world_point(state, shoe.body, p), ground.height_m, &up);
+                    let w = world_point(state, shoe.body, p);
+                    let (height, [gx, gy]) = ground.surface.height_and_gradient(w.x, w.y);
+                    let up = Vec3::new(-gx, -gy, 1.0).normalize();
+                    let cp = point_surface(&w, height, &up);
                     let f = sink.point(state, None, shoe.body, &cp, &ground.law);
                     sink.totals.ground_force_n += f.z;
                 }

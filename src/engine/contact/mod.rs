@@ -2,11 +2,12 @@
 //! ([`pairs`], the only file that touches rapier), and per-step evaluation of each pair on
 //! its exact geometry ([`dispatch`] by pair kind, [`geometry`]) with the compliant normal
 //! law ([`law`]), regularized Coulomb friction ([`friction`]) and the guide horns' lateral
-//! hold ([`guide`]).
+//! hold ([`guide`]). Shoes meet the ground ([`ground`]) at sample points of their faces.
 
 pub mod dispatch;
 pub mod friction;
 pub mod geometry;
+pub mod ground;
 pub mod guide;
 pub mod law;
 pub mod pairs;
