@@ -15,14 +15,18 @@ pub struct Workspace {
     pub bushings: Wrenches,
     pub loads: Wrenches,
     pub tensioners: Wrenches,
+    pub drives: Wrenches,
     pub contacts: Wrenches,
     pub total: Wrenches,
     /// Contact pair finding (rapier); `None` when the mechanism has no contact model.
     pub pair_finder: Option<PairFinder>,
     /// Near (shoe collider, wheel collider) pairs of the last pair finding.
     pub pairs: Vec<(usize, usize)>,
-    /// Find pairs again every `pair_interval` evaluations; cleared to freeze the contact
-    /// set (the linearization perturbs the state with the pairs of the nominal state).
+    /// Where each ground sample point stuck (contact state, like the pairs).
+    pub anchors: Vec<Option<Vec3>>,
+    /// Find pairs again every `pair_interval` evaluations and let the anchors follow the
+    /// state; cleared to freeze the contact state (the linearization perturbs the state
+    /// with the pairs and anchors of the nominal state).
     pub refresh_pairs: bool,
     /// Evaluations since the pairs were last found.
     pub evaluations_since_pairs: usize,
@@ -43,12 +47,14 @@ impl Workspace {
             bushings: Wrenches::zeros(n),
             loads: Wrenches::zeros(n),
             tensioners: Wrenches::zeros(n),
+            drives: Wrenches::zeros(n),
             contacts: Wrenches::zeros(n),
             pair_finder: mech
                 .contact
                 .as_ref()
                 .map(|c| PairFinder::new(&c.colliders, c.prediction_m)),
             pairs: Vec::new(),
+            anchors: vec![None; mech.contact.as_ref().map_or(0, |c| c.ground_points())],
             refresh_pairs: true,
             evaluations_since_pairs: 0,
             contact_totals: ContactTotals::default(),
@@ -84,6 +90,7 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
     apply_all(&mech.bushings, state, &mut ws.bushings, &mut power);
     apply_all(&mech.loads, state, &mut ws.loads, &mut power);
     apply_all(&mech.tensioners, state, &mut ws.tensioners, &mut power);
+    apply_all(&mech.drives, state, &mut ws.drives, &mut power);
     if let (Some(model), Some(finder)) = (&mech.contact, &mut ws.pair_finder) {
         if ws.refresh_pairs
             && ws
@@ -94,7 +101,13 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
             ws.evaluations_since_pairs = 0;
         }
         ws.evaluations_since_pairs += 1;
-        let (p, totals) = model.apply(state, &ws.pairs, &mut ws.contacts);
+        let (p, totals) = model.apply(
+            state,
+            &ws.pairs,
+            &mut ws.anchors,
+            ws.refresh_pairs,
+            &mut ws.contacts,
+        );
         power += p;
         ws.contact_totals = totals;
     }
@@ -105,6 +118,7 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
     ws.total.accumulate(&ws.bushings);
     ws.total.accumulate(&ws.loads);
     ws.total.accumulate(&ws.tensioners);
+    ws.total.accumulate(&ws.drives);
     if mech.contact.is_some() {
         ws.total.accumulate(&ws.contacts);
     }

@@ -2,7 +2,7 @@
 //! during a run — trackdyn's counterpart of MuJoCo's `mjModel`.
 
 use super::contact::dispatch::ContactModel;
-use super::force::{Bushing, ConstantLoad, Gravity, Tensioner};
+use super::force::{Bushing, ConstantLoad, DriveTorque, Gravity, Tensioner};
 use super::{Body, BodyId, Vec3};
 
 #[derive(Debug, Clone)]
@@ -12,6 +12,8 @@ pub struct Mechanism {
     pub bushings: Vec<Bushing>,
     pub loads: Vec<ConstantLoad>,
     pub tensioners: Vec<Tensioner>,
+    /// Controlled axle torques (the sprocket drives); their torques are set per step.
+    pub drives: Vec<DriveTorque>,
     pub contact: Option<ContactModel>,
 }
 
@@ -25,6 +27,7 @@ impl Mechanism {
             bushings: Vec::new(),
             loads: Vec::new(),
             tensioners: Vec::new(),
+            drives: Vec::new(),
             contact: None,
         }
     }

@@ -647,6 +647,7 @@ impl VehicleSpec {
             ground: opts.ground_z_m.map(|z| Ground {
                 surface: std::sync::Arc::new(Level { height_m: z }),
                 law: pair(&c.shoe_ground),
+                stick: c.shoe_ground.stick,
             }),
             guide: c.guide,
             prediction_m: 0.01,

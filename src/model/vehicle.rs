@@ -176,6 +176,10 @@ pub struct JointLockSpec {
 pub struct PairSpec {
     pub normal: NormalLaw,
     pub friction: FrictionLaw,
+    /// Elastic–plastic stiction (shoe–ground only): the sample points stick to where they
+    /// touched down, so the lower run does not creep under traction.
+    #[serde(default)]
+    pub stick: Option<crate::engine::contact::stick::StickLaw>,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]

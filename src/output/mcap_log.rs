@@ -167,6 +167,37 @@ impl McapLog {
         self.write_typed("/log", t_s, &m)
     }
 
+    /// Attaches a file (a road profile, a modal table) under `name`.
+    pub fn attach(
+        &mut self,
+        t_s: f64,
+        name: &str,
+        media_type: &str,
+        data: &[u8],
+    ) -> Result<(), LogError> {
+        self.writer.attach(&mcap::Attachment {
+            log_time: nanos(t_s),
+            create_time: nanos(t_s),
+            name: name.into(),
+            media_type: media_type.into(),
+            data: std::borrow::Cow::Borrowed(data),
+        })?;
+        Ok(())
+    }
+
+    /// A metadata record of string pairs.
+    pub fn metadata(
+        &mut self,
+        name: &str,
+        pairs: BTreeMap<String, String>,
+    ) -> Result<(), LogError> {
+        self.writer.write_metadata(&mcap::records::Metadata {
+            name: name.into(),
+            metadata: pairs,
+        })?;
+        Ok(())
+    }
+
     /// Writes the summary section and the footer; the file is complete after this.
     pub fn finish(mut self) -> Result<(), LogError> {
         self.writer.finish()?;

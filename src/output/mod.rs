@@ -2,6 +2,7 @@
 
 pub mod animate;
 pub mod inspect;
+pub mod log_read;
 pub mod mcap_log;
 pub mod report;
 pub mod scene;

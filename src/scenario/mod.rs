@@ -1,6 +1,8 @@
 //! Scenario files: what to build (a rig or, later, a vehicle), the physics switches, the
 //! step, and the analyses to run; plus the run loop that advances a mechanism in time.
 
+pub mod drive;
+pub mod ride;
 pub mod run;
 pub mod runner;
 pub mod settle;
@@ -42,6 +44,19 @@ pub enum SprocketHold {
     Free,
 }
 
+/// The tensioner during a ride.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+pub enum TensionerOnRide {
+    /// Held at its settled stroke by the model's joint-lock stiffness, carrying the
+    /// settled force: a grease-cylinder tensioner, set at rest, then rigid.
+    #[default]
+    Locked,
+    /// The constant force of the settle: the idler yields to the drive's pull on the
+    /// upper run (measured: at 3.7 kN·m of drive torque the hull lagged its chain by
+    /// 0.46 m/s, then surged ahead to 1.83 m/s at 1.48 m/s commanded).
+    Constant,
+}
+
 /// A vehicle scenario's choices about its model.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -58,6 +73,9 @@ pub struct VehicleRig {
     pub sprocket: SprocketHold,
     /// Flat ground height, model z [m].
     pub ground_z_m: f64,
+    /// What the tensioner does once a ride starts (after the settle).
+    #[serde(default)]
+    pub tensioner_on_ride: TensionerOnRide,
     /// The model and its path, read by [`Scenario::load`].
     #[serde(skip)]
     pub spec: Option<(PathBuf, VehicleSpec)>,
@@ -71,13 +89,20 @@ fn yes() -> bool {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OutputSection {
-    /// Samples per simulated second on every channel [Hz].
+    /// Samples per simulated second of the poses (`/tf`) [Hz].
     pub rate_hz: f64,
+    /// Samples per simulated second of the JSON signals (hull, drive, spans, wheels,
+    /// run) [Hz]; default: `rate_hz`. Ride analysis wants more than the viewer: the
+    /// ISO 2631 weighting reaches 100 Hz.
+    pub signal_rate_hz: Option<f64>,
 }
 
 impl Default for OutputSection {
     fn default() -> Self {
-        Self { rate_hz: 100.0 }
+        Self {
+            rate_hz: 100.0,
+            signal_rate_hz: None,
+        }
     }
 }
 
@@ -145,6 +170,9 @@ pub struct Scenario {
     pub output: Option<OutputSection>,
     #[serde(default)]
     pub modal: ModalSection,
+    /// The drive of a ride after the settle; without it a vehicle stands parked.
+    #[serde(default)]
+    pub drive: Option<drive::DriveSection>,
 }
 
 impl Scenario {
@@ -178,6 +206,9 @@ impl Scenario {
         c.non_negative("duration_s", self.duration_s);
         if let Some(o) = &self.output {
             c.positive("output.rate_hz", o.rate_hz);
+            if let Some(r) = o.signal_rate_hz {
+                c.positive("output.signal_rate_hz", r);
+            }
         }
         c.non_negative("settle.damping_per_s", self.settle.damping_per_s);
         c.non_negative("gravity_mps2", self.gravity_mps2);
@@ -187,6 +218,9 @@ impl Scenario {
         for (i, t) in self.modal.instants_s.iter().enumerate() {
             c.non_negative(&format!("modal.instants_s[{i}]"), *t);
         }
+        if let Some(d) = &self.drive {
+            d.check(&mut c, "drive");
+        }
         if let Some(f) = self.modal.max_freq_hz {
             c.positive("modal.max_freq_hz", f);
         }
@@ -195,6 +229,19 @@ impl Scenario {
 
     pub fn gravity_vector(&self) -> Vec3 {
         Vec3::new(0.0, 0.0, -self.gravity_mps2)
+    }
+}
+
+impl Scenario {
+    /// The ride from `state` (the settled vehicle), if the scenario drives.
+    pub fn ride(&self, p: &study::Prepared, state: &crate::engine::State) -> Option<ride::Ride> {
+        let (Rig::Vehicle(rig), Some(drive)) = (&self.rig, &self.drive) else {
+            return None;
+        };
+        let lock = &rig.model().1.joints;
+        let tensioner_lock = (rig.tensioner_on_ride == TensionerOnRide::Locked)
+            .then_some((lock.stiffness_n_per_m, lock.damping_ns_per_m));
+        Some(ride::Ride::new(p, drive, state, tensioner_lock))
     }
 }
 

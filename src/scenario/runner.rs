@@ -7,13 +7,15 @@
 //! lost: the log holds every sample up to the stop, the summary the settle report if the
 //! settle finished.
 
+use super::ride::Ride;
 use super::run::SimError;
 use super::settle::{SettleReport, check_finite, settle_observed, wheel_reports};
-use super::study::{Prepared, span_report};
+use super::study::{Prepared, modal_instant, span_report};
 use super::{Rig, Scenario};
 use crate::engine::energy::{Energy, Ledger};
 use crate::engine::{Integrator, SemiImplicitEuler, State, Vec3, Workspace};
 use crate::input::InputError;
+use crate::output::InstantReport;
 use crate::output::mcap_log::{Level, LogError, McapLog};
 use crate::output::{scene, signals};
 use serde::Serialize;
@@ -57,7 +59,7 @@ pub struct RunSummary {
     pub mcap: PathBuf,
     pub settle: Option<SettleReport>,
     pub modal: Vec<crate::output::InstantReport>,
-    pub ride: Option<serde_json::Value>,
+    pub ride: Option<RideMetrics>,
     pub log: LogStats,
 }
 
@@ -78,8 +80,12 @@ pub enum RunError {
 struct Logger<'a> {
     p: &'a Prepared,
     log: McapLog,
-    period_s: f64,
-    next_s: f64,
+    /// `/tf` sampling: period and next time [s].
+    pose_period_s: f64,
+    next_pose_s: f64,
+    /// JSON signal sampling: period and next time [s].
+    signal_period_s: f64,
+    next_signal_s: f64,
     steps: u64,
     samples: u64,
     /// Time of the last sample written [s].
@@ -87,33 +93,64 @@ struct Logger<'a> {
     writer: Duration,
     ledger: Ledger,
     stop: &'a AtomicBool,
+    /// The hull's samples during a ride, for the ride metrics.
+    ride_samples: Vec<RideSample>,
+}
+
+/// One output sample of a ride.
+#[derive(Debug, Clone, Copy)]
+pub struct RideSample {
+    pub t_s: f64,
+    pub accel_z_mps2: f64,
+    pub speed_mps: f64,
 }
 
 impl Logger<'_> {
     /// After each step: interrupt and divergence checks, then a sample if one is due.
-    fn observe(&mut self, state: &State, ws: &Workspace, phase: &str) -> Result<(), SimError> {
+    fn observe(
+        &mut self,
+        state: &State,
+        ws: &Workspace,
+        phase: &str,
+        ride: Option<&Ride>,
+    ) -> Result<(), SimError> {
         self.steps += 1;
         self.ledger.record(ws.power, self.p.dt_s);
         if self.stop.load(Ordering::Relaxed) {
             return Err(SimError::Interrupted { t_s: state.t_s });
         }
         check_finite(&self.p.mechanism, state)?;
-        if state.t_s + 1e-12 >= self.next_s {
-            self.next_s += self.period_s;
+        let t = state.t_s + 1e-12;
+        let poses = t >= self.next_pose_s;
+        if poses || t >= self.next_signal_s {
+            if poses {
+                self.next_pose_s += self.pose_period_s;
+            }
+            self.next_signal_s += self.signal_period_s;
             let started = Instant::now();
-            self.sample(state, ws, phase)
+            self.sample(state, ws, phase, ride, poses)
                 .map_err(|e| SimError::Log(e.to_string()))?;
             self.writer += started.elapsed();
         }
         Ok(())
     }
 
-    fn sample(&mut self, state: &State, ws: &Workspace, phase: &str) -> Result<(), LogError> {
-        let (t, mech) = (state.t_s, &self.p.mechanism);
+    fn sample(
+        &mut self,
+        state: &State,
+        ws: &Workspace,
+        phase: &str,
+        ride: Option<&Ride>,
+        poses: bool,
+    ) -> Result<(), LogError> {
+        let t = state.t_s;
+        let mech = ride.map_or(&self.p.mechanism, |r| &r.mechanism);
         self.samples += 1;
         self.last_sample_s = t;
-        self.log
-            .write_typed("/tf", t, &scene::frame_transforms(mech, state))?;
+        if poses {
+            self.log
+                .write_typed("/tf", t, &scene::frame_transforms(mech, state))?;
+        }
         let energy = Energy::at(mech, state, &self.ledger);
         self.log.write_json(
             "/run",
@@ -126,31 +163,45 @@ impl Logger<'_> {
             return Ok(());
         };
         let hull = &state.bodies[parts.hull.0];
+        let acceleration = ws.linear_acc[parts.hull.0];
         self.log.write_json(
             "/vehicle/hull",
             "trackdyn.Hull",
             &signals::hull_schema(),
             t,
-            &signals::hull(t, hull, &ws.linear_acc[parts.hull.0]),
+            &signals::hull(t, hull, &acceleration),
         )?;
         let sprockets: Vec<signals::SprocketSignal> = parts
             .sides
             .iter()
-            .map(|s| signals::SprocketSignal {
+            .enumerate()
+            .map(|(k, s)| signals::SprocketSignal {
                 side: s.name.to_string(),
                 omega_radps: (state.bodies[s.sprocket.0].angular_velocity_world()
                     - hull.angular_velocity_world())
                 .y,
-                torque_nm: mech.bushings[s.sprocket_joint].response(state).torque_nm.z,
+                // The hold's pin torque while parked, the drive's on a ride (both about +y).
+                torque_nm: ride.map_or_else(
+                    || mech.bushings[s.sprocket_joint].response(state).torque_nm.z,
+                    |r| r.mechanism.drives[k].torque_nm,
+                ),
             })
             .collect();
         let speed = hull.velocity_mps.dot(&(hull.orientation * Vec3::x()));
+        let target = ride.map_or(0.0, |r| r.target_mps(state));
+        if ride.is_some() {
+            self.ride_samples.push(RideSample {
+                t_s: t,
+                accel_z_mps2: acceleration.z,
+                speed_mps: speed,
+            });
+        }
         self.log.write_json(
             "/drive",
             "trackdyn.Drive",
             &signals::drive_schema(),
             t,
-            &signals::drive(t, 0.0, speed, &sprockets),
+            &signals::drive(t, target, speed, &sprockets),
         )?;
         let sides: Vec<(String, Vec<(usize, f64)>)> = parts
             .sides
@@ -227,25 +278,30 @@ pub fn run(
     let mut logger = Logger {
         p: &p,
         log,
-        period_s: 1.0 / output.rate_hz,
-        next_s: 0.0,
+        pose_period_s: 1.0 / output.rate_hz,
+        next_pose_s: 0.0,
+        signal_period_s: 1.0 / output.signal_rate_hz.unwrap_or(output.rate_hz),
+        next_signal_s: 0.0,
         steps: 0,
         samples: 0,
         last_sample_s: f64::NEG_INFINITY,
         writer: Duration::ZERO,
         ledger: Ledger::default(),
         stop,
+        ride_samples: Vec::new(),
     };
     let started = Instant::now();
     let mut settle: Option<SettleReport> = None;
     let mut t_end = 0.0;
     let mut last: Option<State> = None;
+    let mut ride: Option<Ride> = None;
+    let mut modal: Vec<InstantReport> = Vec::new();
     let outcome =
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| -> Result<(), SimError> {
             let mut state = if p.vehicle.is_some() {
                 let (state, report) =
                     settle_observed(&scenario.name, &p, &scenario.settle, &mut |s, ws| {
-                        logger.observe(s, ws, "settle")
+                        logger.observe(s, ws, "settle", None)
                     })?;
                 settle = Some(report);
                 state
@@ -253,14 +309,42 @@ pub fn run(
                 p.initial.clone()
             };
             t_end = state.t_s;
+            ride = scenario.ride(&p, &state);
+            let phase = if ride.is_some() { "ride" } else { "run" };
             let mut integ = SemiImplicitEuler { dt_s: p.dt_s };
             let mut ws = Workspace::new(&p.mechanism);
-            let end = state.t_s + scenario.duration_s;
+            let (start, end) = (state.t_s, state.t_s + scenario.duration_s);
+            let mut instants = scenario.modal.instants_s.clone();
+            instants.sort_by(f64::total_cmp);
+            let mut instants = instants.into_iter().peekable();
             let result = (|| {
-                while state.t_s + 0.5 * p.dt_s < end {
-                    integ.step(&p.mechanism, &mut state, &mut ws);
+                loop {
+                    while let Some(t) = instants.next_if(|&t| start + t <= state.t_s + 0.5 * p.dt_s)
+                    {
+                        let mech = ride.as_ref().map_or(&p.mechanism, |r| &r.mechanism);
+                        match modal_instant(mech, &state, &p, &scenario.modal) {
+                            Ok(mut report) => {
+                                report.t = t;
+                                modal.push(report);
+                            }
+                            Err(e) => {
+                                let _ = logger.log.log(
+                                    state.t_s,
+                                    Level::Warning,
+                                    &format!("modal analysis at t = {t} s failed: {e}"),
+                                );
+                            }
+                        }
+                    }
+                    if state.t_s + 0.5 * p.dt_s >= end {
+                        break;
+                    }
+                    match &mut ride {
+                        Some(r) => r.step(&mut integ, &mut state, &mut ws),
+                        None => integ.step(&p.mechanism, &mut state, &mut ws),
+                    };
                     t_end = state.t_s;
-                    logger.observe(&state, &ws, "run")?;
+                    logger.observe(&state, &ws, phase, ride.as_ref())?;
                 }
                 Ok(())
             })();
@@ -301,9 +385,10 @@ pub fn run(
         .as_ref()
         .filter(|s| s.is_finite() && s.t_s > logger.last_sample_s)
     {
-        let mut ws = Workspace::new(&p.mechanism);
-        crate::engine::evaluate(&p.mechanism, state, &mut ws);
-        logger.sample(state, &ws, "end")?;
+        let mech = ride.as_ref().map_or(&p.mechanism, |r| &r.mechanism);
+        let mut ws = Workspace::new(mech);
+        crate::engine::evaluate(mech, state, &mut ws);
+        logger.sample(state, &ws, "end", ride.as_ref(), true)?;
     }
     // The stop reason goes to /log even if sampling failed; then the log is finished.
     let (samples, writer_s, payload) = (
@@ -311,6 +396,7 @@ pub fn run(
         logger.writer.as_secs_f64(),
         logger.log.payload_bytes,
     );
+    let logger_ride_samples = std::mem::take(&mut logger.ride_samples);
     let mut log = logger.log;
     let _ = log.log(t_reached, level, &message);
     log.finish()?;
@@ -326,8 +412,8 @@ pub fn run(
         real_time_factor: if wall > 0.0 { t_reached / wall } else { 0.0 },
         mcap: mcap_path,
         settle,
-        modal: Vec::new(),
-        ride: None,
+        modal,
+        ride: ride_metrics(&logger_ride_samples),
         log: LogStats {
             file_bytes,
             payload_bytes: payload,
@@ -344,4 +430,30 @@ pub fn run(
     let text = serde_json::to_string_pretty(&summary).expect("the summary serializes");
     std::fs::write(&path, text).map_err(|source| RunError::Summary { path, source })?;
     Ok((summary, last.filter(State::is_finite)))
+}
+
+/// CLI.md's `ride` block of the summary: the hull's vertical acceleration and speed over
+/// the ride.
+#[derive(Debug, Clone, Serialize)]
+pub struct RideMetrics {
+    pub accel_z_rms: f64,
+    pub mean_speed_mps: f64,
+    pub samples: usize,
+    pub duration_s: f64,
+}
+
+/// The metrics of a ride's samples; `None` without a ride.
+fn ride_metrics(samples: &[RideSample]) -> Option<RideMetrics> {
+    let n = samples.len();
+    if n == 0 {
+        return None;
+    }
+    let mean = |f: &dyn Fn(&RideSample) -> f64| samples.iter().map(f).sum::<f64>() / n as f64;
+    let mean_acc = mean(&|s| s.accel_z_mps2);
+    Some(RideMetrics {
+        accel_z_rms: mean(&|s| (s.accel_z_mps2 - mean_acc).powi(2)).sqrt(),
+        mean_speed_mps: mean(&|s| s.speed_mps),
+        samples: n,
+        duration_s: samples[n - 1].t_s - samples[0].t_s,
+    })
 }

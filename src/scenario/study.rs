@@ -236,31 +236,34 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
     let mut ledger = Ledger::default();
     let (mut reports, mut timings, mut analytic, mut states) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    // A ride drives to its instants; anything else stands (or swings) on its own.
+    let mut ride = scenario.ride(&p, &state);
     for t in instants {
-        advance(&p.mechanism, &mut state, &mut integrator, &mut ledger, t)?;
-        let result = modal::analyze(&p.mechanism, &state, &p.layout, &opts)?;
+        let mech = match &mut ride {
+            Some(r) => {
+                r.advance(&mut integrator, &mut state, &mut ledger, t)?;
+                &r.mechanism
+            }
+            None => {
+                advance(&p.mechanism, &mut state, &mut integrator, &mut ledger, t)?;
+                &p.mechanism
+            }
+        };
+        let result = modal::analyze(mech, &state, &p.layout, &opts)?;
         timings.push(ModalTiming {
             t_s: state.t_s,
             linearize: result.linearize_time,
             eigen: result.eigen_time,
         });
-        let spans: Vec<SpanReport> = p
-            .layout
-            .vertical_spans
-            .iter()
-            .map(|s| span_report(&p.mechanism, &state, s))
-            .collect();
+        let report = instant_report(mech, &state, &p, result);
         analytic.push(match &scenario.rig {
-            Rig::StraightChain(spec) => spec.analytic(spans[0].tension_n),
-            Rig::Vehicle(rig) => vehicle_analytic(&rig.model().1, &spans, p.layout.run.shoes.len()),
+            Rig::StraightChain(spec) => spec.analytic(report.spans[0].tension_n),
+            Rig::Vehicle(rig) => {
+                vehicle_analytic(&rig.model().1, &report.spans, p.layout.run.shoes.len())
+            }
         });
         states.push(state.clone());
-        reports.push(InstantReport {
-            t: state.t_s,
-            n_states: result.n_states,
-            modes: result.modes,
-            spans,
-        });
+        reports.push(report);
     }
     Ok(ModalStudy {
         report: ModalReport {
@@ -273,4 +276,36 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
         prepared: p,
         states,
     })
+}
+
+fn instant_report(
+    mech: &Mechanism,
+    state: &State,
+    p: &Prepared,
+    result: modal::ModalResult,
+) -> InstantReport {
+    let spans = p
+        .layout
+        .vertical_spans
+        .iter()
+        .map(|s| span_report(mech, state, s))
+        .collect();
+    InstantReport {
+        t: state.t_s,
+        n_states: result.n_states,
+        modes: result.modes,
+        spans,
+    }
+}
+
+/// The modes of `mech` linearized at `state` (a run's modal instant), with the span
+/// tensions there.
+pub fn modal_instant(
+    mech: &Mechanism,
+    state: &State,
+    p: &Prepared,
+    section: &super::ModalSection,
+) -> Result<InstantReport, modal::eigen::EigenError> {
+    let result = modal::analyze(mech, state, &p.layout, &section.options())?;
+    Ok(instant_report(mech, state, p, result))
 }

@@ -15,6 +15,7 @@ use super::ground::Surface;
 use super::guide::GuideLaw;
 use super::law::{NormalLaw, step};
 use super::pairs::Collider;
+use super::stick::StickLaw;
 use crate::engine::force::{Power, Wrenches};
 use crate::engine::{BodyId, State, Vec3};
 use std::f64::consts::TAU;
@@ -77,6 +78,8 @@ pub struct WheelContact {
 pub struct Ground {
     pub surface: Arc<dyn Surface>,
     pub law: PairLaw,
+    /// Sample points stick to the ground elastically; `None`: the regularized friction.
+    pub stick: Option<StickLaw>,
 }
 
 /// Who owns a collider.
@@ -163,12 +166,21 @@ impl ContactModel {
         sink.power.dissipated_w -= damping * rate;
     }
 
+    /// Number of ground sample points (the length of the anchor buffer).
+    pub fn ground_points(&self) -> usize {
+        self.shoes.iter().map(|s| s.ground_points_m.len()).sum()
+    }
+
     /// Adds the forces of the near `pairs` (shoe collider, wheel collider) and of the
-    /// ground to `out`.
+    /// ground to `out`. `anchors` (one per ground sample point, shoes in order) are where
+    /// sticking points touched down; with `evolve` they follow the state first (set on
+    /// touch-down, dragged when sliding, cleared on lift-off), else they stay frozen.
     pub fn apply(
         &self,
         state: &State,
         pairs: &[(usize, usize)],
+        anchors: &mut [Option<Vec3>],
+        evolve: bool,
         out: &mut Wrenches,
     ) -> (Power, ContactTotals) {
         out.clear();
@@ -205,15 +217,22 @@ impl ContactModel {
             }
         }
         if let Some(ground) = &self.ground {
-            for shoe in &self.shoes {
-                for p in &shoe.ground_points_m {
-                    let w = world_point(state, shoe.body, p);
-                    let (height, [gx, gy]) = ground.surface.height_and_gradient(w.x, w.y);
-                    let up = Vec3::new(-gx, -gy, 1.0).normalize();
-                    let cp = point_surface(&w, height, &up);
-                    let f = sink.point(state, None, shoe.body, &cp, &ground.law);
-                    sink.totals.ground_force_n += f.z;
-                }
+            let points = self
+                .shoes
+                .iter()
+                .flat_map(|shoe| shoe.ground_points_m.iter().map(move |p| (shoe.body, p)));
+            for ((body, p), anchor) in points.zip(anchors.iter_mut()) {
+                let w = world_point(state, body, p);
+                let (height, [gx, gy]) = ground.surface.height_and_gradient(w.x, w.y);
+                let up = Vec3::new(-gx, -gy, 1.0).normalize();
+                let cp = point_surface(&w, height, &up);
+                let f = match &ground.stick {
+                    None => sink.point(state, None, body, &cp, &ground.law),
+                    Some(stick) => {
+                        sink.stuck_point(state, body, &cp, &ground.law, stick, anchor, evolve)
+                    }
+                };
+                sink.totals.ground_force_n += f.z;
             }
         }
         (sink.power, sink.totals)
@@ -257,6 +276,60 @@ impl Sink<'_> {
         self.totals.points += 1;
         self.totals.energy_j += law.normal.energy_j(cp.depth_m);
         self.power.dissipated_w += (normal - elastic) * approach - friction.dot(&slip);
+        f
+    }
+}
+
+impl Sink<'_> {
+    /// Forces of the ground point `cp` on the shoe `body` with elastic–plastic stiction
+    /// to its `anchor`; returns the force on the shoe.
+    #[allow(clippy::too_many_arguments)]
+    fn stuck_point(
+        &mut self,
+        state: &State,
+        body: BodyId,
+        cp: &ContactPoint,
+        law: &PairLaw,
+        stick: &StickLaw,
+        anchor: &mut Option<Vec3>,
+        evolve: bool,
+    ) -> Vec3 {
+        if cp.depth_m <= 0.0 {
+            if evolve {
+                *anchor = None;
+            }
+            return Vec3::zeros();
+        }
+        let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
+        let v_rel = material_velocity(state, Some(body), &cp.point_m);
+        let (approach, slip) = normal_and_slip(&cp.normal, &v_rel);
+        let normal = law.normal.force_n(cp.depth_m, approach);
+        if evolve {
+            *anchor = Some(anchor.map_or(foot, |a| {
+                stick.drag(&law.friction, normal, &a, &foot, &cp.normal)
+            }));
+        }
+        let (friction, sliding, energy) = match anchor {
+            Some(a) => {
+                let (f, sliding) =
+                    stick.force_n(&law.friction, normal, a, &foot, &cp.normal, &slip);
+                (f, sliding, stick.energy_j(a, &foot, &cp.normal))
+            }
+            // Frozen before touch-down: no stretch yet, the damper alone.
+            None => (-stick.damping_ns_per_m * slip, false, 0.0),
+        };
+        let f = normal * cp.normal + friction;
+        self.out
+            .add_force_at(body, f, cp.point_m - state.bodies[body.0].position_m);
+        let elastic = law.normal.force_n(cp.depth_m, 0.0);
+        self.totals.points += 1;
+        self.totals.energy_j += law.normal.energy_j(cp.depth_m) + energy;
+        let tangential_loss = if sliding {
+            -friction.dot(&slip)
+        } else {
+            stick.damping_ns_per_m * slip.norm_squared()
+        };
+        self.power.dissipated_w += (normal - elastic) * approach + tangential_loss;
         f
     }
 }

@@ -2,7 +2,8 @@
 //! ([`pairs`], the only file that touches rapier), and per-step evaluation of each pair on
 //! its exact geometry ([`dispatch`] by pair kind, [`geometry`]) with the compliant normal
 //! law ([`law`]), regularized Coulomb friction ([`friction`]) and the guide horns' lateral
-//! hold ([`guide`]). Shoes meet the ground ([`ground`]) at sample points of their faces.
+//! hold ([`guide`]). Shoes meet the ground ([`ground`]) at sample points of their faces, which stick
+//! to it elastically ([`stick`]).
 
 pub mod dispatch;
 pub mod friction;
@@ -11,3 +12,4 @@ pub mod ground;
 pub mod guide;
 pub mod law;
 pub mod pairs;
+pub mod stick;

@@ -4,11 +4,13 @@
 
 pub mod bushing;
 pub mod constant_load;
+pub mod drive;
 pub mod gravity;
 pub mod tensioner;
 
 pub use bushing::{Bushing, BushingLaw};
 pub use constant_load::ConstantLoad;
+pub use drive::DriveTorque;
 pub use gravity::Gravity;
 pub use tensioner::Tensioner;
 

@@ -1,0 +1,128 @@
+//! Elastic–plastic stiction of a point on the ground: while it sticks, a tangential spring
+//! and damper to the ground point where it touched down (its anchor); when that force
+//! would pass the static limit `μs·N` the point slides at `μd·N` and the anchor is dragged
+//! so the spring carries `μd·N` (Cundall & Strack 1979's tangential spring, the history
+//! term of Chrono's SMC contact).
+//!
+//! Why not the regularized law of [`super::friction`] on the ground: it has no sticking
+//! state, so under the drive's traction and the rocking of the shoes the lower run creeps.
+//! Measured on the half tank at 1.478 m/s (meshing_flat): the run crept forward at
+//! 0.046 m/s with `v_s` = 0.2 m/s and 0.023 m/s with 0.1 m/s, the hull 3 % faster than its
+//! chain; a `v_s` small enough to hide that makes the damper too stiff for the step. An
+//! anchored point does not creep at all below the limit.
+//!
+//! Anchors are contact state, like the near pairs: they move with each evaluation of a
+//! running simulation and are frozen for the linearization (a sticking shoe is then held
+//! by the spring, a physical tangential stiffness).
+
+use super::friction::FrictionLaw;
+use crate::engine::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// The tangential spring and damper of a sticking point.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StickLaw {
+    /// Tangential stiffness per sample point [N/m].
+    pub stiffness_n_per_m: f64,
+    /// Tangential damping per sample point [N·s/m].
+    pub damping_ns_per_m: f64,
+}
+
+/// `v` without its component along the unit `normal`.
+fn tangential(v: &Vec3, normal: &Vec3) -> Vec3 {
+    v - normal * v.dot(normal)
+}
+
+impl StickLaw {
+    /// The anchor after the point reached `foot` (on the surface, normal `normal`) under
+    /// the normal force `normal_n`: kept while the spring stays within `μs·N`, else dragged
+    /// along the stretch until the spring carries `μd·N`.
+    pub fn drag(
+        &self,
+        friction: &FrictionLaw,
+        normal_n: f64,
+        anchor: &Vec3,
+        foot: &Vec3,
+        normal: &Vec3,
+    ) -> Vec3 {
+        let d = tangential(&(foot - anchor), normal);
+        let spring = self.stiffness_n_per_m * d.norm();
+        if spring <= friction.static_coefficient * normal_n.max(0.0) {
+            return *anchor;
+        }
+        foot - d * (friction.dynamic_coefficient * normal_n.max(0.0) / spring)
+    }
+
+    /// Tangential force [N] on a point at `foot` anchored at `anchor`, slipping at
+    /// `slip_mps` (tangential), under `normal_n`; the second value is whether it slides.
+    pub fn force_n(
+        &self,
+        friction: &FrictionLaw,
+        normal_n: f64,
+        anchor: &Vec3,
+        foot: &Vec3,
+        normal: &Vec3,
+        slip_mps: &Vec3,
+    ) -> (Vec3, bool) {
+        let n = normal_n.max(0.0);
+        let d = tangential(&(foot - anchor), normal);
+        let trial = -self.stiffness_n_per_m * d - self.damping_ns_per_m * slip_mps;
+        let size = trial.norm();
+        if size <= friction.static_coefficient * n {
+            (trial, false)
+        } else {
+            (trial * (friction.dynamic_coefficient * n / size), true)
+        }
+    }
+
+    /// Elastic energy of the spring at the stretch from `anchor` to `foot` [J].
+    pub fn energy_j(&self, anchor: &Vec3, foot: &Vec3, normal: &Vec3) -> f64 {
+        0.5 * self.stiffness_n_per_m * tangential(&(foot - anchor), normal).norm_squared()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FRICTION: FrictionLaw = FrictionLaw {
+        static_coefficient: 0.8,
+        dynamic_coefficient: 0.7,
+        stiction_velocity_mps: 0.2,
+        transition_velocity_mps: 0.4,
+    };
+    const LAW: StickLaw = StickLaw {
+        stiffness_n_per_m: 5.0e5,
+        damping_ns_per_m: 400.0,
+    };
+
+    /// Within the limit the point is a spring-damper to its anchor (exact to 1e-12 N) and
+    /// the anchor stays; the normal component of a stretch does not count.
+    #[test]
+    fn sticks_as_a_spring_damper_within_the_limit() {
+        let (a, n) = (Vec3::new(1.0, 2.0, 0.0), Vec3::z());
+        let foot = a + Vec3::new(4e-4, -3e-4, 0.0);
+        let slip = Vec3::new(0.01, 0.0, 0.0);
+        let (f, sliding) = LAW.force_n(&FRICTION, 1000.0, &a, &(foot + n * 1e-3), &n, &slip);
+        let expect = -5.0e5 * Vec3::new(4e-4, -3e-4, 0.0) - 400.0 * slip;
+        assert!(!sliding);
+        assert!((f - expect).norm() < 1e-12, "{f}");
+        assert_eq!(LAW.drag(&FRICTION, 1000.0, &a, &foot, &n), a);
+    }
+
+    /// Past μs·N the force is μd·N along the trial force and the dragged anchor leaves the
+    /// spring at μd·N (tolerance 1e-9 N).
+    #[test]
+    fn slides_at_the_dynamic_limit_and_drags_the_anchor() {
+        let (a, n, normal) = (Vec3::zeros(), Vec3::z(), 1000.0);
+        let foot = Vec3::new(0.01, 0.0, 0.0); // 5000 N of spring, limit 800 N
+        let (f, sliding) = LAW.force_n(&FRICTION, normal, &a, &foot, &n, &Vec3::zeros());
+        assert!(sliding);
+        assert!((f - Vec3::new(-700.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
+        let dragged = LAW.drag(&FRICTION, normal, &a, &foot, &n);
+        let spring = LAW.stiffness_n_per_m * (foot - dragged).norm();
+        assert!((spring - 700.0).abs() < 1e-9, "{spring}");
+        assert!(dragged.x > 0.0 && dragged.y == 0.0);
+    }
+}

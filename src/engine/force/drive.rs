@@ -1,0 +1,93 @@
+//! The drive: a torque about a wheel's axle between the wheel (the sprocket) and the body
+//! carrying it (the hull), set by a controller once per step and held over the step. The
+//! teeth pass it to the track; nothing here pushes the vehicle directly.
+
+use super::{ForceElement, Power, Wrenches};
+use crate::engine::{BodyId, State, Vec3};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveTorque {
+    pub name: String,
+    /// The body the reaction goes to (the hull).
+    pub carrier: BodyId,
+    pub wheel: BodyId,
+    /// The axle in the wheel's body frame (unit).
+    pub axis_body: Vec3,
+    /// Torque on the wheel about its axle, right-handed [N·m]; the carrier gets −τ.
+    pub torque_nm: f64,
+}
+
+impl DriveTorque {
+    /// The axle, world frame.
+    pub fn axis(&self, state: &State) -> Vec3 {
+        state.bodies[self.wheel.0].orientation * self.axis_body
+    }
+
+    /// Spin of the wheel relative to its carrier about the axle [rad/s].
+    pub fn relative_speed_radps(&self, state: &State) -> f64 {
+        let (w, c) = (&state.bodies[self.wheel.0], &state.bodies[self.carrier.0]);
+        (w.angular_velocity_world() - c.angular_velocity_world()).dot(&self.axis(state))
+    }
+}
+
+impl ForceElement for DriveTorque {
+    fn apply(&self, state: &State, out: &mut Wrenches) -> Power {
+        let t = self.torque_nm * self.axis(state);
+        out.add_torque(self.wheel, t);
+        out.add_torque(self.carrier, -t);
+        Power {
+            dissipated_w: 0.0,
+            external_w: self.torque_nm * self.relative_speed_radps(state),
+        }
+    }
+
+    /// A controlled torque stores nothing; its work is external.
+    fn potential_energy_j(&self, _state: &State) -> f64 {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::{BodyState, Quat};
+
+    fn spinning(omega: Vec3) -> BodyState {
+        BodyState {
+            position_m: Vec3::zeros(),
+            orientation: Quat::from_axis_angle(&Vec3::x_axis(), 0.3),
+            velocity_mps: Vec3::zeros(),
+            angular_velocity_radps: omega,
+        }
+    }
+
+    /// The pair of torques cancels (no net torque on the mechanism, to 1e-12 N·m), acts
+    /// along the wheel's axle in the world, and its power is τ·(ω_wheel − ω_carrier)·axle.
+    #[test]
+    fn torque_pair_and_power() {
+        let state = State {
+            t_s: 0.0,
+            bodies: vec![
+                spinning(Vec3::new(0.0, 0.5, 0.0)),
+                spinning(Vec3::new(0.1, 4.0, 0.2)),
+            ],
+        };
+        let d = DriveTorque {
+            name: "drive".into(),
+            carrier: BodyId(0),
+            wheel: BodyId(1),
+            axis_body: Vec3::y(),
+            torque_nm: 250.0,
+        };
+        let mut out = Wrenches::zeros(2);
+        let p = d.apply(&state, &mut out);
+        let axle = state.bodies[1].orientation * Vec3::y();
+        assert!((out.torque_nm[0] + out.torque_nm[1]).norm() < 1e-12);
+        assert!((out.torque_nm[1] - 250.0 * axle).norm() < 1e-12);
+        assert!(
+            (p.external_w - 250.0 * 3.5).abs() < 1e-9,
+            "{}",
+            p.external_w
+        );
+    }
+}

@@ -1,0 +1,111 @@
+//! The manoeuvre after the settle: the sprocket holds released, a drive torque on each
+//! sprocket set by its speed controller every step, the vehicle rolling over the road.
+
+use super::drive::{DriveSection, SpeedController};
+use super::run::SimError;
+use super::study::Prepared;
+use crate::engine::energy::Ledger;
+use crate::engine::force::{DriveTorque, Power};
+use crate::engine::{Integrator, Mechanism, State, Vec3, Workspace};
+
+/// A vehicle driven by its controllers; `mechanism` is the prepared one with the holds
+/// released and the drives added.
+#[derive(Debug, Clone)]
+pub struct Ride {
+    pub mechanism: Mechanism,
+    pub controllers: Vec<SpeedController>,
+    /// Simulated time at which the ride starts (ride time 0) [s].
+    pub t0_s: f64,
+}
+
+impl Ride {
+    /// The ride of a prepared vehicle starting from `state`. With `tensioner_lock`
+    /// (stiffness [N/m], damping [N·s/m]) each idler is held at its settled stroke by a
+    /// spring of that rate carrying the settled force: a grease-cylinder tensioner is set
+    /// at rest and then holds its length. Without it the constant force yields to the
+    /// drive: the tight upper run pulls the idler in and the track goes slack below.
+    pub fn new(
+        p: &Prepared,
+        drive: &DriveSection,
+        state: &State,
+        tensioner_lock: Option<(f64, f64)>,
+    ) -> Self {
+        let parts = p.vehicle.as_ref().expect("a ride needs a vehicle");
+        let mut mechanism = p.mechanism.clone();
+        let mut controllers = Vec::new();
+        for side in &parts.sides {
+            if let Some((k, c)) = tensioner_lock {
+                let t = &mut mechanism.tensioners[side.tensioner];
+                let (stroke, force) = t.stroke_and_force(state);
+                t.force_n = force;
+                t.free_stroke_m = stroke;
+                t.stiffness_n_per_m = k;
+                t.damping_ns_per_m = c;
+            }
+            let hold = &mut mechanism.bushings[side.sprocket_joint].law;
+            hold.rot_stiffness_nm_per_rad.z = 0.0;
+            hold.rot_damping_nms_per_rad.z = 0.0;
+            let d = DriveTorque {
+                name: format!("{}_drive", side.name),
+                carrier: parts.hull,
+                wheel: side.sprocket,
+                // The wheels' body y is the world's +y (left); forward travel spins it positive.
+                axis_body: Vec3::y(),
+                torque_nm: 0.0,
+            };
+            let speed = d.relative_speed_radps(state) * drive.effective_radius_m;
+            controllers.push(SpeedController::new(drive.clone(), speed));
+            mechanism.drives.push(d);
+        }
+        Self {
+            mechanism,
+            controllers,
+            t0_s: state.t_s,
+        }
+    }
+
+    /// Ride time of `state` [s].
+    pub fn time_s(&self, state: &State) -> f64 {
+        state.t_s - self.t0_s
+    }
+
+    /// Target speed now [m/s].
+    pub fn target_mps(&self, state: &State) -> f64 {
+        self.controllers
+            .first()
+            .map_or(0.0, |c| c.section.target_at(self.time_s(state)))
+    }
+
+    /// Samples the controllers at `state`, then advances it one step.
+    pub fn step(
+        &mut self,
+        integrator: &mut dyn Integrator,
+        state: &mut State,
+        ws: &mut Workspace,
+    ) -> Power {
+        let (t, dt) = (self.time_s(state), integrator.dt_s());
+        for (c, d) in self.controllers.iter_mut().zip(&mut self.mechanism.drives) {
+            d.torque_nm = c.update(t, dt, d.relative_speed_radps(state));
+        }
+        integrator.step(&self.mechanism, state, ws)
+    }
+
+    /// Rides on to simulated time `t_end_s` (as [`super::run::advance`]).
+    pub fn advance(
+        &mut self,
+        integrator: &mut dyn Integrator,
+        state: &mut State,
+        ledger: &mut Ledger,
+        t_end_s: f64,
+    ) -> Result<(), SimError> {
+        let mut ws = Workspace::new(&self.mechanism);
+        let dt = integrator.dt_s();
+        let steps = ((t_end_s - state.t_s) / dt - 1e-9).ceil().max(0.0) as u64;
+        for _ in 0..steps {
+            let p = self.step(integrator, state, &mut ws);
+            ledger.record(p, dt);
+            super::settle::check_finite(&self.mechanism, state)?;
+        }
+        Ok(())
+    }
+}
