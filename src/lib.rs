@@ -11,4 +11,5 @@ pub mod modal;
 pub mod model;
 pub mod output;
 pub mod scenario;
+pub mod signal;
 pub mod track;
