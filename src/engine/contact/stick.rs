@@ -97,7 +97,8 @@ mod tests {
         damping_ns_per_m: 400.0,
     };
 
-    /// Within the limit the point is a spring-damper to its anchor (exact to 1e-12 N) and
+    /// Within the limit the point is a spring-damper to its anchor (to 1e-9 N, the rounding
+    /// of a 5e5 N/m spring on coordinates near 1 m) and
     /// the anchor stays; the normal component of a stretch does not count.
     #[test]
     fn sticks_as_a_spring_damper_within_the_limit() {
@@ -107,7 +108,7 @@ mod tests {
         let (f, sliding) = LAW.force_n(&FRICTION, 1000.0, &a, &(foot + n * 1e-3), &n, &slip);
         let expect = -5.0e5 * Vec3::new(4e-4, -3e-4, 0.0) - 400.0 * slip;
         assert!(!sliding);
-        assert!((f - expect).norm() < 1e-12, "{f}");
+        assert!((f - expect).norm() < 1e-9, "{f}");
         assert_eq!(LAW.drag(&FRICTION, 1000.0, &a, &foot, &n), a);
     }
 
