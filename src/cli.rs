@@ -74,6 +74,40 @@ enum Command {
     },
     /// Validate a scenario or a vehicle model file.
     Check { file: PathBuf },
+    /// Welch PSD of a logged JSON signal (a dotted field path, e.g. acceleration.z).
+    Psd {
+        log: PathBuf,
+        #[arg(long)]
+        topic: String,
+        #[arg(long)]
+        field: String,
+        /// Segment length [s].
+        #[arg(long, default_value_t = 10.0)]
+        window: f64,
+        /// Overlap of consecutive segments, a fraction of a segment.
+        #[arg(long, default_value_t = 0.9)]
+        overlap: f64,
+        /// Analyse from this log time on [s] (default: the whole record).
+        #[arg(long)]
+        from: Option<f64>,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// Ride analysis of a run's log: RMS, ISO 2631 Wk-weighted RMS, PSD, road PSD, FRF, modal lines.
+    RideReport {
+        log: PathBuf,
+        /// Folder for the SVG plots (PSD, FRF with the modal lines, road PSD).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// PSD segment length [s] (the study: 10 s).
+        #[arg(long, default_value_t = 10.0)]
+        window: f64,
+        /// PSD segment overlap (the study: 0.9).
+        #[arg(long, default_value_t = 0.9)]
+        overlap: f64,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
 }
 
 pub fn run() -> Result<()> {
@@ -98,6 +132,22 @@ pub fn run() -> Result<()> {
         } => run_scenario(&scenario, &out, quiet),
         Command::Inspect { log } => inspect(&log),
         Command::Check { file } => check(&file),
+        Command::Psd {
+            log,
+            topic,
+            field,
+            window,
+            overlap,
+            from,
+            format,
+        } => psd(&log, &topic, &field, window, overlap, from, format),
+        Command::RideReport {
+            log,
+            plot,
+            window,
+            overlap,
+            format,
+        } => ride_report(&log, plot.as_deref(), window, overlap, format),
     }
 }
 
@@ -504,4 +554,194 @@ fn settle(path: &Path, format: Format) -> Result<()> {
     }
     print!("{i}");
     Ok(())
+}
+
+/// Bad analysis input (a window longer than the record, a negative overlap): exit 2.
+fn usage(field: &str, rule: String) -> InputError {
+    InputError::Invalid {
+        path: PathBuf::from("command line"),
+        violations: vec![Violation {
+            field: field.into(),
+            rule,
+        }],
+    }
+}
+
+/// `psd` in JSON.
+#[derive(serde::Serialize)]
+struct PsdReport {
+    log: String,
+    topic: String,
+    field: String,
+    from_s: f64,
+    to_s: f64,
+    sample_rate_hz: f64,
+    segment_s: f64,
+    overlap: f64,
+    mean: f64,
+    rms: f64,
+    rms_psd: f64,
+    peaks: Vec<trackdyn::signal::welch::Peak>,
+    freq_hz: Vec<f64>,
+    density: Vec<f64>,
+}
+
+fn psd(
+    path: &Path,
+    topic: &str,
+    field: &str,
+    window_s: f64,
+    overlap: f64,
+    from: Option<f64>,
+    format: Format,
+) -> Result<()> {
+    use trackdyn::signal::{self, WelchOptions};
+    let log = trackdyn::output::log_read::Log::open(path)?;
+    let mut series = log.series(topic, field)?;
+    if let Some(t) = from {
+        series = series.from(t);
+    }
+    let n = series.values.len();
+    if n < 4 {
+        return Err(usage("--from", format!("only {n} samples to analyse")).into());
+    }
+    let fs = series.rate_hz();
+    let opts = WelchOptions::from_seconds(window_s, overlap, fs)
+        .map_err(|e| usage("--window/--overlap", e.to_string()))?;
+    let mean = signal::mean(&series.values)?;
+    let centred: Vec<f64> = series.values.iter().map(|v| v - mean).collect();
+    let spectrum = signal::welch(&centred, fs, &opts)?;
+    let report = PsdReport {
+        log: path.display().to_string(),
+        topic: topic.into(),
+        field: field.into(),
+        from_s: series.t_s[0],
+        to_s: series.t_s[n - 1],
+        sample_rate_hz: fs,
+        segment_s: opts.segment_len.min(n) as f64 / fs,
+        overlap,
+        mean,
+        rms: signal::rms(&centred)?,
+        rms_psd: spectrum.rms(),
+        peaks: spectrum.peaks(0.0, 8),
+        freq_hz: spectrum.freq_hz,
+        density: spectrum.density,
+    };
+    if format == Format::Json {
+        return print_json(&report);
+    }
+    println!(
+        "{} {} {}: {} samples at {:.1} Hz, t = {:.3} … {:.3} s; Welch {:.2} s segments, {:.0} % overlap (Hann, constant detrend)",
+        report.log,
+        topic,
+        field,
+        n,
+        fs,
+        report.from_s,
+        report.to_s,
+        report.segment_s,
+        100.0 * overlap
+    );
+    println!(
+        "mean {:.6e}, RMS {:.6e} (time) / {:.6e} (∫PSD)\n",
+        report.mean, report.rms, report.rms_psd
+    );
+    let mut t = Table::new(["peak", "freq [Hz]", "PSD [unit²/Hz]"]);
+    for (i, p) in report.peaks.iter().enumerate() {
+        t.row([
+            format!("{}", i + 1),
+            format!("{:.4}", p.freq_hz),
+            format!("{:.4e}", p.density),
+        ]);
+    }
+    print!("{t}");
+    Ok(())
+}
+
+fn ride_report(
+    path: &Path,
+    plot: Option<&Path>,
+    window_s: f64,
+    overlap: f64,
+    format: Format,
+) -> Result<()> {
+    use trackdyn::output::ride_report;
+    if !(window_s > 0.0) || !(0.0..1.0).contains(&overlap) {
+        return Err(usage(
+            "--window/--overlap",
+            format!(
+                "need a positive window and an overlap in [0, 1), got {window_s} s and {overlap}"
+            ),
+        )
+        .into());
+    }
+    let log = trackdyn::output::log_read::Log::open(path)?;
+    let r = ride_report::ride_report(&log, window_s, overlap)?;
+    if let Some(dir) = plot {
+        for file in ride_report::write_plots(&r, dir)? {
+            eprintln!("wrote {}", file.display());
+        }
+    }
+    if format == Format::Json {
+        return print_json(&r);
+    }
+    println!(
+        "{} (`{}`): ride analysed over t = {:.2} … {:.2} s at {:.3} m/s mean, {:.0} Hz samples",
+        r.log, r.scenario, r.from_s, r.to_s, r.mean_speed_mps, r.sample_rate_hz
+    );
+    println!(
+        "CG vertical acceleration: RMS {:.4} m/s² (time), {:.4} m/s² (∫PSD, {:.1} s segments)",
+        r.accel_z_rms, r.accel_z_rms_psd, r.psd_segment_s
+    );
+    match &r.accel_z_weighted_wk {
+        Some(w) => println!(
+            "ISO 2631-1 Wk: a_w {:.4} m/s², crest factor {:.2}, MTVV {:.4} m/s², VDV {:.4} m/s^1.75",
+            w.rms, w.crest_factor, w.mtvv, w.vdv
+        ),
+        None => println!("ISO 2631-1 Wk: not computed (the signal rate is below 250 Hz)"),
+    }
+    if let Some(f) = r.meshing_hz {
+        println!("tooth meshing at the mean sprocket speed: {f:.3} Hz");
+    }
+    let mut t = Table::new(["PSD peak", "freq [Hz]", "PSD [(m/s²)²/Hz]"]);
+    for (i, p) in r.psd_peaks.iter().enumerate() {
+        t.row([
+            format!("{}", i + 1),
+            format!("{:.3}", p.freq_hz),
+            format!("{:.4e}", p.density),
+        ]);
+    }
+    print!("\n{t}");
+    if !r.modal.is_empty() {
+        let mut t = Table::new(["t [s]", "mode", "freq [Hz]", "damping ratio", "FRF there"]);
+        for m in &r.modal {
+            let gain = r
+                .frf
+                .as_ref()
+                .and_then(|h| interpolate(&h.freq_hz, &h.value, m.freq_hz))
+                .map_or("-".into(), |g| format!("{g:.3}"));
+            t.row([
+                format!("{:.1}", m.t),
+                m.label.clone(),
+                format!("{:.3}", m.freq_hz),
+                format!("{:.3}", m.damping_ratio),
+                gain,
+            ]);
+        }
+        print!("\n{t}");
+    }
+    if r.frf.is_none() {
+        println!("\nno road profile in the log: no road PSD or FRF");
+    }
+    Ok(())
+}
+
+/// Linear interpolation of (x, y) at `at`; `None` outside.
+fn interpolate(x: &[f64], y: &[f64], at: f64) -> Option<f64> {
+    let k = x.partition_point(|&v| v < at);
+    if k == 0 || k >= x.len() {
+        return None;
+    }
+    let t = (at - x[k - 1]) / (x[k] - x[k - 1]);
+    Some(y[k - 1] + t * (y[k] - y[k - 1]))
 }

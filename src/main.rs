@@ -10,7 +10,12 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            let bad_input = e.downcast_ref::<trackdyn::input::InputError>().is_some();
+            // Unreadable files, bad fields and logs that lack what was asked for are input errors.
+            let bad_input = e.downcast_ref::<trackdyn::input::InputError>().is_some()
+                || e.downcast_ref::<trackdyn::output::log_read::LogReadError>()
+                    .is_some()
+                || e.downcast_ref::<trackdyn::output::ride_report::RideReportError>()
+                    .is_some();
             ExitCode::from(if bad_input { 2 } else { 1 })
         }
     }

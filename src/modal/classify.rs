@@ -67,6 +67,50 @@ pub struct ChainLayout {
     pub run: Span,
     /// Span number reported for lateral bending and torsion (`None`: the whole run).
     pub run_span: Option<usize>,
+    /// The hull, whose own modes (bounce, pitch, ...) are named by [`hull_motion`].
+    pub hull: Option<BodyId>,
+}
+
+/// The rigid motion of the hull that dominates a hull mode (world axes at the hull:
+/// x forward, y left, z up).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HullMotion {
+    Surge,
+    Sway,
+    Bounce,
+    Roll,
+    Pitch,
+    Yaw,
+}
+
+/// The hull's share of a mode's kinetic weight and the motion carrying most of it.
+pub fn hull_motion(
+    mech: &Mechanism,
+    state: &State,
+    hull: BodyId,
+    shape: &[Complex<f64>],
+) -> (f64, HullMotion) {
+    let disp = realize(shape, mech.n_bodies());
+    let total: f64 = (0..mech.n_bodies())
+        .map(|i| body_weight(mech, state, BodyId(i), &disp[i]))
+        .sum();
+    let w = axis_weights(mech, state, hull, &Mat3::identity(), &disp[hull.0]);
+    let motions = [
+        HullMotion::Surge,
+        HullMotion::Sway,
+        HullMotion::Bounce,
+        HullMotion::Roll,
+        HullMotion::Pitch,
+        HullMotion::Yaw,
+    ];
+    let k = (0..6).fold(0, |b, k| if w[k] > w[b] { k } else { b });
+    let share = if total > 0.0 {
+        w.iter().sum::<f64>() / total
+    } else {
+        0.0
+    };
+    (share, motions[k])
 }
 
 /// Thresholds of the classification.
@@ -75,6 +119,9 @@ pub struct ChainLayout {
 pub struct ClassifyOptions {
     /// Modes below this natural frequency are rigid-body modes [Hz].
     pub rigid_below_hz: f64,
+    /// An unlabelled mode is a hull mode when the hull carries at least this share of its
+    /// kinetic weight (the wheels and arms riding with it carry much of the rest).
+    pub hull_share: f64,
     /// Least share of the mode's weight on the run's shoes.
     pub min_run_share: f64,
     /// Least share of the run's weight in the dominant family.
@@ -90,6 +137,7 @@ impl Default for ClassifyOptions {
             min_run_share: 0.5,
             min_family_share: 0.6,
             max_gap_ratio: 0.05,
+            hull_share: 0.3,
         }
     }
 }

@@ -26,6 +26,9 @@ pub struct Mode {
     pub class: ModeClass,
     pub span: Option<usize>,
     pub harmonic: Option<usize>,
+    /// A hull mode's dominant motion (bounce, pitch, ...).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hull_motion: Option<classify::HullMotion>,
     /// Right eigenvector, 12 tangent states per body (see [`linearize`]).
     #[serde(skip)]
     pub shape: Vec<Complex<f64>>,
@@ -94,6 +97,13 @@ pub fn analyze(
         .zip(&labels)
         .map(|(&j, label)| {
             let l = sol.values[j];
+            let shape: Vec<Complex<f64>> = sol.vectors.column(j).iter().copied().collect();
+            // Unlabelled vibrations in which the hull carries most of the motion are its own.
+            let hull = layout
+                .hull
+                .filter(|_| label.class == ModeClass::Other && l.im.abs() > 1e-12 * scale)
+                .map(|h| classify::hull_motion(mech, state, h, &shape))
+                .filter(|&(share, _)| share >= opts.classify.hull_share);
             Mode {
                 index: 0,
                 freq_hz: l.norm() / TAU,
@@ -105,10 +115,15 @@ pub fn analyze(
                 },
                 eig_re: l.re,
                 eig_im: l.im.abs(),
-                class: label.class,
+                class: if hull.is_some() {
+                    ModeClass::Hull
+                } else {
+                    label.class
+                },
                 span: label.span,
                 harmonic: label.harmonic,
-                shape: sol.vectors.column(j).iter().copied().collect(),
+                hull_motion: hull.map(|(_, m)| m),
+                shape,
             }
         })
         .filter(|m| opts.max_freq_hz.is_none_or(|f| m.freq_hz <= f))

@@ -588,6 +588,7 @@ fn upper_run_layout(
         vertical_spans: spans,
         run,
         run_span: None,
+        hull: None,
     }
 }
 
@@ -627,6 +628,7 @@ impl VehicleSpec {
             });
         }
         let mut sides = vec![b.side(hull, "left", self.track_y_m)?];
+        sides[0].layout.hull = Some(hull);
         if !opts.half {
             sides.push(b.side(hull, "right", -self.track_y_m)?);
         }

@@ -149,6 +149,7 @@ impl StraightChainSpec {
             vertical_spans: vec![span.clone()],
             run: span,
             run_span: Some(1),
+            hull: None,
         };
         StraightChain {
             mechanism: mech,

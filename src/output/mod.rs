@@ -5,6 +5,7 @@ pub mod inspect;
 pub mod log_read;
 pub mod mcap_log;
 pub mod report;
+pub mod ride_report;
 pub mod scene;
 pub mod signals;
 pub mod table;

@@ -17,6 +17,7 @@ use crate::engine::{Integrator, SemiImplicitEuler, State, Vec3, Workspace};
 use crate::input::InputError;
 use crate::output::InstantReport;
 use crate::output::mcap_log::{Level, LogError, McapLog};
+use crate::output::ride_report::{MODAL_ATTACHMENT, RIDE_METADATA};
 use crate::output::{scene, signals};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -310,6 +311,34 @@ pub fn run(
             };
             t_end = state.t_s;
             ride = scenario.ride(&p, &state);
+            if let Some(r) = &ride {
+                let teeth = p
+                    .mechanism
+                    .contact
+                    .as_ref()
+                    .and_then(|c| c.wheels.iter().find_map(|w| w.teeth.map(|t| t.count)));
+                let last_target = r.controllers[0]
+                    .section
+                    .target_mps
+                    .last()
+                    .map_or(0.0, |p| p.0);
+                let pairs = [
+                    ("scenario", scenario.name.clone()),
+                    ("ride_start_s", state.t_s.to_string()),
+                    (
+                        "steady_from_s",
+                        (state.t_s + last_target.max(0.0)).to_string(),
+                    ),
+                    ("teeth", teeth.map_or(String::new(), |n| n.to_string())),
+                ];
+                logger
+                    .log
+                    .metadata(
+                        RIDE_METADATA,
+                        pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
+                    )
+                    .map_err(|e| SimError::Log(e.to_string()))?;
+            }
             let phase = if ride.is_some() { "ride" } else { "run" };
             let mut integ = SemiImplicitEuler { dt_s: p.dt_s };
             let mut ws = Workspace::new(&p.mechanism);
@@ -398,6 +427,10 @@ pub fn run(
     );
     let logger_ride_samples = std::mem::take(&mut logger.ride_samples);
     let mut log = logger.log;
+    if !modal.is_empty() {
+        let json = serde_json::to_vec(&modal).expect("modal reports serialize");
+        log.attach(t_reached, MODAL_ATTACHMENT, "application/json", &json)?;
+    }
     let _ = log.log(t_reached, level, &message);
     log.finish()?;
     let file_bytes = std::fs::metadata(&mcap_path).map(|m| m.len()).unwrap_or(0);
@@ -437,6 +470,8 @@ pub fn run(
 #[derive(Debug, Clone, Serialize)]
 pub struct RideMetrics {
     pub accel_z_rms: f64,
+    /// ISO 2631-1 Wk-weighted RMS (`None` if the signal rate is below the weighting's).
+    pub accel_z_rms_weighted_wk: Option<f64>,
     pub mean_speed_mps: f64,
     pub samples: usize,
     pub duration_s: f64,
@@ -450,10 +485,17 @@ fn ride_metrics(samples: &[RideSample]) -> Option<RideMetrics> {
     }
     let mean = |f: &dyn Fn(&RideSample) -> f64| samples.iter().map(f).sum::<f64>() / n as f64;
     let mean_acc = mean(&|s| s.accel_z_mps2);
+    let duration_s = samples[n - 1].t_s - samples[0].t_s;
+    let acc: Vec<f64> = samples.iter().map(|s| s.accel_z_mps2).collect();
+    let fs = (n - 1) as f64 / duration_s;
+    let weighted = crate::signal::iso2631::weight(&acc, fs, crate::signal::Weighting::Wk)
+        .and_then(|w| crate::signal::rms(&w))
+        .ok();
     Some(RideMetrics {
         accel_z_rms: mean(&|s| (s.accel_z_mps2 - mean_acc).powi(2)).sqrt(),
+        accel_z_rms_weighted_wk: weighted,
         mean_speed_mps: mean(&|s| s.speed_mps),
         samples: n,
-        duration_s: samples[n - 1].t_s - samples[0].t_s,
+        duration_s,
     })
 }

@@ -81,7 +81,7 @@ pub struct Spectrum {
 }
 
 /// A local maximum of a spectrum.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Peak {
     pub freq_hz: f64,
     pub density: f64,

@@ -1,0 +1,288 @@
+//! `trackdyn ride-report`: the ride analysis of the study's chapter 5 from a run's log —
+//! the hull CG's vertical acceleration over the steady part of the ride (after the speed
+//! ramp): RMS in time and from its PSD, the ISO 2631-1 Wk-weighted RMS, crest factor,
+//! MTVV and VDV, the PSD (Welch, 10 s Hann windows, 90 % overlap as the study), its peaks
+//! and the tooth-meshing frequency; the road's PSD in time at the mean speed and the FRF
+//! √(PSD_acc/PSD_road); the modal frequencies the run computed (hull bounce and pitch,
+//! span modes) to draw over the FRF as the study's figure 5.24.
+//!
+//! The log carries what this needs: the metadata record `trackdyn.ride` (ride start,
+//! steady-state start, teeth), the attachments `road_profile.csv` and `modal.json`.
+
+use super::log_read::{Log, LogReadError, Series};
+use crate::signal::{self, Detrend, Spectrum, Weighting, WelchOptions, iso2631};
+use serde::Serialize;
+
+/// Metadata record name and attachment names a ride log carries.
+pub const RIDE_METADATA: &str = "trackdyn.ride";
+pub const ROAD_ATTACHMENT: &str = "road_profile.csv";
+pub const MODAL_ATTACHMENT: &str = "modal.json";
+
+#[derive(Debug, thiserror::Error)]
+pub enum RideReportError {
+    #[error(transparent)]
+    Read(#[from] LogReadError),
+    #[error(
+        "{0}: not a ride log (no `{RIDE_METADATA}` metadata: run a scenario with a `drive` section)"
+    )]
+    NotARide(String),
+    #[error("{path}: {what}")]
+    Bad { path: String, what: String },
+}
+
+/// A spectrum for JSON.
+#[derive(Debug, Clone, Serialize)]
+pub struct Curve {
+    pub freq_hz: Vec<f64>,
+    pub value: Vec<f64>,
+}
+
+impl Curve {
+    /// The part of `s` from `f_lo` to `f_hi`.
+    fn of(s: &Spectrum, f_lo: f64, f_hi: f64) -> Self {
+        let (freq_hz, value) = s
+            .freq_hz
+            .iter()
+            .zip(&s.density)
+            .filter(|(f, _)| (f_lo..=f_hi).contains(*f))
+            .map(|(f, v)| (*f, *v))
+            .unzip();
+        Self { freq_hz, value }
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Weighted {
+    pub rms: f64,
+    pub crest_factor: f64,
+    pub mtvv: f64,
+    pub vdv: f64,
+}
+
+/// A modal frequency of the run, for the FRF plot.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModalLine {
+    pub t: f64,
+    pub label: String,
+    pub freq_hz: f64,
+    pub damping_ratio: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct RideReport {
+    pub log: String,
+    pub scenario: String,
+    /// The analysed window (steady part of the ride), log time [s].
+    pub from_s: f64,
+    pub to_s: f64,
+    pub mean_speed_mps: f64,
+    pub sample_rate_hz: f64,
+    /// RMS of the CG vertical acceleration (mean removed), in time and from ∫PSD [m/s²].
+    pub accel_z_rms: f64,
+    pub accel_z_rms_psd: f64,
+    /// ISO 2631-1 Wk weighting of the same record.
+    pub accel_z_weighted_wk: Option<Weighted>,
+    pub psd_segment_s: f64,
+    pub psd_peaks: Vec<signal::welch::Peak>,
+    /// n_teeth·Ω/2π at the mean sprocket speed [Hz].
+    pub meshing_hz: Option<f64>,
+    pub accel_z_psd: Curve,
+    /// The road under the left track, in time at the mean speed [m²/Hz].
+    pub road_psd_time: Option<Curve>,
+    /// √(PSD_acc / PSD_road) [(m/s²)/m].
+    pub frf: Option<Curve>,
+    pub modal: Vec<ModalLine>,
+}
+
+/// Parses the `x_m,z_left_m,z_right_m` attachment.
+fn road_profile(data: &[u8]) -> Option<(Vec<f64>, Vec<f64>)> {
+    let text = std::str::from_utf8(data).ok()?;
+    let (mut x, mut z) = (Vec::new(), Vec::new());
+    for line in text.lines().skip(1) {
+        let mut cols = line.split(',').map(|c| c.trim().parse::<f64>());
+        let (Some(Ok(xv)), Some(Ok(zv))) = (cols.next(), cols.next()) else {
+            return None;
+        };
+        x.push(xv);
+        z.push(zv);
+    }
+    (x.len() > 8).then_some((x, z))
+}
+
+/// Welch options with segments of `segment_s` (shrunk to half the record if it is
+/// shorter) and `overlap` of a segment.
+fn options(
+    segment_s: f64,
+    overlap: f64,
+    fs: f64,
+    samples: usize,
+) -> Result<WelchOptions, signal::SignalError> {
+    let record_s = samples as f64 / fs;
+    let segment_s = segment_s.min(0.5 * record_s).max(2.0 / fs);
+    let mut o = WelchOptions::from_seconds(segment_s, overlap, fs)?;
+    o.detrend = Detrend::Linear;
+    Ok(o)
+}
+
+fn modal_lines(json: &[u8]) -> Vec<ModalLine> {
+    let Ok(instants) = serde_json::from_slice::<Vec<serde_json::Value>>(json) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for inst in &instants {
+        let t = inst["t"].as_f64().unwrap_or(0.0);
+        let mut first_span_modes = std::collections::BTreeSet::new();
+        for m in inst["modes"].as_array().into_iter().flatten() {
+            let freq = m["freq_hz"].as_f64().unwrap_or(0.0);
+            let zeta = m["damping_ratio"].as_f64().unwrap_or(0.0);
+            let label = match (m["class"].as_str(), m["hull_motion"].as_str()) {
+                (Some("hull"), Some(motion @ ("bounce" | "pitch"))) => motion.to_string(),
+                (Some("vertical_bending"), _) => {
+                    let (span, h) = (
+                        m["span"].as_u64().unwrap_or(0),
+                        m["harmonic"].as_u64().unwrap_or(0),
+                    );
+                    // The first two harmonics of each span: the ones a ride excites.
+                    if h > 2 || !first_span_modes.insert((span, h)) {
+                        continue;
+                    }
+                    format!("span {span} h{h}")
+                }
+                _ => continue,
+            };
+            out.push(ModalLine {
+                t,
+                label,
+                freq_hz: freq,
+                damping_ratio: zeta,
+            });
+        }
+    }
+    out
+}
+
+/// The ride report of the log at `path` with PSD segments of `segment_s` and `overlap`.
+pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport, RideReportError> {
+    let name = log.path.display().to_string();
+    let bad = |what: String| RideReportError::Bad {
+        path: name.clone(),
+        what,
+    };
+    let meta = log
+        .metadata(RIDE_METADATA)?
+        .ok_or_else(|| RideReportError::NotARide(name.clone()))?;
+    let num = |k: &str| meta.get(k).and_then(|v| v.parse::<f64>().ok());
+    let ride_start = num("ride_start_s").unwrap_or(0.0);
+    let steady = num("steady_from_s").unwrap_or(ride_start);
+    let acc_all = log
+        .series("/vehicle/hull", "acceleration.z")?
+        .from(ride_start);
+    let acc = acc_all.from(steady);
+    if acc.values.len() < 16 {
+        return Err(bad(format!(
+            "only {} samples after the speed ramp (t ≥ {steady} s): the ride is too short to analyse",
+            acc.values.len()
+        )));
+    }
+    let fs = acc.rate_hz();
+    let speed = log.series("/drive", "speed_mps")?.from(steady);
+    let mean_speed = signal::mean(&speed.values).map_err(|e| bad(e.to_string()))?;
+    let omega = log
+        .series("/drive", "sprockets.0.omega_radps")?
+        .from(steady);
+    let meshing_hz = num("teeth").and_then(|n| {
+        signal::mean(&omega.values)
+            .ok()
+            .map(|w| n * w / std::f64::consts::TAU)
+    });
+
+    let centred: Vec<f64> = {
+        let m = signal::mean(&acc.values).map_err(|e| bad(e.to_string()))?;
+        acc.values.iter().map(|v| v - m).collect()
+    };
+    let rms = signal::rms(&centred).map_err(|e| bad(e.to_string()))?;
+    let opts = options(segment_s, overlap, fs, centred.len()).map_err(|e| bad(e.to_string()))?;
+    let psd = signal::welch(&centred, fs, &opts).map_err(|e| bad(e.to_string()))?;
+    // Weighting runs over the whole ride so its start-up transient is spent before the window.
+    let weighted = iso2631::weight(&acc_all.values, fs, Weighting::Wk)
+        .ok()
+        .and_then(|w| {
+            let k = acc_all.values.len() - acc.values.len();
+            iso2631::metrics(&w[k..], fs).ok().map(|m| Weighted {
+                rms: m.rms,
+                crest_factor: m.crest_factor,
+                mtvv: m.mtvv,
+                vdv: m.vdv,
+            })
+        });
+
+    let x = log.series("/vehicle/hull", "position.x")?.from(steady);
+    let road = match log.attachment(ROAD_ATTACHMENT)? {
+        Some(data) => road_profile(&data),
+        None => None,
+    };
+    let road_psd =
+        road.and_then(|(rx, rz)| road_time_psd(&rx, &rz, &x, mean_speed, segment_s, overlap));
+    let f_max = 0.4 * fs;
+    let frf = road_psd.as_ref().map(|r| signal::frf(&psd, r));
+    let modal = match log.attachment(MODAL_ATTACHMENT)? {
+        Some(data) => modal_lines(&data),
+        None => Vec::new(),
+    };
+    Ok(RideReport {
+        log: name,
+        scenario: meta.get("scenario").cloned().unwrap_or_default(),
+        from_s: acc.t_s[0],
+        to_s: acc.t_s[acc.t_s.len() - 1],
+        mean_speed_mps: mean_speed,
+        sample_rate_hz: fs,
+        accel_z_rms: rms,
+        accel_z_rms_psd: psd.rms(),
+        accel_z_weighted_wk: weighted,
+        psd_segment_s: opts.segment_len as f64 / fs,
+        psd_peaks: psd.peaks(0.5, 8),
+        meshing_hz,
+        accel_z_psd: Curve::of(&psd, 0.0, f_max),
+        road_psd_time: road_psd.as_ref().map(|r| Curve::of(r, 0.0, f_max)),
+        frf: frf.as_ref().map(|h| Curve::of(h, 0.0, f_max)),
+        modal,
+    })
+}
+
+/// The road's PSD in time at `speed_mps` over the stretch the vehicle covered (`x`, the
+/// hull's path, extended one vehicle length back for the rear wheels): the spatial Welch
+/// PSD G_d(n) (linear detrend) becomes G(f) = G_d(f/V)/V.
+fn road_time_psd(
+    rx: &[f64],
+    rz: &[f64],
+    x: &Series,
+    speed_mps: f64,
+    segment_s: f64,
+    overlap: f64,
+) -> Option<Spectrum> {
+    let (x0, x1) = (x.values.first()? - 5.0, *x.values.last()?);
+    let (z, xs): (Vec<f64>, Vec<f64>) = rx
+        .iter()
+        .zip(rz)
+        .filter(|(xv, _)| (x0..=x1).contains(*xv))
+        .map(|(xv, zv)| (*zv, *xv))
+        .unzip();
+    if z.len() < 16 || speed_mps <= 0.0 {
+        return None;
+    }
+    let per_m = (z.len() - 1) as f64 / (xs[xs.len() - 1] - xs[0]);
+    let opts = options(segment_s * speed_mps, overlap, per_m, z.len()).ok()?;
+    let spatial = signal::welch(&z, per_m, &opts).ok()?;
+    Some(Spectrum {
+        freq_hz: spatial.freq_hz.iter().map(|n| n * speed_mps).collect(),
+        density: spatial.density.iter().map(|g| g / speed_mps).collect(),
+    })
+}
+
+/// Writes the report's SVG plots into `dir`; returns their paths. (Needs `output::plot`.)
+pub fn write_plots(
+    _r: &RideReport,
+    _dir: &std::path::Path,
+) -> Result<Vec<std::path::PathBuf>, RideReportError> {
+    Ok(Vec::new())
+}
