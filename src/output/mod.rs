@@ -3,6 +3,7 @@
 pub mod animate;
 pub mod inspect;
 pub mod mcap_log;
+pub mod plot;
 pub mod report;
 pub mod scene;
 pub mod signals;
