@@ -4,6 +4,7 @@ pub mod animate;
 pub mod inspect;
 pub mod log_read;
 pub mod mcap_log;
+pub mod plot;
 pub mod report;
 pub mod ride_report;
 pub mod scene;
