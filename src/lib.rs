@@ -10,5 +10,6 @@ pub mod input;
 pub mod modal;
 pub mod model;
 pub mod output;
+pub mod road;
 pub mod scenario;
 pub mod track;
