@@ -12,4 +12,5 @@ pub mod model;
 pub mod output;
 pub mod road;
 pub mod scenario;
+pub mod signal;
 pub mod track;
