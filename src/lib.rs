@@ -10,6 +10,7 @@ pub mod input;
 pub mod modal;
 pub mod model;
 pub mod output;
+pub mod road;
 pub mod scenario;
 pub mod signal;
 pub mod track;

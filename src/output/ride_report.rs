@@ -11,7 +11,9 @@
 
 use super::log_read::{Log, LogReadError, Series};
 use crate::signal::{self, Detrend, Spectrum, Weighting, WelchOptions, iso2631};
+use super::plot::{Figure, Marker, Series as PlotSeries, write_svg};
 use serde::Serialize;
+use std::path::{Path, PathBuf};
 
 /// Metadata record name and attachment names a ride log carries.
 pub const RIDE_METADATA: &str = "trackdyn.ride";
@@ -279,10 +281,82 @@ fn road_time_psd(
     })
 }
 
-/// Writes the report's SVG plots into `dir`; returns their paths. (Needs `output::plot`.)
-pub fn write_plots(
-    _r: &RideReport,
-    _dir: &std::path::Path,
-) -> Result<Vec<std::path::PathBuf>, RideReportError> {
-    Ok(Vec::new())
+/// Writes the report's SVG plots into `dir`: the acceleration PSD with its peaks' and the
+/// meshing frequency, the road PSD in time, the FRF with the run's modal frequencies.
+pub fn write_plots(r: &RideReport, dir: &Path) -> Result<Vec<PathBuf>, RideReportError> {
+    let fail = |what: String| RideReportError::Bad {
+        path: dir.display().to_string(),
+        what,
+    };
+    std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
+    let series = |label: &str, c: &Curve| PlotSeries {
+        label: label.into(),
+        x: c.freq_hz.clone(),
+        y: c.value.clone(),
+    };
+    let band = Some((0.2, r.accel_z_psd.freq_hz.last().copied().unwrap_or(100.0).min(100.0)));
+    let mut figures = vec![(
+        "accel_z_psd.svg",
+        Figure {
+            title: format!("{}: CG vertical acceleration PSD (Welch, {:.0} s segments)", r.scenario, r.psd_segment_s),
+            x_label: "frequency [Hz]".into(),
+            y_label: "PSD [(m/s²)²/Hz]".into(),
+            log_x: true,
+            log_y: true,
+            series: vec![series("a_z", &r.accel_z_psd)],
+            markers: r
+                .meshing_hz
+                .map(|f| Marker {
+                    x: f,
+                    label: format!("meshing {f:.2} Hz"),
+                })
+                .into_iter()
+                .collect(),
+            x_range: band,
+        },
+    )];
+    if let Some(road) = &r.road_psd_time {
+        figures.push((
+            "road_psd_time.svg",
+            Figure {
+                title: format!("road (left track) PSD in time at {:.2} m/s", r.mean_speed_mps),
+                x_label: "frequency [Hz]".into(),
+                y_label: "PSD [m²/Hz]".into(),
+                log_x: true,
+                log_y: true,
+                series: vec![series("road", road)],
+                markers: Vec::new(),
+                x_range: band,
+            },
+        ));
+    }
+    if let Some(frf) = &r.frf {
+        figures.push((
+            "frf.svg",
+            Figure {
+                title: format!("{}: FRF √(PSD_acc / PSD_road) with the run's modes", r.scenario),
+                x_label: "frequency [Hz]".into(),
+                y_label: "|H| [(m/s²)/m]".into(),
+                log_x: true,
+                log_y: true,
+                series: vec![series("FRF", frf)],
+                markers: r
+                    .modal
+                    .iter()
+                    .map(|m| Marker {
+                        x: m.freq_hz,
+                        label: format!("{} (t={:.0}s)", m.label, m.t),
+                    })
+                    .collect(),
+                x_range: band,
+            },
+        ));
+    }
+    let mut written = Vec::new();
+    for (name, fig) in figures {
+        let path = dir.join(name);
+        write_svg(&fig, &path).map_err(|e| fail(e.to_string()))?;
+        written.push(path);
+    }
+    Ok(written)
 }
