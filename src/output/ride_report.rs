@@ -251,9 +251,9 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
     })
 }
 
-/// The road's PSD in time at `speed_mps` over the stretch the vehicle covered (`x`, the
-/// hull's path, extended one vehicle length back for the rear wheels): the spatial Welch
-/// PSD G_d(n) (linear detrend) becomes G(f) = G_d(f/V)/V.
+/// The road's PSD in time at `speed_mps` over the stretch the track covered (`x`, the
+/// hull's path, widened by the 2.5 m from the hull's CG to the track's ends): the spatial
+/// Welch PSD G_d(n) (linear detrend) becomes G(f) = G_d(f/V)/V.
 fn road_time_psd(
     rx: &[f64],
     rz: &[f64],
@@ -262,7 +262,7 @@ fn road_time_psd(
     segment_s: f64,
     overlap: f64,
 ) -> Option<Spectrum> {
-    let (x0, x1) = (x.values.first()? - 5.0, *x.values.last()?);
+    let (x0, x1) = (x.values.first()? - 2.5, x.values.last()? + 2.5);
     let (z, xs): (Vec<f64>, Vec<f64>) = rx
         .iter()
         .zip(rz)

@@ -10,7 +10,7 @@ use crate::engine::contact::dispatch::{ContactModel, WheelKind};
 use crate::engine::{BodyId, Mechanism, Pose, Quat, State, Vec3};
 use foxglove::messages::{
     Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms, Pose as FgPose,
-    Quaternion, SceneEntity, SceneUpdate, Vector3,
+    Point3, Quaternion, SceneEntity, SceneUpdate, TriangleListPrimitive, Vector3,
 };
 
 /// The world frame's name on `/tf`.
@@ -205,6 +205,52 @@ pub fn flat_road(height_m: f64, centre: &Vec3, t_s: f64) -> SceneUpdate {
                 Vec3::new(200.0, 8.0, slab),
                 color(0.55, 0.55, 0.5),
             )],
+            ..Default::default()
+        }],
+    }
+}
+
+/// A road surface as a triangle mesh: `rows` lines across the road (y from −`half_width_m`
+/// to +`half_width_m`, `across` points each) at the x positions `xs`, heights from
+/// `height(x, y)`; one entity in the world frame.
+pub fn road_mesh(
+    xs: &[f64],
+    half_width_m: f64,
+    across: usize,
+    height: &dyn Fn(f64, f64) -> f64,
+    t_s: f64,
+) -> SceneUpdate {
+    let across = across.max(2);
+    let ys: Vec<f64> = (0..across)
+        .map(|j| -half_width_m + 2.0 * half_width_m * j as f64 / (across - 1) as f64)
+        .collect();
+    let points: Vec<Point3> = xs
+        .iter()
+        .flat_map(|&x| ys.iter().map(move |&y| (x, y)))
+        .map(|(x, y)| Point3 { x, y, z: height(x, y) })
+        .collect();
+    let mut indices = Vec::new();
+    let at = |i: usize, j: usize| (i * across + j) as u32;
+    for i in 1..xs.len() {
+        for j in 1..across {
+            let (a, b, c, d) = (at(i - 1, j - 1), at(i, j - 1), at(i, j), at(i - 1, j));
+            indices.extend_from_slice(&[a, b, c, a, c, d]);
+        }
+    }
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![SceneEntity {
+            timestamp: Some(timestamp(t_s)),
+            frame_id: WORLD.into(),
+            id: "road".into(),
+            frame_locked: true,
+            triangles: vec![TriangleListPrimitive {
+                pose: Some(fg_pose(&Pose::identity())),
+                points,
+                color: Some(color(0.55, 0.55, 0.5)),
+                colors: Vec::new(),
+                indices,
+            }],
             ..Default::default()
         }],
     }

@@ -24,7 +24,7 @@ fn standard_gravity() -> f64 {
 }
 
 /// What a scenario simulates.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub enum Rig {
     /// A straight chain held at its end shoes (`model::chain`).
@@ -58,7 +58,7 @@ pub enum TensionerOnRide {
 }
 
 /// A vehicle scenario's choices about its model.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleRig {
     /// Model file, relative to the scenario file.
@@ -71,14 +71,21 @@ pub struct VehicleRig {
     pub tensioner_force_n: Option<f64>,
     #[serde(default)]
     pub sprocket: SprocketHold,
-    /// Flat ground height, model z [m].
+    /// Ground level, model z [m]: the flat ground, or the datum of `road`.
     pub ground_z_m: f64,
+    /// Road file (relative to the scenario file) laid at `ground_z_m`, world x along it
+    /// (the vehicle starts with its sprocket axle at x = 0, facing +x); default: flat.
+    #[serde(default)]
+    pub road: Option<PathBuf>,
     /// What the tensioner does once a ride starts (after the settle).
     #[serde(default)]
     pub tensioner_on_ride: TensionerOnRide,
     /// The model and its path, read by [`Scenario::load`].
     #[serde(skip)]
     pub spec: Option<(PathBuf, VehicleSpec)>,
+    /// The road built from `road`, by [`Scenario::load`].
+    #[serde(skip)]
+    pub road_built: Option<std::sync::Arc<crate::road::Road>>,
 }
 
 fn yes() -> bool {
@@ -149,7 +156,7 @@ impl ModalSection {
 }
 
 /// A scenario file.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     pub name: String,
@@ -184,6 +191,10 @@ impl Scenario {
             let model_path = path.parent().unwrap_or(Path::new(".")).join(&rig.model);
             let spec = VehicleSpec::load(&model_path)?;
             rig.spec = Some((model_path, spec));
+            if let Some(road) = &rig.road {
+                let road_path = path.parent().unwrap_or(Path::new(".")).join(road);
+                rig.road_built = Some(std::sync::Arc::new(crate::road::Road::load(&road_path)?));
+            }
         }
         Ok(s)
     }

@@ -17,7 +17,7 @@ use crate::engine::{Integrator, SemiImplicitEuler, State, Vec3, Workspace};
 use crate::input::InputError;
 use crate::output::InstantReport;
 use crate::output::mcap_log::{Level, LogError, McapLog};
-use crate::output::ride_report::{MODAL_ATTACHMENT, RIDE_METADATA};
+use crate::output::ride_report::{MODAL_ATTACHMENT, RIDE_METADATA, ROAD_ATTACHMENT};
 use crate::output::{scene, signals};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -266,7 +266,27 @@ pub fn run(
             .vehicle
             .as_ref()
             .map_or(Vec3::zeros(), |v| p.initial.bodies[v.hull.0].position_m);
-        log.write_typed("/road", 0.0, &scene::flat_road(rig.ground_z_m, &hull, 0.0))?;
+        match &rig.road_built {
+            None => log.write_typed("/road", 0.0, &scene::flat_road(rig.ground_z_m, &hull, 0.0))?,
+            Some(road) => {
+                // The road from behind the vehicle to its end, as the contacts see it.
+                let (x0, x1) = road.extent_m();
+                let (x0, x1) = (x0.min(hull.x) - 10.0, x1.max(hull.x + 10.0));
+                let height = |x: f64, y: f64| rig.ground_z_m + road.height(x, y);
+                let xs: Vec<f64> = (0..=((x1 - x0) / 0.1).ceil() as usize)
+                    .map(|i| x0 + 0.1 * i as f64)
+                    .collect();
+                let half = road.half_track_width_m() + 1.0;
+                log.write_typed("/road", 0.0, &scene::road_mesh(&xs, half, 9, &height, 0.0))?;
+                let dx = road.spacing_m().clamp(0.005, 0.05);
+                let profile = road.profile(x0, x1, dx);
+                let mut csv = String::from("x_m,z_left_m,z_right_m\n");
+                for ((x, l), r) in profile.x_m.iter().zip(&profile.z_left_m).zip(&profile.z_right_m) {
+                    csv.push_str(&format!("{x},{l},{r}\n"));
+                }
+                log.attach(0.0, ROAD_ATTACHMENT, "text/csv", csv.as_bytes())?;
+            }
+        }
     }
     log.log(
         0.0,

@@ -4,6 +4,7 @@
 use super::run::{SimError, advance};
 use super::settle::{SettleReport, settle};
 use super::{Rig, Scenario};
+use crate::engine::contact::ground::Raised;
 use crate::engine::energy::Ledger;
 use crate::engine::{Mechanism, SemiImplicitEuler, State, default_step};
 use crate::input::{InputError, Violation};
@@ -48,7 +49,17 @@ impl Scenario {
                         }],
                     })?;
                 let layout = v.parts.sides[0].layout.clone();
-                (v.mechanism, v.initial, layout, Some(v.parts))
+                let mut mechanism = v.mechanism;
+                if let (Some(road), Some(ground)) = (
+                    &rig.road_built,
+                    mechanism.contact.as_mut().and_then(|c| c.ground.as_mut()),
+                ) {
+                    ground.surface = std::sync::Arc::new(Raised {
+                        surface: road.clone(),
+                        by_m: rig.ground_z_m,
+                    });
+                }
+                (mechanism, v.initial, layout, Some(v.parts))
             }
         };
         let dt_s = self

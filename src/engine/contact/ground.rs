@@ -30,6 +30,20 @@ impl Surface for Level {
     }
 }
 
+/// A surface raised by a constant: a road's profile laid at a scenario's ground level.
+#[derive(Debug, Clone)]
+pub struct Raised {
+    pub surface: std::sync::Arc<dyn Surface>,
+    pub by_m: f64,
+}
+
+impl Surface for Raised {
+    fn height_and_gradient(&self, x_m: f64, y_m: f64) -> (f64, [f64; 2]) {
+        let (z, g) = self.surface.height_and_gradient(x_m, y_m);
+        (z + self.by_m, g)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
