@@ -7,6 +7,8 @@ use trackdyn::input::{InputError, Violation};
 use trackdyn::modal::ModeClass;
 use trackdyn::model::vehicle::VehicleSpec;
 use trackdyn::output::{AnalyticReport, Table};
+use trackdyn::road::Road;
+use trackdyn::road::spectrum::RoadSummary;
 use trackdyn::scenario::Scenario;
 use trackdyn::scenario::settle::SettleReport;
 use trackdyn::scenario::study::{ModalStudy, analytic_study, modal_study, starting_state};
@@ -72,7 +74,16 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
-    /// Validate a scenario or a vehicle model file.
+    /// Synthesize or load a road; print its spatial PSD summary and ISO 8608 class.
+    Road {
+        road: PathBuf,
+        /// Write both track profiles as CSV (`x_m,z_left_m,z_right_m`) at the road's spacing.
+        #[arg(long)]
+        export: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// Validate a scenario, vehicle model or road file.
     Check { file: PathBuf },
 }
 
@@ -97,19 +108,33 @@ pub fn run() -> Result<()> {
             quiet,
         } => run_scenario(&scenario, &out, quiet),
         Command::Inspect { log } => inspect(&log),
+        Command::Road {
+            road,
+            export,
+            format,
+        } => road_summary(&road, export.as_deref(), format),
         Command::Check { file } => check(&file),
     }
 }
 
-/// Validates a scenario or a vehicle model file, told apart by their top-level name.
+/// Validates a scenario, vehicle model or road file, told apart by their top-level name.
 fn check(path: &Path) -> Result<()> {
     let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
         path: path.to_owned(),
         source,
     })?;
-    if trackdyn::input::top_level_name(&text) == Some("Vehicle") {
+    let top = trackdyn::input::top_level_name(&text);
+    if top == Some("Vehicle") {
         let v = VehicleSpec::load(path)?;
         eprintln!("{}: ok (vehicle model `{}`)", path.display(), v.name);
+    } else if top == Some("Road") {
+        let road = Road::load(path)?;
+        eprintln!(
+            "{}: ok (road `{}`, {})",
+            path.display(),
+            road.name(),
+            road.kind()
+        );
     } else {
         let s = Scenario::load(path)?;
         eprintln!("{}: ok (scenario `{}`)", path.display(), s.name);
@@ -504,4 +529,118 @@ fn settle(path: &Path, format: Format) -> Result<()> {
     }
     print!("{i}");
     Ok(())
+}
+
+/// Writes both track profiles over the road's extent at its spacing as CSV.
+fn export_profile(road: &Road, path: &Path) -> Result<()> {
+    use std::io::Write;
+    let (a, b) = road.extent_m();
+    let p = road.profile(a, b, road.spacing_m());
+    let mut out = std::io::BufWriter::new(
+        std::fs::File::create(path)
+            .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))?,
+    );
+    writeln!(out, "x_m,z_left_m,z_right_m")?;
+    for i in 0..p.x_m.len() {
+        // Shortest round-trip formatting: read back, the numbers are the same bits.
+        writeln!(out, "{},{},{}", p.x_m[i], p.z_left_m[i], p.z_right_m[i])?;
+    }
+    out.flush()?;
+    eprintln!(
+        "exported {} rows ({} to {} m every {} m) to {}",
+        p.x_m.len(),
+        a,
+        b,
+        road.spacing_m(),
+        path.display()
+    );
+    Ok(())
+}
+
+fn road_summary(path: &Path, export: Option<&Path>, format: Format) -> Result<()> {
+    let started = std::time::Instant::now();
+    let road = Road::load(path)?;
+    eprintln!(
+        "{}: built in {:.1} ms",
+        road.name(),
+        started.elapsed().as_secs_f64() * 1e3
+    );
+    if let Some(out) = export {
+        export_profile(&road, out)?;
+    }
+    let s = trackdyn::road::spectrum::summarize(&road)?;
+    match format {
+        Format::Json => print_json(&s),
+        Format::Table => {
+            print!("{}", road_table(&s));
+            Ok(())
+        }
+    }
+}
+
+fn opt_e(v: Option<f64>) -> String {
+    v.map_or("-".into(), |v| format!("{v:.4e}"))
+}
+
+fn road_table(s: &RoadSummary) -> String {
+    let mut out = format!(
+        "{}: {} road, {:.2} m; analysed {:.2}–{:.2} m every {} m\n",
+        s.name, s.kind, s.length_m, s.analysed_from_m, s.analysed_to_m, s.spacing_m
+    );
+    out += &format!(
+        "Welch: {:.2} m segments ({} averages), {:.0} % overlap, {} window, {} detrend\n",
+        s.welch.segment_m,
+        s.welch.averages,
+        100.0 * s.welch.overlap,
+        s.welch.window,
+        s.welch.detrend
+    );
+    out += &format!(
+        "RMS height (about the least-squares line): left {:.4} m, right {:.4} m\n\n",
+        s.rms_m.left, s.rms_m.right
+    );
+    let class = |c: Option<trackdyn::road::iso8608::Class>| c.map_or("-", |c| c.letter());
+    out += &format!(
+        "ISO 8608 class {} (fit over {:.3}–{:.3} cycles/m): Gd(n0) = {} m^3 with w = 2; free fit w = {}, Gd(n0) = {} m^3\n",
+        class(s.class),
+        s.fit_band_cpm.0,
+        s.fit_band_cpm.1,
+        opt_e(s.gd_n0_m3),
+        s.waviness.map_or("-".into(), |w| format!("{w:.3}")),
+        opt_e(s.gd_n0_free_w_m3)
+    );
+    if let Some(t) = &s.target {
+        out += &format!(
+            "target: class {}, Gd(n0) = {:.4e} m^3, w = {}, band {}–{} cycles/m\n",
+            t.class.letter(),
+            t.gd_n0_m3,
+            t.waviness,
+            t.band_cpm.0,
+            t.band_cpm.1
+        );
+    }
+    let mut t = Table::new([
+        "octave [cycles/m]",
+        "left [m^3]",
+        "right [m^3]",
+        "target [m^3]",
+        "left - target [dB]",
+        "right - target [dB]",
+    ]);
+    for o in &s.octaves {
+        let db = |v: f64| {
+            o.target_m3
+                .map_or("-".into(), |g| format!("{:+.2}", 10.0 * (v / g).log10()))
+        };
+        t.row([
+            format!("{}", o.centre_cpm),
+            format!("{:.4e}", o.left_m3),
+            format!("{:.4e}", o.right_m3),
+            opt_e(o.target_m3),
+            db(o.left_m3),
+            db(o.right_m3),
+        ]);
+    }
+    out += &format!("\n{t}");
+    out
 }

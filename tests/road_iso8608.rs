@@ -7,8 +7,11 @@ use realfft::num_complex::Complex;
 use std::path::Path;
 use trackdyn::engine::contact::ground::Surface;
 use trackdyn::input::parse_ron_str;
+use trackdyn::road::iso8608::gd;
 use trackdyn::road::iso8608::{Class, Tracks};
+use trackdyn::road::spectrum::summarize;
 use trackdyn::road::{Road, RoadKind, RoadSpec};
+use trackdyn::signal::{Detrend, WelchOptions, welch};
 
 fn roads_dir() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/roads"))
@@ -307,4 +310,92 @@ fn csv_round_trip() {
 #[test]
 fn tracks_default_is_isotropic() {
     assert_eq!(Tracks::default(), Tracks::Isotropic);
+}
+
+/// ISO 8608 acceptance: for every class A–H, the Welch PSD of generated roads (500 m at
+/// 2 cm, 8 seeds, both tracks: 16 spectra averaged; 100 m segments, 50 % overlap, Hann,
+/// linear detrend) averaged over each octave band of [0.05, 2] cycles/m lies within ±1 dB
+/// of Gd(n) averaged over the same bins (ISO 8608:2016's law with the class's mean Gd(n0),
+/// w = 2), and the class estimate of their mean PSD is the class. The expected scatter of a band average is about 4/√(16·8·bins) ≲ 0.3 dB, the
+/// Hann window's leakage on an n^−2 slope +0.2 dB in the lowest octave, so 1 dB fails only
+/// on a real error (a factor 2 in A_k is 3 dB, a wrong Δn or one-sided/two-sided mix-up
+/// more).
+#[test]
+fn psd_follows_each_class_law() {
+    let edges = [0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 2.0];
+    for class in Class::ALL {
+        let mut sum: Vec<f64> = Vec::new();
+        let mut freq = Vec::new();
+        for seed in 0..8 {
+            // Seeds of their own per class: each class is an independent check.
+            let seed = 1000 + 10 * class.index() as u64 + seed;
+            let road = iso(class, seed, 500.0, "Isotropic", 5.0);
+            let (a, b) = road.body_m();
+            let p = road.profile(a, b, 0.02);
+            let opts = WelchOptions {
+                detrend: Detrend::Linear,
+                ..WelchOptions::new(5000)
+            };
+            for z in [&p.z_left_m, &p.z_right_m] {
+                let s = welch(z, 50.0, &opts).unwrap();
+                if sum.is_empty() {
+                    sum = vec![0.0; s.density.len()];
+                    freq = s.freq_hz.clone();
+                }
+                sum.iter_mut()
+                    .zip(&s.density)
+                    .for_each(|(a, d)| *a += d / 16.0);
+            }
+        }
+        let mut worst: f64 = 0.0;
+        for w in edges.windows(2) {
+            let bins: Vec<usize> = (0..freq.len())
+                .filter(|&k| freq[k] >= w[0] && freq[k] < w[1])
+                .collect();
+            let psd = bins.iter().map(|&k| sum[k]).sum::<f64>() / bins.len() as f64;
+            let law = bins
+                .iter()
+                .map(|&k| gd(freq[k], class.gd_n0_m3(), 2.0))
+                .sum::<f64>()
+                / bins.len() as f64;
+            let db = 10.0 * (psd / law).log10();
+            assert!(
+                db.abs() < 1.0,
+                "class {}: octave [{}, {}) cycles/m off by {db:+.2} dB",
+                class.letter(),
+                w[0],
+                w[1]
+            );
+            worst = worst.max(db.abs());
+        }
+        let fit = trackdyn::road::iso8608::fit_class(&freq, &sum, (0.05, 2.83)).unwrap();
+        println!(
+            "class {}: worst octave {worst:.2} dB; fitted Gd(n0) {:+.2} dB, class {}",
+            class.letter(),
+            10.0 * (fit.gd_n0_m3 / class.gd_n0_m3()).log10(),
+            fit.class.letter()
+        );
+        assert_eq!(fit.class, class);
+    }
+}
+
+/// The class estimate of `trackdyn road` recovers each road file's class (one 500 m road
+/// per class; 317.5 m for E): the fitted Gd(n0) lies in the class's [lower, upper) range,
+/// which spans ±3 dB around the mean it was made with.
+#[test]
+fn class_estimate_recovers_the_class() {
+    for class in Class::ALL {
+        let road = load(&format!("iso8608_{}.ron", class.letter().to_lowercase()));
+        let s = summarize(&road).unwrap();
+        let gd0 = s.gd_n0_m3.unwrap();
+        println!(
+            "{}: class {:?}, Gd(n0) {gd0:.4e} m³ ({:+.2} dB), w {:.3}",
+            road.name(),
+            s.class,
+            10.0 * (gd0 / class.gd_n0_m3()).log10(),
+            s.waviness.unwrap()
+        );
+        assert_eq!(s.class, Some(class));
+        assert_eq!(s.target.unwrap().class, class);
+    }
 }

@@ -32,6 +32,7 @@ pub mod grid;
 pub mod iso8608;
 pub mod profile;
 pub mod sine;
+pub mod spectrum;
 
 use crate::engine::contact::ground::Surface;
 use crate::input::{Checker, InputError, parse_ron};
