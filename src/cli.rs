@@ -80,6 +80,9 @@ enum Command {
         /// Write both track profiles as CSV (`x_m,z_left_m,z_right_m`) at the road's spacing.
         #[arg(long)]
         export: Option<PathBuf>,
+        /// Write the log-log PSD of both tracks with the ISO 8608 class boundaries as SVG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
@@ -111,8 +114,9 @@ pub fn run() -> Result<()> {
         Command::Road {
             road,
             export,
+            plot,
             format,
-        } => road_summary(&road, export.as_deref(), format),
+        } => road_summary(&road, export.as_deref(), plot.as_deref(), format),
         Command::Check { file } => check(&file),
     }
 }
@@ -557,7 +561,12 @@ fn export_profile(road: &Road, path: &Path) -> Result<()> {
     Ok(())
 }
 
-fn road_summary(path: &Path, export: Option<&Path>, format: Format) -> Result<()> {
+fn road_summary(
+    path: &Path,
+    export: Option<&Path>,
+    plot: Option<&Path>,
+    format: Format,
+) -> Result<()> {
     let started = std::time::Instant::now();
     let road = Road::load(path)?;
     eprintln!(
@@ -569,6 +578,10 @@ fn road_summary(path: &Path, export: Option<&Path>, format: Format) -> Result<()
         export_profile(&road, out)?;
     }
     let s = trackdyn::road::spectrum::summarize(&road)?;
+    if let Some(out) = plot {
+        trackdyn::output::plot::write_svg(&trackdyn::road::spectrum::psd_figure(&s), out)?;
+        eprintln!("wrote the PSD plot to {}", out.display());
+    }
     match format {
         Format::Json => print_json(&s),
         Format::Table => {

@@ -190,3 +190,22 @@ fn check_accepts_the_road_files() {
         assert!(stderr(&out).contains(&format!("ok (road `{name}`")));
     }
 }
+
+/// `--plot` writes an SVG with both tracks and the class boundaries in its legend.
+#[test]
+fn plot_writes_an_svg() {
+    let svg = scratch_dir().join("e.svg");
+    let _ = std::fs::remove_file(&svg);
+    let out = trackdyn(&[
+        "road",
+        "roads/iso8608_e.ron",
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") || text.contains("<svg"));
+    for label in ["left track", "right track", "D/E boundary", "E/F boundary"] {
+        assert!(text.contains(label), "plot lacks `{label}`");
+    }
+}

@@ -13,6 +13,7 @@
 
 use super::Road;
 use super::iso8608::{CLASSIFICATION_BAND_CPM, Class, ClassFit, N0_CPM, fit_class, gd};
+use crate::output::plot::{Figure, Marker, Series};
 use crate::signal::{Detrend, SignalError, WelchOptions, detrend, welch};
 use serde::Serialize;
 
@@ -109,8 +110,8 @@ pub fn summarize(road: &Road) -> Result<RoadSummary, SignalError> {
     let (a, b) = road.body_m();
     let p = road.profile(a, b, dx);
     let n = p.x_m.len();
-    // 1/8 of the body, but up to 20 m (half the body at most) on short roads, so the
-    // class fit still has octaves to work with.
+    // 1/8 of the body, but at least 20 m (half the body if shorter), so the class fit
+    // of a short road still has octaves to work with.
     let seg = (n / 8)
         .max((n / 2).min((20.0 / dx) as usize))
         .max(16)
@@ -214,8 +215,63 @@ pub fn summarize(road: &Road) -> Result<RoadSummary, SignalError> {
     })
 }
 
-/// Gd(n) [m³] at `n_cpm` of the class's lower bound (for plots of class boundaries).
-pub fn class_boundary(class: Class, n_cpm: f64) -> f64 {
-    let (lower, _) = class.bounds_m3();
-    lower * (n_cpm / N0_CPM).powi(-2)
+/// The log-log PSD figure of a summary: both tracks, and the ISO 8608 class boundary
+/// lines Gd(n) = bound·(n/n0)^−2 around the estimated class (else the target's): the
+/// boundaries of the class and of its two neighbours. x from the first Welch bin to the
+/// synthesized band's top (else Nyquist).
+pub fn psd_figure(s: &RoadSummary) -> Figure {
+    let n = &s.psd.n_cpm;
+    let lo = n.get(1).copied().unwrap_or(0.01);
+    let hi = s
+        .target
+        .as_ref()
+        .map_or(n.last().copied().unwrap_or(1.0), |t| t.band_cpm.1);
+    let mut series = vec![
+        Series {
+            label: "left track".into(),
+            x: n.clone(),
+            y: s.psd.left.clone(),
+        },
+        Series {
+            label: "right track".into(),
+            x: n.clone(),
+            y: s.psd.right.clone(),
+        },
+    ];
+    if let Some(c) = s.class.or(s.target.as_ref().map(|t| t.class)) {
+        let k = c.index();
+        // Boundary j lies between class j and j + 1 (A/B is 0).
+        for j in k.saturating_sub(2)..(k + 2).min(Class::ALL.len() - 1) {
+            let (upper, next) = (Class::ALL[j], Class::ALL[j + 1]);
+            let bound = upper.bounds_m3().1;
+            let xs: Vec<f64> = (0..=40)
+                .map(|i| lo * (hi / lo).powf(i as f64 / 40.0))
+                .collect();
+            series.push(Series {
+                label: format!("ISO 8608 {}/{} boundary", upper.letter(), next.letter()),
+                y: xs.iter().map(|&x| gd(x, bound, 2.0)).collect(),
+                x: xs,
+            });
+        }
+    }
+    let class = s.class.map_or("no class".to_string(), |c| {
+        format!(
+            "class {} (Gd(n0) = {:.3e} m³)",
+            c.letter(),
+            s.gd_n0_m3.unwrap_or(f64::NAN)
+        )
+    });
+    Figure {
+        title: format!("{}: road PSD, {class}", s.name),
+        x_label: "spatial frequency n [cycles/m]".into(),
+        y_label: "displacement PSD Gd [m³]".into(),
+        log_x: true,
+        log_y: true,
+        series,
+        markers: vec![Marker {
+            x: N0_CPM,
+            label: "n0".into(),
+        }],
+        x_range: (lo > 0.0 && hi > lo).then_some((lo, hi)),
+    }
 }
