@@ -10,8 +10,8 @@
 //! steady-state start, teeth), the attachments `road_profile.csv` and `modal.json`.
 
 use super::log_read::{Log, LogReadError, Series};
-use crate::signal::{self, Detrend, Spectrum, Weighting, WelchOptions, iso2631};
 use super::plot::{Figure, Marker, Series as PlotSeries, write_svg};
+use crate::signal::{self, Detrend, Spectrum, Weighting, WelchOptions, iso2631};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -294,11 +294,22 @@ pub fn write_plots(r: &RideReport, dir: &Path) -> Result<Vec<PathBuf>, RideRepor
         x: c.freq_hz.clone(),
         y: c.value.clone(),
     };
-    let band = Some((0.2, r.accel_z_psd.freq_hz.last().copied().unwrap_or(100.0).min(100.0)));
+    let band = Some((
+        0.2,
+        r.accel_z_psd
+            .freq_hz
+            .last()
+            .copied()
+            .unwrap_or(100.0)
+            .min(100.0),
+    ));
     let mut figures = vec![(
         "accel_z_psd.svg",
         Figure {
-            title: format!("{}: CG vertical acceleration PSD (Welch, {:.0} s segments)", r.scenario, r.psd_segment_s),
+            title: format!(
+                "{}: CG vertical acceleration PSD (Welch, {:.0} s segments)",
+                r.scenario, r.psd_segment_s
+            ),
             x_label: "frequency [Hz]".into(),
             y_label: "PSD [(m/s²)²/Hz]".into(),
             log_x: true,
@@ -319,7 +330,10 @@ pub fn write_plots(r: &RideReport, dir: &Path) -> Result<Vec<PathBuf>, RideRepor
         figures.push((
             "road_psd_time.svg",
             Figure {
-                title: format!("road (left track) PSD in time at {:.2} m/s", r.mean_speed_mps),
+                title: format!(
+                    "road (left track) PSD in time at {:.2} m/s",
+                    r.mean_speed_mps
+                ),
                 x_label: "frequency [Hz]".into(),
                 y_label: "PSD [m²/Hz]".into(),
                 log_x: true,
@@ -334,7 +348,10 @@ pub fn write_plots(r: &RideReport, dir: &Path) -> Result<Vec<PathBuf>, RideRepor
         figures.push((
             "frf.svg",
             Figure {
-                title: format!("{}: FRF √(PSD_acc / PSD_road) with the run's modes", r.scenario),
+                title: format!(
+                    "{}: FRF √(PSD_acc / PSD_road) with the run's modes",
+                    r.scenario
+                ),
                 x_label: "frequency [Hz]".into(),
                 y_label: "|H| [(m/s²)/m]".into(),
                 log_x: true,

@@ -9,8 +9,8 @@ use super::mcap_log::timestamp;
 use crate::engine::contact::dispatch::{ContactModel, WheelKind};
 use crate::engine::{BodyId, Mechanism, Pose, Quat, State, Vec3};
 use foxglove::messages::{
-    Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms, Pose as FgPose,
-    Point3, Quaternion, SceneEntity, SceneUpdate, TriangleListPrimitive, Vector3,
+    Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms, Point3,
+    Pose as FgPose, Quaternion, SceneEntity, SceneUpdate, TriangleListPrimitive, Vector3,
 };
 
 /// The world frame's name on `/tf`.
@@ -227,7 +227,11 @@ pub fn road_mesh(
     let points: Vec<Point3> = xs
         .iter()
         .flat_map(|&x| ys.iter().map(move |&y| (x, y)))
-        .map(|(x, y)| Point3 { x, y, z: height(x, y) })
+        .map(|(x, y)| Point3 {
+            x,
+            y,
+            z: height(x, y),
+        })
         .collect();
     let mut indices = Vec::new();
     let at = |i: usize, j: usize| (i * across + j) as u32;

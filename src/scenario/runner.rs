@@ -281,7 +281,12 @@ pub fn run(
                 let dx = road.spacing_m().clamp(0.005, 0.05);
                 let profile = road.profile(x0, x1, dx);
                 let mut csv = String::from("x_m,z_left_m,z_right_m\n");
-                for ((x, l), r) in profile.x_m.iter().zip(&profile.z_left_m).zip(&profile.z_right_m) {
+                for ((x, l), r) in profile
+                    .x_m
+                    .iter()
+                    .zip(&profile.z_left_m)
+                    .zip(&profile.z_right_m)
+                {
                     csv.push_str(&format!("{x},{l},{r}\n"));
                 }
                 log.attach(0.0, ROAD_ATTACHMENT, "text/csv", csv.as_bytes())?;
