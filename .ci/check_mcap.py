@@ -21,6 +21,10 @@ against the channel contract in the project's CLI notes:
 * the expected topics exist with the expected schemas;
 * optionally, LOG.summary.json has the documented keys (and the expected status);
 * optionally (--layout), every topic and Plot path of a Foxglove layout resolves in the log;
+* optionally (--ride), the ride records: the `trackdyn.ride` metadata (ride start, steady
+  start, teeth), the `road_profile.csv` attachment (x_m,z_left_m,z_right_m, x increasing),
+  the `modal.json` attachment (modal instants as CLI.md's `modal` shape), a ride block in
+  the summary, and /drive's target speed reached;
 * finally the MCAP structure is linted with `pymcap-cli doctor`.
 
 Prints a per-topic table, every failure and warning, and closes with a line
@@ -711,6 +715,51 @@ def print_table(channels: dict[int, ChannelStats]) -> None:
                         for i, (c, w) in enumerate(zip(r, widths))).rstrip())
 
 
+def check_ride(rep: Report, path: Path, summary: Optional[Path]) -> None:
+    """The records a ride log carries besides its channels (read from the summary section)."""
+    from mcap.reader import make_reader
+    with path.open("rb") as f:
+        reader = make_reader(f)
+        meta = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+        attachments = {a.name: bytes(a.data) for a in reader.iter_attachments()}
+        target = max((json.loads(m.data)["target_speed_mps"]
+                      for _, _, m in reader.iter_messages(topics=["/drive"])), default=None)
+    ride = meta.get("trackdyn.ride")
+    if rep.check(ride is not None, "ride metadata", "no `trackdyn.ride` metadata record"):
+        keys = [k for k in ("scenario", "ride_start_s", "steady_from_s", "teeth") if k not in ride]
+        rep.check(not keys, "ride metadata keys", f"missing {', '.join(keys)}")
+        try:
+            ok = 0.0 <= float(ride["ride_start_s"]) <= float(ride["steady_from_s"])
+        except (KeyError, ValueError):
+            ok = False
+        rep.check(ok, "ride metadata times", f"ride_start_s/steady_from_s not ordered numbers: {ride}")
+    road = attachments.get("road_profile.csv")
+    if rep.check(road is not None, "road profile attachment", "no road_profile.csv attachment"):
+        lines = road.decode("utf-8").strip().splitlines()
+        rep.check(lines[0] == "x_m,z_left_m,z_right_m", "road profile header", f"header {lines[0]!r}")
+        try:
+            rows = [[float(v) for v in line.split(",")] for line in lines[1:]]
+            xs = [r[0] for r in rows]
+            ok = len(rows) > 100 and all(len(r) == 3 for r in rows) and all(b > a for a, b in zip(xs, xs[1:]))
+        except ValueError:
+            ok = False
+        rep.check(ok, "road profile rows", "rows are not 3 numbers with x increasing (or fewer than 100)")
+    modal = attachments.get("modal.json")
+    if modal is not None:
+        instants = json.loads(modal, parse_constant=_reject_constant)
+        ok = isinstance(instants, list) and all(
+            {"t", "n_states", "modes", "spans"} <= set(i) and all(
+                {"freq_hz", "damping_ratio", "class", "span", "harmonic"} <= set(m) for m in i["modes"])
+            for i in instants)
+        rep.check(ok, "modal attachment", "modal.json is not a list of CLI.md modal instants")
+    rep.check(target is not None and target > 0.0, "drive target", f"largest /drive target {target!r}")
+    if summary is not None:
+        data = json.loads(summary.read_text(encoding="utf-8"), parse_constant=_reject_constant)
+        block = data.get("ride") or {}
+        keys = [k for k in ("accel_z_rms", "accel_z_rms_weighted_wk", "mean_speed_mps") if k not in block]
+        rep.check(not keys, "summary ride block", f"missing {', '.join(keys)}")
+
+
 def main(argv: Optional[list[str]] = None) -> int:
     ap = argparse.ArgumentParser(description="Check a trackdyn MCAP log independently of trackdyn.")
     ap.add_argument("mcap", type=Path, help="the log, e.g. out/<name>.mcap")
@@ -722,6 +771,8 @@ def main(argv: Optional[list[str]] = None) -> int:
                          "(e.g. viewer/foxglove_layout.json)")
     ap.add_argument("--pymcap-cli", metavar="CMD",
                     help="path of the pymcap-cli executable (default: beside this Python, else PATH)")
+    ap.add_argument("--ride", action="store_true",
+                    help="also check the ride records (metadata, road profile, modal attachment)")
     ap.add_argument("-v", "--verbose", action="store_true", help="also list passed checks")
     args = ap.parse_args(argv)
 
@@ -739,6 +790,8 @@ def main(argv: Optional[list[str]] = None) -> int:
         check_layout(rep, args.layout, samples, channels)
     if args.summary is not None:
         check_run_summary(rep, args.summary, args.mcap, args.expect_status)
+    if args.ride:
+        check_ride(rep, args.mcap, args.summary)
     run_doctor(rep, args.mcap, args.pymcap_cli)
     rep.flush()
     print(f"{rep.passed} passed, {rep.failed} failed")

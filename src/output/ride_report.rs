@@ -226,7 +226,23 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
     let road_psd =
         road.and_then(|(rx, rz)| road_time_psd(&rx, &rz, &x, mean_speed, segment_s, overlap));
     let f_max = 0.4 * fs;
-    let frf = road_psd.as_ref().map(|r| signal::frf(&psd, r));
+    // Above the road's band (its n_max times the speed) the road PSD is numerical noise and
+    // the ratio meaningless: the FRF stops where the road falls below 1e-6 of its peak.
+    let frf = road_psd.as_ref().map(|r| {
+        let peak = r.density.iter().cloned().fold(0.0, f64::max);
+        let top = r
+            .freq_hz
+            .iter()
+            .zip(&r.density)
+            .filter(|(_, d)| **d >= 1e-6 * peak)
+            .map(|(f, _)| *f)
+            .fold(0.0, f64::max);
+        let mut h = signal::frf(&psd, r);
+        let keep = h.freq_hz.partition_point(|&f| f <= top);
+        h.freq_hz.truncate(keep);
+        h.density.truncate(keep);
+        h
+    });
     let modal = match log.attachment(MODAL_ATTACHMENT)? {
         Some(data) => modal_lines(&data),
         None => Vec::new(),
@@ -362,7 +378,7 @@ pub fn write_plots(r: &RideReport, dir: &Path) -> Result<Vec<PathBuf>, RideRepor
                     .iter()
                     .map(|m| Marker {
                         x: m.freq_hz,
-                        label: format!("{} (t={:.0}s)", m.label, m.t),
+                        label: format!("{}@{:.0}s", m.label.replace("span ", "S"), m.t),
                     })
                     .collect(),
                 x_range: band,

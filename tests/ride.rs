@@ -1,0 +1,92 @@
+//! Rides (issue 5): the short CI ride of `scenarios/smoke_short.ron` (2 s settle, 0 → 2 m/s
+//! over 1 s, 4 s on a short class-D road) run through the library, then its log analysed
+//! by the ride report. The long studies (40 s on class E, meshing on a flat road) are in
+//! `tests/ride_studies.rs`, behind `--ignored`.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use trackdyn::output::log_read::Log;
+use trackdyn::output::ride_report::ride_report;
+use trackdyn::scenario::Scenario;
+use trackdyn::scenario::runner::{Status, run};
+use trackdyn::signal;
+
+#[test]
+fn smoke_ride_tracks_its_speed_and_reports() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/smoke_short.ron");
+    let scenario = Scenario::load(&path).unwrap();
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("ride");
+    let (summary, _) = run(&scenario, &dir, &AtomicBool::new(false)).unwrap();
+    assert_eq!(summary.status, Status::Completed, "{}", summary.message);
+    let ride = summary
+        .ride
+        .as_ref()
+        .expect("a drive scenario reports its ride");
+    assert!(
+        ride.accel_z_rms_weighted_wk.is_some(),
+        "Wk needs ≥ 250 Hz: 500 Hz here"
+    );
+
+    let log = Log::open(&summary.mcap).unwrap();
+    // After the ramp (ride time ≥ 1 s, log time ≥ 3 s): the controller holds the speed it
+    // measures, sprocket spin × 0.26633 m, within the steady error of its P-dominated law
+    // (the integral gain is small: measured −1.6 %, bound 3 %); the hull runs 3 % faster
+    // than its chain (measured +1.9 % of target: the lower run creeps on the ground, see
+    // engine/contact/stick.rs), bound 3 %.
+    let omega = log
+        .series("/drive", "sprockets.0.omega_radps")
+        .unwrap()
+        .from(3.0);
+    let hull = log.series("/drive", "speed_mps").unwrap().from(3.0);
+    let target = 2.0;
+    let measured = signal::mean(&omega.values).unwrap() * 0.26633;
+    let hull_mean = signal::mean(&hull.values).unwrap();
+    assert!(
+        (measured / target - 1.0).abs() < 0.03,
+        "controller speed {measured}"
+    );
+    assert!(
+        (hull_mean / target - 1.0).abs() < 0.03,
+        "hull speed {hull_mean}"
+    );
+
+    let r = ride_report(&log, 10.0, 0.9).unwrap();
+    assert_eq!(r.scenario, "smoke_short");
+    assert!(
+        (r.from_s - 3.0).abs() < 0.01,
+        "analysis starts after the ramp: {}",
+        r.from_s
+    );
+    // Parseval on a 3 s record in 1.5 s Hann segments: ∫PSD within 5 % of the time-domain
+    // RMS (measured 1.7 %).
+    assert!(
+        (r.accel_z_rms_psd / r.accel_z_rms - 1.0).abs() < 0.05,
+        "RMS {} vs ∫PSD {}",
+        r.accel_z_rms,
+        r.accel_z_rms_psd
+    );
+    assert!(r.accel_z_weighted_wk.is_some() && !r.psd_peaks.is_empty());
+    let road = r
+        .road_psd_time
+        .as_ref()
+        .expect("the road profile is in the log");
+    assert!(road.value.iter().any(|&v| v > 0.0));
+    assert!(r.frf.as_ref().is_some_and(|h| !h.freq_hz.is_empty()));
+    // The modal instant at ride time 4 s names the hull's pitch and bounce.
+    for motion in ["pitch", "bounce"] {
+        assert!(
+            r.modal
+                .iter()
+                .any(|m| m.label == motion && (m.t - 4.0).abs() < 1e-9),
+            "no {motion} in {:?}",
+            r.modal
+        );
+    }
+    // 11 teeth at the mean sprocket speed of the analysed window.
+    let spin = log
+        .series("/drive", "sprockets.0.omega_radps")
+        .unwrap()
+        .from(r.from_s);
+    let meshing = 11.0 * signal::mean(&spin.values).unwrap() / std::f64::consts::TAU;
+    assert!((r.meshing_hz.unwrap() / meshing - 1.0).abs() < 1e-12);
+}

@@ -1,0 +1,80 @@
+//! The long ride studies of issue 5, each minutes of wall time: run with
+//! `cargo test --release --test ride_studies -- --ignored`.
+//! - meshing_flat: on a flat road the largest PSD peak of the CG vertical acceleration
+//!   above 5 Hz is the tooth meshing, 11·Ω/2π (REFERENCE.md §5), within 2 %;
+//! - ride_iso_e (half and full vehicle): 40 s on class E without divergence, the mean
+//!   hull speed after the ramp and every 5 s mean within 2 % of 2.5 m/s, and a ride report
+//!   with RMS, weighted RMS, PSD peaks, FRF and the modal frequencies at t = 0 and 40 s.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use trackdyn::output::log_read::Log;
+use trackdyn::output::ride_report::{RideReport, ride_report};
+use trackdyn::scenario::Scenario;
+use trackdyn::scenario::runner::{Status, run};
+use trackdyn::signal;
+
+fn ride(name: &str) -> (PathBuf, RideReport) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenarios/{name}.ron"));
+    let scenario = Scenario::load(&path).unwrap();
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("ride_studies");
+    let (summary, _) = run(&scenario, &dir, &AtomicBool::new(false)).unwrap();
+    assert_eq!(summary.status, Status::Completed, "{}", summary.message);
+    let log = Log::open(&summary.mcap).unwrap();
+    let report = ride_report(&log, 10.0, 0.9).unwrap();
+    (summary.mcap, report)
+}
+
+#[test]
+#[ignore = "a 20 s ride: minutes of wall time"]
+fn meshing_flat_peaks_at_the_tooth_frequency() {
+    let (_, r) = ride("meshing_flat");
+    let meshing = r.meshing_hz.unwrap();
+    let peak = r.psd_peaks.iter().find(|p| p.freq_hz > 5.0).unwrap();
+    assert!(
+        (peak.freq_hz / meshing - 1.0).abs() < 0.02,
+        "peak {} Hz, meshing {meshing} Hz",
+        peak.freq_hz
+    );
+}
+
+fn check_ride_iso_e(name: &str) {
+    let (mcap, r) = ride(name);
+    let log = Log::open(&mcap).unwrap();
+    let speed = log.series("/drive", "speed_mps").unwrap().from(r.from_s);
+    let mean = signal::mean(&speed.values).unwrap();
+    assert!((mean / 2.5 - 1.0).abs() < 0.02, "mean hull speed {mean}");
+    for (k, chunk) in speed
+        .values
+        .chunks(5 * r.sample_rate_hz as usize)
+        .enumerate()
+    {
+        let m = signal::mean(chunk).unwrap();
+        assert!((m / 2.5 - 1.0).abs() < 0.02, "5 s mean {k}: {m}");
+    }
+    assert!(r.accel_z_rms > 0.0 && r.accel_z_weighted_wk.is_some());
+    assert!(r.psd_peaks.len() >= 3 && r.frf.as_ref().is_some_and(|h| h.freq_hz.len() > 10));
+    for t in [0.0, 40.0] {
+        for motion in ["pitch", "bounce"] {
+            assert!(
+                r.modal
+                    .iter()
+                    .any(|m| m.label == motion && (m.t - t).abs() < 1e-9),
+                "no {motion} at t = {t} in {:?}",
+                r.modal
+            );
+        }
+    }
+}
+
+#[test]
+#[ignore = "a 40 s ride: minutes of wall time"]
+fn ride_iso_e_half_vehicle() {
+    check_ride_iso_e("ride_iso_e");
+}
+
+#[test]
+#[ignore = "a 40 s ride of the full vehicle: minutes of wall time"]
+fn ride_iso_e_full_vehicle() {
+    check_ride_iso_e("ride_iso_e_full");
+}
