@@ -68,6 +68,45 @@ fn every_road_file_builds() {
     assert_eq!(n, 11);
 }
 
+/// `ceiling_m` bounds the road (the contacts skip points above it): every road file and a
+/// 2-D surface sampled every 5 mm along both tracks and between them stay at or below it;
+/// the bound is not loose by more than the node range (checked on the class-H road).
+#[test]
+fn ceiling_bounds_every_road() {
+    use trackdyn::engine::contact::ground::Surface;
+    let mut roads: Vec<Road> = [
+        "flat",
+        "sine_meshing",
+        "iso8608_e",
+        "iso8608_h",
+        "iso8608_d_short",
+    ]
+    .iter()
+    .map(|n| load(&format!("{n}.ron")))
+    .collect();
+    roads.push(iso(Class::H, 3, 40.0, "Surface2d", 2.0));
+    for road in &roads {
+        let (x0, x1) = road.extent_m();
+        let ceiling = road.ceiling_m();
+        let mut highest = f64::NEG_INFINITY;
+        for k in 0..=((x1 - x0) / 0.005) as usize {
+            for y in [-1.27, -0.5, 0.0, 0.7, 1.27] {
+                highest = highest.max(road.height(x0 + 0.005 * k as f64, y));
+            }
+        }
+        assert!(
+            highest <= ceiling,
+            "{}: {highest} above {ceiling}",
+            road.name()
+        );
+        assert!(
+            ceiling - highest <= (highest.abs() + 1e-12) * 3.0,
+            "{}: loose",
+            road.name()
+        );
+    }
+}
+
 /// The sine road at known points: flat before 10 m and after 290 m; past the one-wavelength
 /// fade-in z = A·sin(2π(x − 10)/λ), so A at a quarter wavelength and 0 at whole ones; in
 /// the fade-in the smoothstep weight (at s = λ/4: w = 3/16 − 2/64 = 0.15625). 1e-12 m.

@@ -98,10 +98,11 @@ pub fn analyze(
         .map(|(&j, label)| {
             let l = sol.values[j];
             let shape: Vec<Complex<f64>> = sol.vectors.column(j).iter().copied().collect();
-            // Unlabelled vibrations in which the hull carries most of the motion are its own.
+            // Vibrations in which the hull carries most of the motion are its own, whatever
+            // the chain does with it (a moving track couples into the hull's bounce).
             let hull = layout
                 .hull
-                .filter(|_| label.class == ModeClass::Other && l.im.abs() > 1e-12 * scale)
+                .filter(|_| label.class != ModeClass::RigidBody && l.im.abs() > 1e-12 * scale)
                 .map(|h| classify::hull_motion(mech, state, h, &shape))
                 .filter(|&(share, _)| share >= opts.classify.hull_share);
             Mode {

@@ -92,6 +92,19 @@ impl Curve {
         }
     }
 
+    /// An upper bound of the interpolant: the highest node plus half the node range R. A
+    /// Hermite cell adds at most (4/27)·h·(|m₀| + |m₁|) to its nodes, and a Catmull–Rom
+    /// tangent gives h·|m| ≤ R (≤ R/2 on uniform nodes).
+    pub fn ceiling(&self) -> f64 {
+        let (lo, hi) = self
+            .z
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &z| {
+                (l.min(z), h.max(z))
+            });
+        hi + 0.5 * (hi - lo)
+    }
+
     /// Height and slope at `x`.
     pub fn eval(&self, x: f64) -> (f64, f64) {
         let n = self.z.len();

@@ -126,10 +126,16 @@ impl RoadSpec {
     pub fn build(&self, dir: &Path) -> Result<Road, InputError> {
         let half = 0.5 * self.track_width_m;
         let grade = self.trend.map_or(0.0, |t| t.grade);
-        let road = |kind, shape, extent, body, spacing_m, iso| Road {
+        let road = |kind, shape: Shape, extent, body, spacing_m, iso| Road {
             name: self.name.clone(),
             kind,
             half_width_m: half,
+            // A grade has no upper bound over all x.
+            ceiling_m: if grade == 0.0 {
+                shape.ceiling()
+            } else {
+                f64::INFINITY
+            },
             shape,
             grade,
             extent,
@@ -217,12 +223,35 @@ enum Shape {
     Field(Grid2),
 }
 
+impl Shape {
+    /// An upper bound of the height [m] (without the trend).
+    fn ceiling(&self) -> f64 {
+        match self {
+            Shape::Flat => 0.0,
+            Shape::Sine(s) => s.amplitude_m.abs(),
+            Shape::Tracks { left, right } => left
+                .ceiling()
+                .max(right.as_ref().map_or(f64::NEG_INFINITY, Curve::ceiling)),
+            Shape::Field(g) => {
+                let (lo, hi) =
+                    g.z.iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &z| {
+                            (l.min(z), h.max(z))
+                        });
+                hi + 0.5 * (hi - lo)
+            }
+        }
+    }
+}
+
 /// A road ready for the contacts: `Arc<Road>` is a `Surface`.
 #[derive(Debug, Clone)]
 pub struct Road {
     name: String,
     kind: &'static str,
     half_width_m: f64,
+    /// No height of the road exceeds this [m] (see `Surface::ceiling_m`).
+    ceiling_m: f64,
     shape: Shape,
     grade: f64,
     extent: (f64, f64),
@@ -323,5 +352,9 @@ impl Surface for Road {
             Shape::Field(grid) => grid.eval(x_m, y_m),
         };
         (z + self.grade * x_m, [g[0] + self.grade, g[1]])
+    }
+
+    fn ceiling_m(&self) -> f64 {
+        self.ceiling_m
     }
 }

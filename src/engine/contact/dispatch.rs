@@ -221,11 +221,20 @@ impl ContactModel {
                 .shoes
                 .iter()
                 .flat_map(|shoe| shoe.ground_points_m.iter().map(move |p| (shoe.body, p)));
+            let ceiling = ground.surface.ceiling_m();
             for ((body, p), anchor) in points.zip(anchors.iter_mut()) {
                 let w = world_point(state, body, p);
-                let (height, [gx, gy]) = ground.surface.height_and_gradient(w.x, w.y);
-                let up = Vec3::new(-gx, -gy, 1.0).normalize();
-                let cp = point_surface(&w, height, &up);
+                let cp = if w.z > ceiling {
+                    // Clear of the highest point of the road: no contact, no road lookup.
+                    ContactPoint {
+                        point_m: w,
+                        normal: Vec3::z(),
+                        depth_m: ceiling - w.z,
+                    }
+                } else {
+                    let (height, [gx, gy]) = ground.surface.height_and_gradient(w.x, w.y);
+                    point_surface(&w, height, &Vec3::new(-gx, -gy, 1.0).normalize())
+                };
                 let f = match &ground.stick {
                     None => sink.point(state, None, body, &cp, &ground.law),
                     Some(stick) => {

@@ -11,6 +11,12 @@ pub trait Surface: Send + Sync + std::fmt::Debug {
     /// be continuous in (x, y).
     fn height_and_gradient(&self, x_m: f64, y_m: f64) -> (f64, [f64; 2]);
 
+    /// No point of the surface lies higher than this [m]: points above it are not tested
+    /// (half the shoes ride the upper run, far above the road). Default: no bound.
+    fn ceiling_m(&self) -> f64 {
+        f64::INFINITY
+    }
+
     /// Unit upward normal at (x, y).
     fn normal(&self, x_m: f64, y_m: f64) -> Vec3 {
         let (_, [gx, gy]) = self.height_and_gradient(x_m, y_m);
@@ -28,6 +34,10 @@ impl Surface for Level {
     fn height_and_gradient(&self, _x_m: f64, _y_m: f64) -> (f64, [f64; 2]) {
         (self.height_m, [0.0, 0.0])
     }
+
+    fn ceiling_m(&self) -> f64 {
+        self.height_m
+    }
 }
 
 /// A surface raised by a constant: a road's profile laid at a scenario's ground level.
@@ -41,6 +51,10 @@ impl Surface for Raised {
     fn height_and_gradient(&self, x_m: f64, y_m: f64) -> (f64, [f64; 2]) {
         let (z, g) = self.surface.height_and_gradient(x_m, y_m);
         (z + self.by_m, g)
+    }
+
+    fn ceiling_m(&self) -> f64 {
+        self.surface.ceiling_m() + self.by_m
     }
 }
 
