@@ -50,6 +50,41 @@ fn smoke_ride_tracks_its_speed_and_reports() {
         "hull speed {hull_mean}"
     );
 
+    // Energy over the ride: the drive's work equals the change of kinetic, elastic
+    // (bushings, torsion bars, tensioner), gravity and contact-spring energy plus what the
+    // dampers, friction and the sliding or lifted ground anchors dissipated. Measured
+    // 36.8 J of 39 655 J of drive work (0.093 %); bound 0.5 %, the O(dt) error of the
+    // ledger's power sampling and of the anchors' release at lift-off.
+    let ride_start = 2.0 + 0.5 * summary.dt;
+    let term = |name: &str| {
+        log.series("/run", &format!("energy.{name}"))
+            .unwrap()
+            .from(ride_start)
+            .values
+    };
+    let balance: Vec<f64> = {
+        let (k, e, g, l, c, d, w) = (
+            term("kinetic_j"),
+            term("elastic_j"),
+            term("gravity_j"),
+            term("load_j"),
+            term("contact_j"),
+            term("dissipated_j"),
+            term("external_work_j"),
+        );
+        (0..k.len())
+            .map(|i| k[i] + e[i] + g[i] + l[i] + c[i] + d[i] - w[i])
+            .collect()
+    };
+    let work = term("external_work_j");
+    let drive_work = work[work.len() - 1] - work[0];
+    let drift = balance[balance.len() - 1] - balance[0];
+    assert!(drive_work > 3.0e4, "drive work {drive_work} J");
+    assert!(
+        drift.abs() < 5e-3 * drive_work,
+        "energy drift {drift} J of {drive_work} J"
+    );
+
     let r = ride_report(&log, 10.0, 0.9).unwrap();
     assert_eq!(r.scenario, "smoke_short");
     assert!(

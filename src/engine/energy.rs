@@ -76,7 +76,7 @@ pub struct Ledger {
 
 impl Ledger {
     pub fn record(&mut self, power: Power, dt_s: f64) {
-        self.dissipated_j += power.dissipated_w * dt_s;
+        self.dissipated_j += power.dissipated_w * dt_s + power.released_j;
         self.external_work_j += power.external_w * dt_s;
     }
 }

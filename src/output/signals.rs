@@ -113,16 +113,18 @@ pub fn wheels(t_s: f64, wheels: &[WheelReport]) -> Value {
 
 pub fn run_schema() -> Value {
     let energy = json!({"type": "object", "properties": {"kinetic_j": number(), "elastic_j": number(), "gravity_j": number(),
-                        "load_j": number(), "dissipated_j": number(), "external_work_j": number()},
-                        "required": ["kinetic_j", "elastic_j", "gravity_j", "load_j", "dissipated_j", "external_work_j"]});
+                        "load_j": number(), "contact_j": number(), "dissipated_j": number(), "external_work_j": number()},
+                        "required": ["kinetic_j", "elastic_j", "gravity_j", "load_j", "contact_j", "dissipated_j", "external_work_j"]});
     object(
         "trackdyn.Run",
         json!({"t": number(), "step": {"type": "integer"}, "dt": number(), "phase": {"type": "string"}, "energy": energy}),
     )
 }
 
-pub fn run(t_s: f64, step: u64, dt_s: f64, phase: &str, e: &Energy) -> Value {
+/// `/run`: the energy terms, `contact_j` the elastic energy of the contact springs (not in
+/// [`Energy`], which holds the force elements').
+pub fn run(t_s: f64, step: u64, dt_s: f64, phase: &str, e: &Energy, contact_j: f64) -> Value {
     json!({"t": t_s, "step": step, "dt": dt_s, "phase": phase,
            "energy": {"kinetic_j": e.kinetic_j, "elastic_j": e.elastic_j, "gravity_j": e.gravity_j, "load_j": e.load_j,
-                      "dissipated_j": e.dissipated_j, "external_work_j": e.external_work_j}})
+                      "contact_j": contact_j, "dissipated_j": e.dissipated_j, "external_work_j": e.external_work_j}})
 }

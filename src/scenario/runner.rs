@@ -158,7 +158,14 @@ impl Logger<'_> {
             "trackdyn.Run",
             &signals::run_schema(),
             t,
-            &signals::run(t, self.steps, self.p.dt_s, phase, &energy),
+            &signals::run(
+                t,
+                self.steps,
+                self.p.dt_s,
+                phase,
+                &energy,
+                ws.contact_totals.energy_j,
+            ),
         )?;
         let Some(parts) = &self.p.vehicle else {
             return Ok(());

@@ -303,29 +303,36 @@ impl Sink<'_> {
         anchor: &mut Option<Vec3>,
         evolve: bool,
     ) -> Vec3 {
+        let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
         if cp.depth_m <= 0.0 {
-            if evolve {
-                *anchor = None;
+            // Lift-off: the spring's stretch is given up.
+            if let Some(a) = anchor.take_if(|_| evolve) {
+                self.power.released_j += stick.energy_j(&a, &foot, &cp.normal);
             }
             return Vec3::zeros();
         }
-        let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
         let v_rel = material_velocity(state, Some(body), &cp.point_m);
         let (approach, slip) = normal_and_slip(&cp.normal, &v_rel);
         let normal = law.normal.force_n(cp.depth_m, approach);
         if evolve {
             *anchor = Some(anchor.map_or(foot, |a| {
-                stick.drag(&law.friction, normal, &a, &foot, &cp.normal)
+                let dragged = stick.drag(&law.friction, normal, &a, &foot, &cp.normal);
+                // Sliding gives up the stretch beyond the dynamic limit.
+                self.power.released_j += stick.energy_j(&a, &foot, &cp.normal)
+                    - stick.energy_j(&dragged, &foot, &cp.normal);
+                dragged
             }));
         }
-        let (friction, sliding, energy) = match anchor {
-            Some(a) => {
-                let (f, sliding) =
-                    stick.force_n(&law.friction, normal, a, &foot, &cp.normal, &slip);
-                (f, sliding, stick.energy_j(a, &foot, &cp.normal))
-            }
+        let (friction, spring, energy) = match anchor {
+            Some(a) => (
+                stick
+                    .force_n(&law.friction, normal, a, &foot, &cp.normal, &slip)
+                    .0,
+                stick.spring_n(a, &foot, &cp.normal),
+                stick.energy_j(a, &foot, &cp.normal),
+            ),
             // Frozen before touch-down: no stretch yet, the damper alone.
-            None => (-stick.damping_ns_per_m * slip, false, 0.0),
+            None => (-stick.damping_ns_per_m * slip, Vec3::zeros(), 0.0),
         };
         let f = normal * cp.normal + friction;
         self.out
@@ -333,12 +340,9 @@ impl Sink<'_> {
         let elastic = law.normal.force_n(cp.depth_m, 0.0);
         self.totals.points += 1;
         self.totals.energy_j += law.normal.energy_j(cp.depth_m) + energy;
-        let tangential_loss = if sliding {
-            -friction.dot(&slip)
-        } else {
-            stick.damping_ns_per_m * slip.norm_squared()
-        };
-        self.power.dissipated_w += (normal - elastic) * approach + tangential_loss;
+        // What the spring (whose energy is counted) does not account for is dissipated:
+        // the damper while sticking, the sliding limit's shortfall while sliding.
+        self.power.dissipated_w += (normal - elastic) * approach - (friction - spring).dot(&slip);
         f
     }
 }

@@ -202,6 +202,7 @@ impl ForceElement for Bushing {
         Power {
             dissipated_w,
             external_w: 0.0,
+            ..Power::default()
         }
     }
 

@@ -31,6 +31,7 @@ impl ForceElement for ConstantLoad {
         Power {
             dissipated_w: 0.0,
             external_w: self.torque_world_nm.dot(&b.angular_velocity_world()),
+            ..Power::default()
         }
     }
 

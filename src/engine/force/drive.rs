@@ -38,6 +38,7 @@ impl ForceElement for DriveTorque {
         Power {
             dissipated_w: 0.0,
             external_w: self.torque_nm * self.relative_speed_radps(state),
+            ..Power::default()
         }
     }
 

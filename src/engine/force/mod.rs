@@ -64,12 +64,16 @@ pub struct Power {
     pub dissipated_w: f64,
     /// Power of non-conservative applied loads put into the mechanism [W].
     pub external_w: f64,
+    /// Energy lost at once at this evaluation [J]: a stuck contact point that slides or
+    /// lifts off gives up the stretch of its spring (`contact::stick`).
+    pub released_j: f64,
 }
 
 impl std::ops::AddAssign for Power {
     fn add_assign(&mut self, o: Self) {
         self.dissipated_w += o.dissipated_w;
         self.external_w += o.external_w;
+        self.released_j += o.released_j;
     }
 }
 

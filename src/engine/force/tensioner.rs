@@ -98,6 +98,7 @@ impl ForceElement for Tensioner {
         Power {
             dissipated_w: self.damping_ns_per_m * g.rate * g.rate,
             external_w: 0.0,
+            ..Power::default()
         }
     }
 
