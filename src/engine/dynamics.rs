@@ -4,6 +4,7 @@
 
 use super::contact::dispatch::ContactTotals;
 use super::contact::pairs::PairFinder;
+use super::contact::stick::Anchoring;
 use super::force::{ForceElement, Power, Wrenches};
 use super::{Mechanism, State, Vec3};
 
@@ -24,9 +25,11 @@ pub struct Workspace {
     pub pairs: Vec<(usize, usize)>,
     /// Where each ground sample point stuck (contact state, like the pairs).
     pub anchors: Vec<Option<Vec3>>,
-    /// Find pairs again every `pair_interval` evaluations and let the anchors follow the
-    /// state; cleared to freeze the contact state (the linearization perturbs the state
-    /// with the pairs and anchors of the nominal state).
+    /// Whether the anchors follow the state (a simulation) or are released (the
+    /// linearization; see `contact::stick`).
+    pub anchoring: Anchoring,
+    /// Find pairs again every `pair_interval` evaluations; cleared to freeze the contact
+    /// set (the linearization perturbs the state with the pairs of the nominal state).
     pub refresh_pairs: bool,
     /// Evaluations since the pairs were last found.
     pub evaluations_since_pairs: usize,
@@ -55,6 +58,7 @@ impl Workspace {
                 .map(|c| PairFinder::new(&c.colliders, c.prediction_m)),
             pairs: Vec::new(),
             anchors: vec![None; mech.contact.as_ref().map_or(0, |c| c.ground_points())],
+            anchoring: Anchoring::Evolve,
             refresh_pairs: true,
             evaluations_since_pairs: 0,
             contact_totals: ContactTotals::default(),
@@ -105,7 +109,7 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
             state,
             &ws.pairs,
             &mut ws.anchors,
-            ws.refresh_pairs,
+            ws.anchoring,
             &mut ws.contacts,
         );
         power += p;

@@ -8,6 +8,7 @@
 //! to the difference error, also at states that move (spinning wheels, a driving hull).
 //! The contact pairs are found once at the nominal state and frozen for the perturbations;
 //! each pair's exact geometry and force law are still evaluated at the perturbed state.
+//! Ground anchors are released (`contact::stick`): the ground damps, it does not spring.
 
 use crate::engine::rotation::{self, left_jacobian_inv};
 use crate::engine::{Mechanism, State, Vec3, Workspace, evaluate};
@@ -100,9 +101,11 @@ pub fn state_matrix(mech: &Mechanism, x0: &State, steps: &DifferenceSteps) -> DM
     let n = STATES_PER_BODY * mech.n_bodies();
     let mut a = DMatrix::zeros(n, n);
     let mut ws = Workspace::new(mech);
-    // Contact pairs of the nominal state, frozen for the perturbations.
+    // Contact pairs of the nominal state, frozen for the perturbations; ground anchors
+    // released (the ground's friction adds damping, no stiffness: `contact::stick`).
     evaluate(mech, x0, &mut ws);
     ws.refresh_pairs = false;
+    ws.anchoring = crate::engine::contact::stick::Anchoring::Released;
     let mut plus = vec![0.0; n];
     let mut minus = vec![0.0; n];
     for body in 0..mech.n_bodies() {

@@ -190,9 +190,8 @@ fn add_contact_geometry(
     }
 }
 
-/// The flat ground under the vehicle's path: a 200 m × 8 m slab centred on `centre`.
-pub fn flat_road(height_m: f64, centre: &Vec3, t_s: f64) -> SceneUpdate {
-    let slab = 0.05;
+/// `/road`'s one entity, in the world frame.
+fn road_update(t_s: f64, entity: SceneEntity) -> SceneUpdate {
     SceneUpdate {
         deletions: Vec::new(),
         entities: vec![SceneEntity {
@@ -200,14 +199,26 @@ pub fn flat_road(height_m: f64, centre: &Vec3, t_s: f64) -> SceneUpdate {
             frame_id: WORLD.into(),
             id: "road".into(),
             frame_locked: true,
-            cubes: vec![cube(
-                Vec3::new(centre.x, centre.y, height_m - 0.5 * slab),
-                Vec3::new(200.0, 8.0, slab),
-                color(0.55, 0.55, 0.5),
-            )],
-            ..Default::default()
+            ..entity
         }],
     }
+}
+
+/// The flat ground under the vehicle's path: a 200 m × 8 m slab centred on `centre`.
+pub fn flat_road(height_m: f64, centre: &Vec3, t_s: f64) -> SceneUpdate {
+    let slab = 0.05;
+    let cubes = vec![cube(
+        Vec3::new(centre.x, centre.y, height_m - 0.5 * slab),
+        Vec3::new(200.0, 8.0, slab),
+        color(0.55, 0.55, 0.5),
+    )];
+    road_update(
+        t_s,
+        SceneEntity {
+            cubes,
+            ..Default::default()
+        },
+    )
 }
 
 /// A road surface as a triangle mesh: `rows` lines across the road (y from −`half_width_m`
@@ -241,23 +252,20 @@ pub fn road_mesh(
             indices.extend_from_slice(&[a, b, c, a, c, d]);
         }
     }
-    SceneUpdate {
-        deletions: Vec::new(),
-        entities: vec![SceneEntity {
-            timestamp: Some(timestamp(t_s)),
-            frame_id: WORLD.into(),
-            id: "road".into(),
-            frame_locked: true,
-            triangles: vec![TriangleListPrimitive {
-                pose: Some(fg_pose(&Pose::identity())),
-                points,
-                color: Some(color(0.55, 0.55, 0.5)),
-                colors: Vec::new(),
-                indices,
-            }],
+    let triangles = vec![TriangleListPrimitive {
+        pose: Some(fg_pose(&Pose::identity())),
+        points,
+        color: Some(color(0.55, 0.55, 0.5)),
+        colors: Vec::new(),
+        indices,
+    }];
+    road_update(
+        t_s,
+        SceneEntity {
+            triangles,
             ..Default::default()
-        }],
-    }
+        },
+    )
 }
 
 #[cfg(test)]

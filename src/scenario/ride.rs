@@ -69,6 +69,16 @@ impl Ride {
         state.t_s - self.t0_s
     }
 
+    /// When the target profile's last point is reached: the steady part of the ride
+    /// starts, simulated time [s].
+    pub fn steady_from_s(&self) -> f64 {
+        let last = self
+            .controllers
+            .first()
+            .and_then(|c| c.section.target_mps.last());
+        self.t0_s + last.map_or(0.0, |p| p.0.max(0.0))
+    }
+
     /// Target speed now [m/s].
     pub fn target_mps(&self, state: &State) -> f64 {
         self.controllers

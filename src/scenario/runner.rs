@@ -349,18 +349,10 @@ pub fn run(
                     .contact
                     .as_ref()
                     .and_then(|c| c.wheels.iter().find_map(|w| w.teeth.map(|t| t.count)));
-                let last_target = r.controllers[0]
-                    .section
-                    .target_mps
-                    .last()
-                    .map_or(0.0, |p| p.0);
                 let pairs = [
                     ("scenario", scenario.name.clone()),
-                    ("ride_start_s", state.t_s.to_string()),
-                    (
-                        "steady_from_s",
-                        (state.t_s + last_target.max(0.0)).to_string(),
-                    ),
+                    ("ride_start_s", r.t0_s.to_string()),
+                    ("steady_from_s", r.steady_from_s().to_string()),
                     ("teeth", teeth.map_or(String::new(), |n| n.to_string())),
                 ];
                 logger
@@ -478,7 +470,9 @@ pub fn run(
         mcap: mcap_path,
         settle,
         modal,
-        ride: ride_metrics(&logger_ride_samples),
+        ride: ride
+            .as_ref()
+            .and_then(|r| ride_metrics(&logger_ride_samples, r.steady_from_s())),
         log: LogStats {
             file_bytes,
             payload_bytes: payload,
@@ -497,37 +491,45 @@ pub fn run(
     Ok((summary, last.filter(State::is_finite)))
 }
 
-/// CLI.md's `ride` block of the summary: the hull's vertical acceleration and speed over
-/// the ride.
+/// CLI.md's `ride` block of the summary: the hull's vertical acceleration and speed after
+/// the speed ramp (the window `trackdyn ride-report` analyses).
 #[derive(Debug, Clone, Serialize)]
 pub struct RideMetrics {
+    /// Start of the window, log time [s].
+    pub from_s: f64,
+    pub duration_s: f64,
+    pub samples: usize,
+    /// RMS of the CG vertical acceleration, mean removed [m/s²].
     pub accel_z_rms: f64,
     /// ISO 2631-1 Wk-weighted RMS (`None` if the signal rate is below the weighting's).
     pub accel_z_rms_weighted_wk: Option<f64>,
     pub mean_speed_mps: f64,
-    pub samples: usize,
-    pub duration_s: f64,
 }
 
-/// The metrics of a ride's samples; `None` without a ride.
-fn ride_metrics(samples: &[RideSample]) -> Option<RideMetrics> {
-    let n = samples.len();
-    if n == 0 {
+/// The metrics of a ride's samples from `from_s` on; `None` without them. The weighting
+/// filter runs over the whole ride so its start-up transient is spent before the window.
+fn ride_metrics(samples: &[RideSample], from_s: f64) -> Option<RideMetrics> {
+    use crate::signal::{self, Weighting, iso2631};
+    let k = samples.partition_point(|s| s.t_s < from_s);
+    let window = &samples[k..];
+    let n = window.len();
+    if n < 2 {
         return None;
     }
-    let mean = |f: &dyn Fn(&RideSample) -> f64| samples.iter().map(f).sum::<f64>() / n as f64;
-    let mean_acc = mean(&|s| s.accel_z_mps2);
-    let duration_s = samples[n - 1].t_s - samples[0].t_s;
     let acc: Vec<f64> = samples.iter().map(|s| s.accel_z_mps2).collect();
+    let speed: Vec<f64> = window.iter().map(|s| s.speed_mps).collect();
+    let duration_s = window[n - 1].t_s - window[0].t_s;
     let fs = (n - 1) as f64 / duration_s;
-    let weighted = crate::signal::iso2631::weight(&acc, fs, crate::signal::Weighting::Wk)
-        .and_then(|w| crate::signal::rms(&w))
-        .ok();
+    let mean_acc = signal::mean(&acc[k..]).ok()?;
+    let centred: Vec<f64> = acc[k..].iter().map(|a| a - mean_acc).collect();
     Some(RideMetrics {
-        accel_z_rms: mean(&|s| (s.accel_z_mps2 - mean_acc).powi(2)).sqrt(),
-        accel_z_rms_weighted_wk: weighted,
-        mean_speed_mps: mean(&|s| s.speed_mps),
-        samples: n,
+        from_s: window[0].t_s,
         duration_s,
+        samples: n,
+        accel_z_rms: signal::rms(&centred).ok()?,
+        accel_z_rms_weighted_wk: iso2631::weight(&acc, fs, Weighting::Wk)
+            .and_then(|w| signal::rms(&w[k..]))
+            .ok(),
+        mean_speed_mps: signal::mean(&speed).ok()?,
     })
 }

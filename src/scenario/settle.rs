@@ -12,6 +12,7 @@ use super::SettleSection;
 use super::run::SimError;
 use super::study::{Prepared, link_tensions, span_report};
 use crate::engine::contact::geometry::circle_segment;
+use crate::engine::contact::stick::Anchoring;
 use crate::engine::{
     BodyId, Integrator, Mechanism, SemiImplicitEuler, State, Vec3, Workspace, evaluate,
 };
@@ -147,6 +148,9 @@ pub fn settle_observed(
     let mech = &p.mechanism;
     let mut state = p.initial.clone();
     let mut ws = Workspace::new(mech);
+    // The ground's friction without sticking state while relaxing (as the study's ATV
+    // contact): the lower run settles where the chain puts it, not where it touched down.
+    ws.anchoring = Anchoring::Released;
     let mut integ = SemiImplicitEuler { dt_s: p.dt_s };
     let steps = (section.duration_s / p.dt_s).ceil() as u64;
     let keep = 1.0 - section.damping_per_s * p.dt_s;

@@ -15,7 +15,7 @@ use super::ground::Surface;
 use super::guide::GuideLaw;
 use super::law::{NormalLaw, step};
 use super::pairs::Collider;
-use super::stick::StickLaw;
+use super::stick::{Anchoring, StickLaw};
 use crate::engine::force::{Power, Wrenches};
 use crate::engine::{BodyId, State, Vec3};
 use std::f64::consts::TAU;
@@ -173,14 +173,13 @@ impl ContactModel {
 
     /// Adds the forces of the near `pairs` (shoe collider, wheel collider) and of the
     /// ground to `out`. `anchors` (one per ground sample point, shoes in order) are where
-    /// sticking points touched down; with `evolve` they follow the state first (set on
-    /// touch-down, dragged when sliding, cleared on lift-off), else they stay frozen.
+    /// sticking points touched down; `anchoring` says whether they follow the state first.
     pub fn apply(
         &self,
         state: &State,
         pairs: &[(usize, usize)],
         anchors: &mut [Option<Vec3>],
-        evolve: bool,
+        anchoring: Anchoring,
         out: &mut Wrenches,
     ) -> (Power, ContactTotals) {
         out.clear();
@@ -238,7 +237,7 @@ impl ContactModel {
                 let f = match &ground.stick {
                     None => sink.point(state, None, body, &cp, &ground.law),
                     Some(stick) => {
-                        sink.stuck_point(state, body, &cp, &ground.law, stick, anchor, evolve)
+                        sink.stuck_point(state, body, &cp, &ground.law, stick, anchor, anchoring)
                     }
                 };
                 sink.totals.ground_force_n += f.z;
@@ -301,8 +300,9 @@ impl Sink<'_> {
         law: &PairLaw,
         stick: &StickLaw,
         anchor: &mut Option<Vec3>,
-        evolve: bool,
+        anchoring: Anchoring,
     ) -> Vec3 {
+        let evolve = anchoring == Anchoring::Evolve;
         let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
         if cp.depth_m <= 0.0 {
             // Lift-off: the spring's stretch is given up.
@@ -323,11 +323,13 @@ impl Sink<'_> {
                 dragged
             }));
         }
-        let (friction, spring, energy) = match anchor {
+        let held = match anchoring {
+            Anchoring::Evolve => *anchor,
+            Anchoring::Released => Some(foot),
+        };
+        let (friction, spring, energy) = match &held {
             Some(a) => (
-                stick
-                    .force_n(&law.friction, normal, a, &foot, &cp.normal, &slip)
-                    .0,
+                stick.force_n(&law.friction, normal, a, &foot, &cp.normal, &slip),
                 stick.spring_n(a, &foot, &cp.normal),
                 stick.energy_j(a, &foot, &cp.normal),
             ),

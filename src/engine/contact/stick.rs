@@ -12,12 +12,27 @@
 //! anchored point does not creep at all below the limit.
 //!
 //! Anchors are contact state, like the near pairs: they move with each evaluation of a
-//! running simulation and are frozen for the linearization (a sticking shoe is then held
-//! by the spring, a physical tangential stiffness).
+//! running simulation ([`Anchoring::Evolve`]). The linearization releases them
+//! ([`Anchoring::Released`]): every point counts as anchored where it is, so the ground
+//! adds its damper but no tangential stiffness — the linear model of the velocity-
+//! regularized friction the study's ATV model had. Frozen anchors would add springs of an
+//! assumed rate to the lower run, whose modes then mix with the upper run's (measured at
+//! 15 kN: torsion h7 near 80 Hz lost its label at 5e5, 1e7 and 3e7 N/m per point).
 
 use super::friction::FrictionLaw;
 use crate::engine::Vec3;
 use serde::{Deserialize, Serialize};
+
+/// What the anchors do at an evaluation.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Anchoring {
+    /// Follow the state: set on touch-down, dragged when sliding, cleared on lift-off.
+    #[default]
+    Evolve,
+    /// Untouched, and every point in contact taken as anchored where it is: the damper
+    /// acts, the spring does not.
+    Released,
+}
 
 /// The tangential spring and damper of a sticking point.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
@@ -55,7 +70,8 @@ impl StickLaw {
     }
 
     /// Tangential force [N] on a point at `foot` anchored at `anchor`, slipping at
-    /// `slip_mps` (tangential), under `normal_n`; the second value is whether it slides.
+    /// `slip_mps` (tangential), under `normal_n`: the spring and damper while that stays
+    /// within `μs·N`, else `μd·N` along it (sliding).
     pub fn force_n(
         &self,
         friction: &FrictionLaw,
@@ -64,15 +80,15 @@ impl StickLaw {
         foot: &Vec3,
         normal: &Vec3,
         slip_mps: &Vec3,
-    ) -> (Vec3, bool) {
+    ) -> Vec3 {
         let n = normal_n.max(0.0);
         let d = tangential(&(foot - anchor), normal);
         let trial = -self.stiffness_n_per_m * d - self.damping_ns_per_m * slip_mps;
         let size = trial.norm();
         if size <= friction.static_coefficient * n {
-            (trial, false)
+            trial
         } else {
-            (trial * (friction.dynamic_coefficient * n / size), true)
+            trial * (friction.dynamic_coefficient * n / size)
         }
     }
 
@@ -111,9 +127,8 @@ mod tests {
         let (a, n) = (Vec3::new(1.0, 2.0, 0.0), Vec3::z());
         let foot = a + Vec3::new(4e-4, -3e-4, 0.0);
         let slip = Vec3::new(0.01, 0.0, 0.0);
-        let (f, sliding) = LAW.force_n(&FRICTION, 1000.0, &a, &(foot + n * 1e-3), &n, &slip);
+        let f = LAW.force_n(&FRICTION, 1000.0, &a, &(foot + n * 1e-3), &n, &slip);
         let expect = -5.0e5 * Vec3::new(4e-4, -3e-4, 0.0) - 400.0 * slip;
-        assert!(!sliding);
         assert!((f - expect).norm() < 1e-9, "{f}");
         assert_eq!(LAW.drag(&FRICTION, 1000.0, &a, &foot, &n), a);
     }
@@ -124,8 +139,7 @@ mod tests {
     fn slides_at_the_dynamic_limit_and_drags_the_anchor() {
         let (a, n, normal) = (Vec3::zeros(), Vec3::z(), 1000.0);
         let foot = Vec3::new(0.01, 0.0, 0.0); // 5000 N of spring, limit 800 N
-        let (f, sliding) = LAW.force_n(&FRICTION, normal, &a, &foot, &n, &Vec3::zeros());
-        assert!(sliding);
+        let f = LAW.force_n(&FRICTION, normal, &a, &foot, &n, &Vec3::zeros());
         assert!((f - Vec3::new(-700.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
         let dragged = LAW.drag(&FRICTION, normal, &a, &foot, &n);
         let spring = LAW.stiffness_n_per_m * (foot - dragged).norm();
