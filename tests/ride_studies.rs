@@ -46,7 +46,7 @@ fn check_ride_iso_e(name: &str) {
     assert!((mean / 2.5 - 1.0).abs() < 0.02, "mean hull speed {mean}");
     for (k, chunk) in speed
         .values
-        .chunks(5 * r.sample_rate_hz as usize)
+        .chunks_exact(5 * r.sample_rate_hz.round() as usize)
         .enumerate()
     {
         let m = signal::mean(chunk).unwrap();

@@ -323,19 +323,11 @@ impl Sink<'_> {
                 dragged
             }));
         }
-        let held = match anchoring {
-            Anchoring::Evolve => *anchor,
-            Anchoring::Released => Some(foot),
-        };
-        let (friction, spring, energy) = match &held {
-            Some(a) => (
-                stick.force_n(&law.friction, normal, a, &foot, &cp.normal, &slip),
-                stick.spring_n(a, &foot, &cp.normal),
-                stick.energy_j(a, &foot, &cp.normal),
-            ),
-            // Frozen before touch-down: no stretch yet, the damper alone.
-            None => (-stick.damping_ns_per_m * slip, Vec3::zeros(), 0.0),
-        };
+        // Released: anchored where it is, so the spring carries nothing.
+        let a = anchor.filter(|_| evolve).unwrap_or(foot);
+        let friction = stick.force_n(&law.friction, normal, &a, &foot, &cp.normal, &slip);
+        let spring = stick.spring_n(&a, &foot, &cp.normal);
+        let energy = stick.energy_j(&a, &foot, &cp.normal);
         let f = normal * cp.normal + friction;
         self.out
             .add_force_at(body, f, cp.point_m - state.bodies[body.0].position_m);
