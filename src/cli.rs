@@ -695,7 +695,7 @@ fn ride_report(
     format: Format,
 ) -> Result<()> {
     use trackdyn::output::ride_report;
-    if !(window_s > 0.0) || !(0.0..1.0).contains(&overlap) {
+    if !(window_s.is_finite() && window_s > 0.0 && (0.0..1.0).contains(&overlap)) {
         return Err(usage(
             "--window/--overlap",
             format!(

@@ -235,3 +235,29 @@ fn analytic_on_a_model_file() {
     assert_eq!(spans[0]["tension_n"], 11850.0);
     assert_eq!(spans[0]["shoes"], 18);
 }
+
+/// `psd` and `ride-report` refuse what they cannot read with exit code 2 and a message that
+/// names the file: a missing log, a file that is not MCAP.
+#[test]
+fn log_analysis_refuses_unreadable_logs() {
+    for args in [
+        vec![
+            "psd",
+            "no_such.mcap",
+            "--topic",
+            "/vehicle/hull",
+            "--field",
+            "acceleration.z",
+        ],
+        vec!["ride-report", "Cargo.toml"],
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_trackdyn"))
+            .args(&args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(args[1]), "{err}");
+    }
+}

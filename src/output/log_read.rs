@@ -9,15 +9,16 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
 pub enum LogReadError {
-    #[error("{}: cannot read: {source}", path.display())]
+    // The causes are in the message, not chained: `error: {e:#}` would print them twice.
+    #[error("{}: cannot read: {error}", path.display())]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
-    #[error("{}: not a readable MCAP file: {source}", path.display())]
+    #[error("{}: not a readable MCAP file: {error}", path.display())]
     Mcap {
         path: PathBuf,
-        source: mcap::McapError,
+        error: mcap::McapError,
     },
     #[error("{}: no messages on topic `{topic}` (see `trackdyn inspect`)", path.display())]
     NoTopic { path: PathBuf, topic: String },
@@ -75,9 +76,9 @@ fn field<'a>(v: &'a serde_json::Value, path: &str) -> Option<&'a serde_json::Val
 
 impl Log {
     pub fn open(path: &Path) -> Result<Self, LogReadError> {
-        let bytes = std::fs::read(path).map_err(|source| LogReadError::Io {
+        let bytes = std::fs::read(path).map_err(|error| LogReadError::Io {
             path: path.to_owned(),
-            source,
+            error,
         })?;
         Ok(Self {
             path: path.to_owned(),
@@ -85,10 +86,10 @@ impl Log {
         })
     }
 
-    fn mcap_error(&self, source: mcap::McapError) -> LogReadError {
+    fn mcap_error(&self, error: mcap::McapError) -> LogReadError {
         LogReadError::Mcap {
             path: self.path.clone(),
-            source,
+            error,
         }
     }
 

@@ -61,7 +61,7 @@ impl DriveSection {
             );
         }
         for (i, w) in self.target_mps.windows(2).enumerate() {
-            if !(w[1].0 > w[0].0) {
+            if w[1].0.partial_cmp(&w[0].0) != Some(std::cmp::Ordering::Greater) {
                 c.fail(
                     format!("{field}.target_mps[{}]", i + 1),
                     format!("times must increase, got {} after {}", w[1].0, w[0].0),
