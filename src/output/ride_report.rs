@@ -133,32 +133,35 @@ fn modal_lines(json: &[u8]) -> Vec<ModalLine> {
     let mut out = Vec::new();
     for inst in &instants {
         let t = inst["t"].as_f64().unwrap_or(0.0);
-        let mut first_span_modes = std::collections::BTreeSet::new();
+        // Per label the least damped mode: the hull's bounce, not the overdamped wheel hop
+        // that the hull also dominates.
+        let mut lines: std::collections::BTreeMap<String, ModalLine> = Default::default();
         for m in inst["modes"].as_array().into_iter().flatten() {
-            let freq = m["freq_hz"].as_f64().unwrap_or(0.0);
-            let zeta = m["damping_ratio"].as_f64().unwrap_or(0.0);
+            let harmonic = m["harmonic"].as_u64().unwrap_or(0);
             let label = match (m["class"].as_str(), m["hull_motion"].as_str()) {
                 (Some("hull"), Some(motion @ ("bounce" | "pitch"))) => motion.to_string(),
-                (Some("vertical_bending"), _) => {
-                    let (span, h) = (
-                        m["span"].as_u64().unwrap_or(0),
-                        m["harmonic"].as_u64().unwrap_or(0),
-                    );
-                    // The first two harmonics of each span: the ones a ride excites.
-                    if h > 2 || !first_span_modes.insert((span, h)) {
-                        continue;
-                    }
-                    format!("span {span} h{h}")
+                // The first two harmonics of each span: the ones a ride excites.
+                (Some("vertical_bending"), _) if harmonic <= 2 => {
+                    format!("span {} h{harmonic}", m["span"])
                 }
                 _ => continue,
             };
-            out.push(ModalLine {
+            let line = ModalLine {
                 t,
-                label,
-                freq_hz: freq,
-                damping_ratio: zeta,
-            });
+                label: label.clone(),
+                freq_hz: m["freq_hz"].as_f64().unwrap_or(0.0),
+                damping_ratio: m["damping_ratio"].as_f64().unwrap_or(0.0),
+            };
+            let keep = lines
+                .get(&label)
+                .is_none_or(|l| line.damping_ratio.abs() < l.damping_ratio.abs());
+            if keep {
+                lines.insert(label, line);
+            }
         }
+        let mut lines: Vec<ModalLine> = lines.into_values().collect();
+        lines.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
+        out.extend(lines);
     }
     out
 }
