@@ -1,6 +1,9 @@
 //! Energy bookkeeping: kinetic, elastic, gravity and dead-load potentials at a state, and
 //! a ledger of the work dissipated by dampers and put in by non-conservative loads.
-//! `mechanical + dissipated − external work` stays constant up to the integrator's error.
+//! `mechanical + dissipated − external work` stays constant up to the integrator's error;
+//! with contacts, add the contact springs' energy (`ContactTotals::energy_j`, `contact_j`
+//! on `/run`), which the ledger's dissipation (dampers, friction, released ground
+//! anchors) balances.
 
 use super::force::{ForceElement, Power};
 use super::{Mechanism, State};
@@ -14,7 +17,8 @@ pub struct Energy {
     pub gravity_j: f64,
     /// Potential of the applied forces (dead loads, tensioners), zero at the world origin.
     pub load_j: f64,
-    /// Work dissipated by dampers since the ledger started.
+    /// Work dissipated by dampers, friction and released ground anchors since the ledger
+    /// started.
     pub dissipated_j: f64,
     /// Work of non-conservative applied loads since the ledger started.
     pub external_work_j: f64,
