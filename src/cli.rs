@@ -742,12 +742,15 @@ fn ride_report(
     }
     print!("\n{t}");
     if !r.modal.is_empty() {
+        let frf = r.frf.as_ref().map(|h| trackdyn::signal::Spectrum {
+            freq_hz: h.freq_hz.clone(),
+            density: h.value.clone(),
+        });
         let mut t = Table::new(["t [s]", "mode", "freq [Hz]", "damping ratio", "FRF there"]);
         for m in &r.modal {
-            let gain = r
-                .frf
+            let gain = frf
                 .as_ref()
-                .and_then(|h| interpolate(&h.freq_hz, &h.value, m.freq_hz))
+                .and_then(|h| h.interpolate_at(m.freq_hz))
                 .map_or("-".into(), |g| format!("{g:.3}"));
             t.row([
                 format!("{:.1}", m.t),
@@ -763,16 +766,6 @@ fn ride_report(
         println!("\nno road profile in the log: no road PSD or FRF");
     }
     Ok(())
-}
-
-/// Linear interpolation of (x, y) at `at`; `None` outside.
-fn interpolate(x: &[f64], y: &[f64], at: f64) -> Option<f64> {
-    let k = x.partition_point(|&v| v < at);
-    if k == 0 || k >= x.len() {
-        return None;
-    }
-    let t = (at - x[k - 1]) / (x[k] - x[k - 1]);
-    Some(y[k - 1] + t * (y[k] - y[k - 1]))
 }
 
 /// Writes both track profiles over the road's extent at its spacing as CSV.

@@ -251,11 +251,7 @@ fn log_analysis_refuses_unreadable_logs() {
         ],
         vec!["ride-report", "Cargo.toml"],
     ] {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_trackdyn"))
-            .args(&args)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .output()
-            .unwrap();
+        let out = trackdyn(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(args[1]), "{err}");

@@ -53,14 +53,6 @@ impl Curve {
     }
 }
 
-#[derive(Debug, Clone, Serialize)]
-pub struct Weighted {
-    pub rms: f64,
-    pub crest_factor: f64,
-    pub mtvv: f64,
-    pub vdv: f64,
-}
-
 /// A modal frequency of the run, for the FRF plot.
 #[derive(Debug, Clone, Serialize)]
 pub struct ModalLine {
@@ -83,7 +75,7 @@ pub struct RideReport {
     pub accel_z_rms: f64,
     pub accel_z_rms_psd: f64,
     /// ISO 2631-1 Wk weighting of the same record.
-    pub accel_z_weighted_wk: Option<Weighted>,
+    pub accel_z_weighted_wk: Option<iso2631::Metrics>,
     pub psd_segment_s: f64,
     pub psd_peaks: Vec<signal::welch::Peak>,
     /// n_teeth·Ω/2π at the mean sprocket speed [Hz].
@@ -96,19 +88,28 @@ pub struct RideReport {
     pub modal: Vec<ModalLine>,
 }
 
-/// Parses the `x_m,z_left_m,z_right_m` attachment.
+/// The RMS about its mean of the window `acc[from..]` (a CG vertical acceleration sampled
+/// at `fs_hz`, m/s²) and its ISO 2631-1 Wk metrics (`None` below the weighting's rate); the
+/// weighting runs over all of `acc` so its start-up transient is spent before the window.
+pub fn accel_metrics(
+    acc: &[f64],
+    from: usize,
+    fs_hz: f64,
+) -> Result<(f64, Option<iso2631::Metrics>), signal::SignalError> {
+    let window = &acc[from..];
+    let mean = signal::mean(window)?;
+    let centred: Vec<f64> = window.iter().map(|v| v - mean).collect();
+    let weighted = iso2631::weight(acc, fs_hz, Weighting::Wk)
+        .ok()
+        .and_then(|w| iso2631::metrics(&w[from..], fs_hz).ok());
+    Ok((signal::rms(&centred)?, weighted))
+}
+
+/// The left track of the `x_m,z_left_m,z_right_m` attachment, read as a road profile file.
 fn road_profile(data: &[u8]) -> Option<(Vec<f64>, Vec<f64>)> {
     let text = std::str::from_utf8(data).ok()?;
-    let (mut x, mut z) = (Vec::new(), Vec::new());
-    for line in text.lines().skip(1) {
-        let mut cols = line.split(',').map(|c| c.trim().parse::<f64>());
-        let (Some(Ok(xv)), Some(Ok(zv))) = (cols.next(), cols.next()) else {
-            return None;
-        };
-        x.push(xv);
-        z.push(zv);
-    }
-    (x.len() > 8).then_some((x, z))
+    let p = crate::road::profile::parse_csv(text, Path::new(ROAD_ATTACHMENT)).ok()?;
+    Some((p.x_m, p.left_m))
 }
 
 /// Welch options with segments of `segment_s` (shrunk to half the record if it is
@@ -201,25 +202,12 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
             .map(|w| n * w / std::f64::consts::TAU)
     });
 
-    let centred: Vec<f64> = {
-        let m = signal::mean(&acc.values).map_err(|e| bad(e.to_string()))?;
-        acc.values.iter().map(|v| v - m).collect()
-    };
-    let rms = signal::rms(&centred).map_err(|e| bad(e.to_string()))?;
+    let k = acc_all.values.len() - acc.values.len();
+    let (rms, weighted) = accel_metrics(&acc_all.values, k, fs).map_err(|e| bad(e.to_string()))?;
+    let mean_acc = signal::mean(&acc.values).map_err(|e| bad(e.to_string()))?;
+    let centred: Vec<f64> = acc.values.iter().map(|v| v - mean_acc).collect();
     let opts = options(segment_s, overlap, fs, centred.len()).map_err(|e| bad(e.to_string()))?;
     let psd = signal::welch(&centred, fs, &opts).map_err(|e| bad(e.to_string()))?;
-    // Weighting runs over the whole ride so its start-up transient is spent before the window.
-    let weighted = iso2631::weight(&acc_all.values, fs, Weighting::Wk)
-        .ok()
-        .and_then(|w| {
-            let k = acc_all.values.len() - acc.values.len();
-            iso2631::metrics(&w[k..], fs).ok().map(|m| Weighted {
-                rms: m.rms,
-                crest_factor: m.crest_factor,
-                mtvv: m.mtvv,
-                vdv: m.vdv,
-            })
-        });
 
     let x = log.series("/vehicle/hull", "position.x")?.from(steady);
     let road = match log.attachment(ROAD_ATTACHMENT)? {

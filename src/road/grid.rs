@@ -92,17 +92,9 @@ impl Curve {
         }
     }
 
-    /// An upper bound of the interpolant: the highest node plus half the node range R. A
-    /// Hermite cell adds at most (4/27)·h·(|m₀| + |m₁|) to its nodes, and a Catmull–Rom
-    /// tangent gives h·|m| ≤ R (≤ R/2 on uniform nodes).
+    /// An upper bound of the interpolant (see [`node_ceiling`]).
     pub fn ceiling(&self) -> f64 {
-        let (lo, hi) = self
-            .z
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &z| {
-                (l.min(z), h.max(z))
-            });
-        hi + 0.5 * (hi - lo)
+        node_ceiling(&self.z)
     }
 
     /// Height and slope at `x`.
@@ -128,6 +120,19 @@ impl Curve {
         let (z, dz) = hermite(t, h, self.z[i], self.z[i + 1], self.m[i], self.m[i + 1]);
         (z, if inside { dz } else { 0.0 })
     }
+}
+
+/// An upper bound of a Catmull–Rom interpolant through the nodes `z`: the highest node plus
+/// half the node range R. A Hermite cell adds at most (4/27)·h·(|m₀| + |m₁|) to its nodes,
+/// and a Catmull–Rom tangent gives h·|m| ≤ R (≤ R/2 on uniform nodes, so ≤ 0.15·R per
+/// axis and ≤ 0.34·R for a uniform bicubic grid).
+pub fn node_ceiling(z: &[f64]) -> f64 {
+    let (lo, hi) = z
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            (l.min(v), h.max(v))
+        });
+    hi + 0.5 * (hi - lo)
 }
 
 /// Index of row/column `i` (may lie one beyond either end) with mirror-image ghosts.

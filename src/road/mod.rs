@@ -232,14 +232,7 @@ impl Shape {
             Shape::Tracks { left, right } => left
                 .ceiling()
                 .max(right.as_ref().map_or(f64::NEG_INFINITY, Curve::ceiling)),
-            Shape::Field(g) => {
-                let (lo, hi) =
-                    g.z.iter()
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &z| {
-                            (l.min(z), h.max(z))
-                        });
-                hi + 0.5 * (hi - lo)
-            }
+            Shape::Field(g) => grid::node_ceiling(&g.z),
         }
     }
 }

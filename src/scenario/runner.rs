@@ -17,7 +17,7 @@ use crate::engine::{Integrator, SemiImplicitEuler, State, Vec3, Workspace};
 use crate::input::InputError;
 use crate::output::InstantReport;
 use crate::output::mcap_log::{Level, LogError, McapLog};
-use crate::output::ride_report::{MODAL_ATTACHMENT, RIDE_METADATA, ROAD_ATTACHMENT};
+use crate::output::ride_report::{MODAL_ATTACHMENT, RIDE_METADATA, ROAD_ATTACHMENT, accel_metrics};
 use crate::output::{scene, signals};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -506,10 +506,8 @@ pub struct RideMetrics {
     pub mean_speed_mps: f64,
 }
 
-/// The metrics of a ride's samples from `from_s` on; `None` without them. The weighting
-/// filter runs over the whole ride so its start-up transient is spent before the window.
+/// The metrics of a ride's samples from `from_s` on; `None` without them.
 fn ride_metrics(samples: &[RideSample], from_s: f64) -> Option<RideMetrics> {
-    use crate::signal::{self, Weighting, iso2631};
     let k = samples.partition_point(|s| s.t_s < from_s);
     let window = &samples[k..];
     let n = window.len();
@@ -519,17 +517,13 @@ fn ride_metrics(samples: &[RideSample], from_s: f64) -> Option<RideMetrics> {
     let acc: Vec<f64> = samples.iter().map(|s| s.accel_z_mps2).collect();
     let speed: Vec<f64> = window.iter().map(|s| s.speed_mps).collect();
     let duration_s = window[n - 1].t_s - window[0].t_s;
-    let fs = (n - 1) as f64 / duration_s;
-    let mean_acc = signal::mean(&acc[k..]).ok()?;
-    let centred: Vec<f64> = acc[k..].iter().map(|a| a - mean_acc).collect();
+    let (accel_z_rms, weighted) = accel_metrics(&acc, k, (n - 1) as f64 / duration_s).ok()?;
     Some(RideMetrics {
         from_s: window[0].t_s,
         duration_s,
         samples: n,
-        accel_z_rms: signal::rms(&centred).ok()?,
-        accel_z_rms_weighted_wk: iso2631::weight(&acc, fs, Weighting::Wk)
-            .and_then(|w| signal::rms(&w[k..]))
-            .ok(),
-        mean_speed_mps: signal::mean(&speed).ok()?,
+        accel_z_rms,
+        accel_z_rms_weighted_wk: weighted.map(|m| m.rms),
+        mean_speed_mps: crate::signal::mean(&speed).ok()?,
     })
 }

@@ -189,7 +189,7 @@ pub fn weight(x: &[f64], fs_hz: f64, w: Weighting) -> Result<Vec<f64>, SignalErr
 }
 
 /// The evaluation numbers of a weighted record (ISO 2631-1 clause 6).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Metrics {
     /// Weighted RMS a_w, m/s².
     pub rms: f64,
