@@ -22,9 +22,9 @@ fn prepared(scenario: &str) -> Prepared {
 fn step_and_modes(c: &mut Criterion, name: &str, p: &Prepared, samples: usize) {
     let mut ws = Workspace::new(&p.mechanism);
     let mut state = p.initial.clone();
-    let mut integ = SemiImplicitEuler { dt_s: p.dt_s };
+    let mut integ = SemiImplicitEuler::new(p.dt_s);
     c.bench_function(&format!("{name}/step"), |b| {
-        b.iter(|| integ.step(&p.mechanism, &mut state, &mut ws))
+        b.iter(|| integ.step(&p.mechanism, &mut state, &mut ws).unwrap())
     });
     let a = state_matrix(&p.mechanism, &p.initial, &DifferenceSteps::default());
     let mut g = c.benchmark_group(name);

@@ -36,10 +36,10 @@ fn stays_bounded(rig: &StraightChain, dt: f64) -> bool {
         b.position_m.z += 1e-6 * ((i * 7919) % 13) as f64;
         b.angular_velocity_radps.y = 1e-3 * ((i * 31) % 7) as f64;
     }
-    let mut integ = SemiImplicitEuler { dt_s: dt };
+    let mut integ = SemiImplicitEuler::new(dt);
     let mut ws = Workspace::new(&rig.mechanism);
     for _ in 0..(0.5 / dt) as usize {
-        integ.step(&rig.mechanism, &mut st, &mut ws);
+        integ.step(&rig.mechanism, &mut st, &mut ws).unwrap();
         if !st.is_finite()
             || st
                 .bodies

@@ -67,7 +67,7 @@ fn release(undamped: bool) -> (f64, Vec<Energy>) {
     let e_eq = Energy::at(mech, &built.equilibrium, &Ledger::default()).mechanical_j();
     let mut state = bent(&spec, &built.equilibrium, 0.05);
     let dt = trackdyn::engine::default_step(mech, &built.equilibrium).dt_s;
-    let mut integ = SemiImplicitEuler { dt_s: dt };
+    let mut integ = SemiImplicitEuler::new(dt);
     let mut ws = Workspace::new(mech);
     let mut ledger = Ledger::default();
     let per_sample = (1e-3 / dt).round() as usize;
@@ -78,7 +78,7 @@ fn release(undamped: bool) -> (f64, Vec<Energy>) {
     let released = samples[0].mechanical_j() - e_eq;
     for _ in 0..(10.0 / 1e-3) as usize {
         for _ in 0..per_sample {
-            let p = integ.step(mech, &mut state, &mut ws);
+            let p = integ.step(mech, &mut state, &mut ws).unwrap();
             ledger.record(p, dt);
         }
         samples.push(sample(&integ, &state, &ledger, &mut ws));

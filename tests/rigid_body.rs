@@ -19,10 +19,10 @@ fn angular_momentum_world(mech: &Mechanism, s: &State) -> Vec3 {
 }
 
 fn run(mech: &Mechanism, state: &mut State, dt: f64, t_end: f64, mut each: impl FnMut(&State)) {
-    let mut integ = SemiImplicitEuler { dt_s: dt };
+    let mut integ = SemiImplicitEuler::new(dt);
     let mut ws = Workspace::new(mech);
     for _ in 0..(t_end / dt).round() as usize {
-        integ.step(mech, state, &mut ws);
+        integ.step(mech, state, &mut ws).unwrap();
         each(state);
     }
 }
@@ -39,6 +39,7 @@ fn tumbling_drift(dt: f64) -> f64 {
         Vec3::zeros(),
     );
     let mut s = State {
+        contact: Default::default(),
         t_s: 0.0,
         bodies: vec![BodyState::at_rest(Vec3::zeros(), Quat::identity())],
     };
@@ -95,6 +96,7 @@ fn bushing_wrenches_balance() {
         },
     });
     let mut s = State {
+        contact: Default::default(),
         t_s: 0.0,
         bodies: vec![
             BodyState::at_rest(
@@ -156,11 +158,12 @@ fn compound_pendulum_period_and_energy() {
     let theta0: f64 = 0.02;
     let q = Quat::from_axis_angle(&Vec3::y_axis(), theta0);
     let mut s = State {
+        contact: Default::default(),
         t_s: 0.0,
         bodies: vec![BodyState::at_rest(-(q * Vec3::new(0.0, 0.0, d)), q)],
     };
     let dt = trackdyn::engine::default_step(&mech, &s).dt_s;
-    let integ = SemiImplicitEuler { dt_s: dt };
+    let integ = SemiImplicitEuler::new(dt);
     let mut ws = Workspace::new(&mech);
     let energy = |x: &State, ws: &mut Workspace| {
         Energy::at(&mech, &integ.synchronized(&mech, x, ws), &Ledger::default()).mechanical_j()

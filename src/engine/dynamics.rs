@@ -1,10 +1,14 @@
 //! The equations of motion `ẋ = f(t, x)`: sum the force elements, then Newton–Euler per
 //! body — `m a = F` in the world frame and `I ω̇ + ω × I ω = τ` in the body frame (the
 //! gyroscopic term included).
+//!
+//! [`evaluate`] is pure in the state: it reads the contact history the state carries and
+//! writes only the workspace's buffers. [`sync_history`] advances that history (pair
+//! finding, ground anchors) and is called by the integrators at step boundaries only.
 
 use super::contact::dispatch::ContactTotals;
 use super::contact::pairs::PairFinder;
-use super::contact::stick::Anchoring;
+use super::contact::history::ContactHistory;
 use super::force::{ForceElement, Power, Wrenches};
 use super::{Mechanism, State, Vec3};
 
@@ -19,20 +23,9 @@ pub struct Workspace {
     pub drives: Wrenches,
     pub contacts: Wrenches,
     pub total: Wrenches,
-    /// Contact pair finding (rapier); `None` when the mechanism has no contact model.
+    /// Contact pair finding (rapier), run by [`ContactHistory::sync`] at step boundaries;
+    /// `None` when the mechanism has no contact model.
     pub pair_finder: Option<PairFinder>,
-    /// Near (shoe collider, wheel collider) pairs of the last pair finding.
-    pub pairs: Vec<(usize, usize)>,
-    /// Where each ground sample point stuck (contact state, like the pairs).
-    pub anchors: Vec<Option<Vec3>>,
-    /// Whether the anchors follow the state (a simulation) or are released (the
-    /// linearization; see `contact::stick`).
-    pub anchoring: Anchoring,
-    /// Find pairs again every `pair_interval` evaluations; cleared to freeze the contact
-    /// set (the linearization perturbs the state with the pairs of the nominal state).
-    pub refresh_pairs: bool,
-    /// Evaluations since the pairs were last found.
-    pub evaluations_since_pairs: usize,
     pub contact_totals: ContactTotals,
     /// Power dissipated and injected by the elements at the evaluated state.
     pub power: Power,
@@ -56,11 +49,6 @@ impl Workspace {
                 .contact
                 .as_ref()
                 .map(|c| PairFinder::new(&c.colliders, c.prediction_m)),
-            pairs: Vec::new(),
-            anchors: vec![None; mech.contact.as_ref().map_or(0, |c| c.ground_points())],
-            anchoring: Anchoring::Evolve,
-            refresh_pairs: true,
-            evaluations_since_pairs: 0,
             contact_totals: ContactTotals::default(),
             total: Wrenches::zeros(n),
             power: Power::default(),
@@ -95,23 +83,8 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
     apply_all(&mech.loads, state, &mut ws.loads, &mut power);
     apply_all(&mech.tensioners, state, &mut ws.tensioners, &mut power);
     apply_all(&mech.drives, state, &mut ws.drives, &mut power);
-    if let (Some(model), Some(finder)) = (&mech.contact, &mut ws.pair_finder) {
-        if ws.refresh_pairs
-            && ws
-                .evaluations_since_pairs
-                .is_multiple_of(model.pair_interval.max(1))
-        {
-            finder.find(&model.colliders, state, &mut ws.pairs);
-            ws.evaluations_since_pairs = 0;
-        }
-        ws.evaluations_since_pairs += 1;
-        let (p, totals) = model.apply(
-            state,
-            &ws.pairs,
-            &mut ws.anchors,
-            ws.anchoring,
-            &mut ws.contacts,
-        );
+    if let Some(model) = &mech.contact {
+        let (p, totals) = model.apply(state, &mut ws.contacts);
         power += p;
         ws.contact_totals = totals;
     }
@@ -137,10 +110,28 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
     }
 }
 
+/// Brings `state`'s contact history up to its poses, `dt_s` after the last sync (see
+/// [`ContactHistory::sync`]); returns the ground anchors' released spring energy [J].
+pub fn sync_history(mech: &Mechanism, state: &mut State, ws: &mut Workspace, dt_s: f64) -> f64 {
+    match (&mech.contact, &mut ws.pair_finder) {
+        (Some(model), Some(finder)) => ContactHistory::sync(state, model, finder, dt_s),
+        _ => 0.0,
+    }
+}
+
 /// `f(t, x)` as a pure function on the flat state layout of [`State::to_flat`]:
 /// `(ṗ, q̇, v̇, ω̇)` per body with `q̇ = ½ q ⊗ (0, ω)`.
+/// The contact history is synced on a copy first if the state has none.
 pub fn derivative(mech: &Mechanism, state: &State) -> Vec<f64> {
     let mut ws = Workspace::new(mech);
+    let mut synced;
+    let state = if state.contact.is_synced() {
+        state
+    } else {
+        synced = state.clone();
+        sync_history(mech, &mut synced, &mut ws, 0.0);
+        &synced
+    };
     evaluate(mech, state, &mut ws);
     let mut xdot = Vec::with_capacity(state.bodies.len() * super::state::FLAT_PER_BODY);
     for (i, b) in state.bodies.iter().enumerate() {

@@ -14,6 +14,7 @@ pub mod dynamics;
 pub mod energy;
 pub mod force;
 pub mod integrator;
+pub mod jacobian;
 pub mod mechanism;
 pub mod rotation;
 pub mod state;

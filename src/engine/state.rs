@@ -1,6 +1,8 @@
-//! The state vector: per body, world position, orientation, world linear velocity and
-//! body-frame angular velocity.
+//! The state: per body, world position, orientation, world linear velocity and
+//! body-frame angular velocity; and the contact history, so a `State` is a complete
+//! checkpoint of the mechanism (DESIGN.md "Equations of motion").
 
+use super::contact::history::ContactHistory;
 use super::{Quat, Vec3};
 
 /// One body's state.
@@ -53,6 +55,9 @@ impl BodyState {
 pub struct State {
     pub t_s: f64,
     pub bodies: Vec<BodyState>,
+    /// Near contact pairs and ground anchors: history that `f` reads and never writes;
+    /// updated at accepted step boundaries only ([`ContactHistory::sync`]).
+    pub contact: ContactHistory,
 }
 
 /// Numbers per body in the flat layout: position 3, quaternion 4 (w, i, j, k), velocity 3,
@@ -73,7 +78,18 @@ impl State {
         x
     }
 
-    /// Rebuilds a state from a flat vector; quaternions are renormalized.
+    /// A state of these bodies with no contact history yet (it is found before the
+    /// first step).
+    pub fn new(t_s: f64, bodies: Vec<BodyState>) -> Self {
+        Self {
+            t_s,
+            bodies,
+            contact: ContactHistory::default(),
+        }
+    }
+
+    /// Rebuilds a state (without contact history) from a flat vector; quaternions are
+    /// renormalized.
     pub fn from_flat(t_s: f64, x: &[f64]) -> Self {
         assert_eq!(
             x.len() % FLAT_PER_BODY,
@@ -91,7 +107,7 @@ impl State {
                 angular_velocity_radps: Vec3::new(c[10], c[11], c[12]),
             })
             .collect();
-        Self { t_s, bodies }
+        Self::new(t_s, bodies)
     }
 
     /// True when every number of the state is finite.

@@ -101,11 +101,15 @@ pub fn state_matrix(mech: &Mechanism, x0: &State, steps: &DifferenceSteps) -> DM
     let n = STATES_PER_BODY * mech.n_bodies();
     let mut a = DMatrix::zeros(n, n);
     let mut ws = Workspace::new(mech);
-    // Contact pairs of the nominal state, frozen for the perturbations; ground anchors
-    // released (the ground's friction adds damping, no stiffness: `contact::stick`).
-    evaluate(mech, x0, &mut ws);
-    ws.refresh_pairs = false;
-    ws.anchoring = crate::engine::contact::stick::Anchoring::Released;
+    // The contact pairs of the nominal state (found now if it has none), frozen for the
+    // perturbations; ground anchors released (the ground's friction adds damping, no
+    // stiffness: `contact::stick`).
+    let mut nominal = x0.clone();
+    if !nominal.contact.is_synced() {
+        crate::engine::dynamics::sync_history(mech, &mut nominal, &mut ws, 0.0);
+    }
+    nominal.contact.anchoring = crate::engine::contact::stick::Anchoring::Released;
+    let x0 = &nominal;
     let mut plus = vec![0.0; n];
     let mut minus = vec![0.0; n];
     for body in 0..mech.n_bodies() {

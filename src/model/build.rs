@@ -653,7 +653,7 @@ impl VehicleSpec {
             }),
             guide: c.guide,
             prediction_m: 0.01,
-            pair_interval: 10,
+            pair_period_s: 2e-4,
         });
         // Rebuild gravity now that all bodies exist.
         b.mech.gravity = crate::engine::force::Gravity::new(
@@ -663,6 +663,7 @@ impl VehicleSpec {
         Ok(Vehicle {
             mechanism: b.mech,
             initial: State {
+                contact: Default::default(),
                 t_s: 0.0,
                 bodies: b.bodies,
             },

@@ -131,6 +131,7 @@ impl StraightChainSpec {
             });
         }
         let equilibrium = State {
+            contact: Default::default(),
             t_s: 0.0,
             bodies: (0..n)
                 .map(|i| BodyState::at_rest(Vec3::new(x_of(i), 0.0, 0.0), Default::default()))

@@ -164,9 +164,11 @@ pub struct Scenario {
     /// Gravity acts along world −z with this magnitude; 0 switches it off [m/s²].
     #[serde(default = "standard_gravity")]
     pub gravity_mps2: f64,
-    /// Integration step [s]; default: computed from the model's stiffness-to-mass ratios.
+    /// The integrator and its step: `Implicit(dt_s: 5e-4)` (generalized-α, the default)
+    /// or `Explicit(dt_s: ..)` (semi-implicit Euler, the reference; its step defaults to
+    /// the stability estimate from the model's stiffness-to-mass ratios).
     #[serde(default)]
-    pub step_s: Option<f64>,
+    pub step: crate::engine::integrator::StepSection,
     #[serde(default)]
     pub settle: SettleSection,
     /// Simulated time after the settle (a vehicle) or from the start (a rig) [s].
@@ -223,8 +225,29 @@ impl Scenario {
         }
         c.non_negative("settle.damping_per_s", self.settle.damping_per_s);
         c.non_negative("gravity_mps2", self.gravity_mps2);
-        if let Some(dt) = self.step_s {
-            c.positive("step_s", dt);
+        use crate::engine::integrator::StepSection;
+        match self.step {
+            StepSection::Explicit { dt_s: Some(dt) } => c.positive("step.Explicit.dt_s", dt),
+            StepSection::Explicit { dt_s: None } => {}
+            StepSection::Implicit {
+                dt_s,
+                rho_inf,
+                newton,
+            } => {
+                c.positive("step.Implicit.dt_s", dt_s);
+                if !(0.0..=1.0).contains(&rho_inf) {
+                    c.fail("step.Implicit.rho_inf", "must be within [0, 1]");
+                }
+                c.positive("step.Implicit.newton.velocity_tol_mps", newton.velocity_tol_mps);
+                c.positive(
+                    "step.Implicit.newton.angular_velocity_tol_radps",
+                    newton.angular_velocity_tol_radps,
+                );
+                c.non_negative("step.Implicit.newton.rel_tol", newton.rel_tol);
+                if newton.max_iterations == 0 {
+                    c.fail("step.Implicit.newton.max_iterations", "must be at least 1");
+                }
+            }
         }
         for (i, t) in self.modal.instants_s.iter().enumerate() {
             c.non_negative(&format!("modal.instants_s[{i}]"), *t);

@@ -92,7 +92,7 @@ impl Ride {
         integrator: &mut dyn Integrator,
         state: &mut State,
         ws: &mut Workspace,
-    ) -> Power {
+    ) -> Result<Power, crate::engine::integrator::StepError> {
         let (t, dt) = (self.time_s(state), integrator.dt_s());
         for (c, d) in self.controllers.iter_mut().zip(&mut self.mechanism.drives) {
             d.torque_nm = c.update(t, dt, d.relative_speed_radps(state));
@@ -112,7 +112,7 @@ impl Ride {
         let dt = integrator.dt_s();
         let steps = ((t_end_s - state.t_s) / dt - 1e-9).ceil().max(0.0) as u64;
         for _ in 0..steps {
-            let p = self.step(integrator, state, &mut ws);
+            let p = self.step(integrator, state, &mut ws)?;
             ledger.record(p, dt);
             super::settle::check_finite(&self.mechanism, state)?;
         }

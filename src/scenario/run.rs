@@ -14,6 +14,8 @@ pub enum SimError {
     Interrupted { t_s: f64 },
     #[error("the log could not be written: {0}")]
     Log(String),
+    #[error(transparent)]
+    Step(#[from] crate::engine::integrator::StepError),
 }
 
 /// Advances `state` to `t_end_s` (the last step may overshoot by less than one step),
@@ -29,7 +31,7 @@ pub fn advance(
     let dt = integrator.dt_s();
     let steps = ((t_end_s - state.t_s) / dt - 1e-9).ceil().max(0.0) as u64;
     for _ in 0..steps {
-        let p = integrator.step(mech, state, &mut ws);
+        let p = integrator.step(mech, state, &mut ws)?;
         ledger.record(p, dt);
         super::settle::check_finite(mech, state)?;
     }

@@ -13,7 +13,7 @@ use super::settle::{SettleReport, check_finite, settle_observed, wheel_reports};
 use super::study::{Prepared, modal_instant, span_report};
 use super::{Rig, Scenario};
 use crate::engine::energy::{Energy, Ledger};
-use crate::engine::{Integrator, SemiImplicitEuler, State, Vec3, Workspace};
+use crate::engine::{State, Vec3, Workspace};
 use crate::input::InputError;
 use crate::output::InstantReport;
 use crate::output::mcap_log::{Level, LogError, McapLog};
@@ -364,7 +364,7 @@ pub fn run(
                     .map_err(|e| SimError::Log(e.to_string()))?;
             }
             let phase = if ride.is_some() { "ride" } else { "run" };
-            let mut integ = SemiImplicitEuler { dt_s: p.dt_s };
+            let mut integ = p.integrator();
             let mut ws = Workspace::new(&p.mechanism);
             let (start, end) = (state.t_s, state.t_s + scenario.duration_s);
             let mut instants = scenario.modal.instants_s.clone();
@@ -393,8 +393,8 @@ pub fn run(
                         break;
                     }
                     match &mut ride {
-                        Some(r) => r.step(&mut integ, &mut state, &mut ws),
-                        None => integ.step(&p.mechanism, &mut state, &mut ws),
+                        Some(r) => r.step(integ.as_mut(), &mut state, &mut ws)?,
+                        None => integ.step(&p.mechanism, &mut state, &mut ws)?,
                     };
                     t_end = state.t_s;
                     logger.observe(&state, &ws, phase, ride.as_ref())?;
@@ -411,7 +411,9 @@ pub fn run(
             Status::Completed,
             format!("completed {:.3} s of simulated time", t_end.max(t_reached)),
         ),
-        Ok(Err(e @ SimError::Diverged { .. })) => (Status::Diverged, e.to_string()),
+        Ok(Err(e @ (SimError::Diverged { .. } | SimError::Step(_)))) => {
+            (Status::Diverged, e.to_string())
+        }
         Ok(Err(e @ SimError::Interrupted { .. })) => (Status::Interrupted, e.to_string()),
         Ok(Err(e)) => (Status::Failed, e.to_string()),
         Err(panic) => {

@@ -14,7 +14,7 @@ use super::study::{Prepared, link_tensions, span_report};
 use crate::engine::contact::geometry::circle_segment;
 use crate::engine::contact::stick::Anchoring;
 use crate::engine::{
-    BodyId, Integrator, Mechanism, SemiImplicitEuler, State, Vec3, Workspace, evaluate,
+    BodyId, Mechanism, State, Vec3, Workspace, evaluate,
 };
 use crate::model::build::TrackSide;
 use crate::output::{SpanReport, WheelReport};
@@ -150,12 +150,12 @@ pub fn settle_observed(
     let mut ws = Workspace::new(mech);
     // The ground's friction without sticking state while relaxing (as the study's ATV
     // contact): the lower run settles where the chain puts it, not where it touched down.
-    ws.anchoring = Anchoring::Released;
-    let mut integ = SemiImplicitEuler { dt_s: p.dt_s };
+    state.contact.anchoring = Anchoring::Released;
+    let mut integ = p.integrator();
     let steps = (section.duration_s / p.dt_s).ceil() as u64;
     let keep = 1.0 - section.damping_per_s * p.dt_s;
     for _ in 0..steps {
-        integ.step(mech, &mut state, &mut ws);
+        integ.step(mech, &mut state, &mut ws)?;
         for b in state.bodies.iter_mut() {
             b.velocity_mps *= keep;
             b.angular_velocity_radps *= keep;

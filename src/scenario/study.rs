@@ -6,6 +6,7 @@ use super::settle::{SettleReport, settle};
 use super::{Rig, Scenario};
 use crate::engine::contact::ground::Raised;
 use crate::engine::energy::Ledger;
+use crate::engine::integrator::{GeneralizedAlpha, Integrator, StepSection};
 use crate::engine::{Mechanism, SemiImplicitEuler, State, default_step};
 use crate::input::{InputError, Violation};
 use crate::modal::{self, ChainLayout, Span};
@@ -22,8 +23,10 @@ pub struct Prepared {
     pub initial: State,
     /// The chain layout modes are classified on (a vehicle's: its first side's upper run).
     pub layout: ChainLayout,
-    /// Integration step [s]: the scenario's, else the default from the model.
+    /// Integration step [s]: the scenario's, else the default of its scheme.
     pub dt_s: f64,
+    /// The scenario's integrator choice, its explicit step resolved.
+    pub step: StepSection,
     /// A vehicle's parts; `None` for a rig.
     pub vehicle: Option<VehicleParts>,
 }
@@ -62,16 +65,38 @@ impl Scenario {
                 (mechanism, v.initial, layout, Some(v.parts))
             }
         };
-        let dt_s = self
-            .step_s
-            .unwrap_or_else(|| default_step(&mechanism, &initial).dt_s);
+        let step = match self.step {
+            StepSection::Explicit { dt_s: None } => StepSection::Explicit {
+                dt_s: Some(default_step(&mechanism, &initial).dt_s),
+            },
+            s => s,
+        };
+        let dt_s = match step {
+            StepSection::Explicit { dt_s } => dt_s.expect("resolved above"),
+            StepSection::Implicit { dt_s, .. } => dt_s,
+        };
         Ok(Prepared {
             mechanism,
             initial,
             layout,
             dt_s,
+            step,
             vehicle,
         })
+    }
+}
+
+impl Prepared {
+    /// A fresh integrator of the scenario's kind and step.
+    pub fn integrator(&self) -> Box<dyn Integrator> {
+        match self.step {
+            StepSection::Explicit { .. } => Box::new(SemiImplicitEuler::new(self.dt_s)),
+            StepSection::Implicit {
+                dt_s,
+                rho_inf,
+                newton,
+            } => Box::new(GeneralizedAlpha::new(dt_s, rho_inf, newton)),
+        }
     }
 }
 
@@ -243,7 +268,7 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
     }
     instants.sort_by(f64::total_cmp);
     let opts = scenario.modal.options();
-    let mut integrator = SemiImplicitEuler { dt_s: p.dt_s };
+    let mut integrator = p.integrator();
     let mut ledger = Ledger::default();
     let (mut reports, mut timings, mut analytic, mut states) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -252,11 +277,11 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
     for t in instants {
         let mech = match &mut ride {
             Some(r) => {
-                r.advance(&mut integrator, &mut state, &mut ledger, t)?;
+                r.advance(integrator.as_mut(), &mut state, &mut ledger, t)?;
                 &r.mechanism
             }
             None => {
-                advance(&p.mechanism, &mut state, &mut integrator, &mut ledger, t)?;
+                advance(&p.mechanism, &mut state, integrator.as_mut(), &mut ledger, t)?;
                 &p.mechanism
             }
         };

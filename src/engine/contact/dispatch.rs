@@ -15,7 +15,7 @@ use super::ground::Surface;
 use super::guide::GuideLaw;
 use super::law::{NormalLaw, step};
 use super::pairs::Collider;
-use super::stick::{Anchoring, StickLaw};
+use super::stick::{Anchor, Anchoring, StickLaw};
 use crate::engine::force::{Power, Wrenches};
 use crate::engine::{BodyId, State, Vec3};
 use std::f64::consts::TAU;
@@ -106,9 +106,23 @@ pub struct ContactModel {
     pub guide: GuideLaw,
     /// Gaps up to this distance count as pairs [m].
     pub prediction_m: f64,
-    /// Pairs are found again every this many evaluations; the prediction distance must
-    /// cover the relative motion in between (10 mm in 10 steps of 2e-5 s is 50 m/s).
-    pub pair_interval: usize,
+    /// Pairs are found again at the first step boundary this long after the last
+    /// finding [s]; the prediction distance must cover the relative motion in between
+    /// (10 mm in 2e-4 s is 50 m/s).
+    pub pair_period_s: f64,
+}
+
+/// One contact element: a near pair of colliders, or a ground sample point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ContactElement {
+    Pair(usize, usize),
+    GroundPoint {
+        /// Index in the anchor list.
+        index: usize,
+        body: BodyId,
+        /// The point in the shoe's frame [m].
+        local_m: Vec3,
+    },
 }
 
 /// Totals of one evaluation, for statics and logs.
@@ -171,79 +185,185 @@ impl ContactModel {
         self.shoes.iter().map(|s| s.ground_points_m.len()).sum()
     }
 
-    /// Adds the forces of the near `pairs` (shoe collider, wheel collider) and of the
-    /// ground to `out`. `anchors` (one per ground sample point, shoes in order) are where
-    /// sticking points touched down; `anchoring` says whether they follow the state first.
-    pub fn apply(
-        &self,
-        state: &State,
-        pairs: &[(usize, usize)],
-        anchors: &mut [Option<Vec3>],
-        anchoring: Anchoring,
-        out: &mut Wrenches,
-    ) -> (Power, ContactTotals) {
+    /// The ground sample points in anchor order: (shoe body, point in the shoe frame).
+    pub fn ground_point_list(&self) -> impl Iterator<Item = (BodyId, &Vec3)> {
+        self.shoes
+            .iter()
+            .flat_map(|shoe| shoe.ground_points_m.iter().map(move |p| (shoe.body, p)))
+    }
+
+    /// Adds the forces of the near pairs and of the ground at `state` (its contact history
+    /// read, not changed) to `out`.
+    pub fn apply(&self, state: &State, out: &mut Wrenches) -> (Power, ContactTotals) {
         out.clear();
         let mut sink = Sink {
             out,
             power: Power::default(),
             totals: ContactTotals::default(),
         };
-        for &(ci, cj) in pairs {
-            let (Owner::Shoe(s), Owner::Wheel(w)) = (self.owners[ci], self.owners[cj]) else {
-                continue;
-            };
-            let (shoe, wheel) = (&self.shoes[s], &self.wheels[w]);
-            let law = self.law(wheel.kind);
-            let wb = &state.bodies[wheel.body.0];
-            let axis = wb.orientation * Vec3::y();
-            let a = world_point(state, shoe.body, &shoe.wheel_face_m[0]);
-            let b = world_point(state, shoe.body, &shoe.wheel_face_m[1]);
-            let cp = circle_segment(&wb.position_m, wheel.radius_m, &axis, &a, &b);
-            sink.point(state, Some(wheel.body), shoe.body, &cp, law);
-            if cp.depth_m > 0.0 {
-                let engagement = step(cp.depth_m, 0.0, 0.0, law.normal.damping_ramp_m, 1.0);
-                self.apply_guide(state, wheel, shoe, &axis, engagement, &mut sink);
-            }
-            if let Some(teeth) = &wheel.teeth {
-                let pin = world_point(state, shoe.body, &shoe.pin_m);
-                let local = wb.orientation.inverse() * (pin - wb.position_m);
-                for centre in nearest_teeth(teeth, &local) {
-                    let tooth = wb.position_m + wb.orientation * centre;
-                    let cp =
-                        circle_circle(&tooth, teeth.tooth_radius_m, &pin, shoe.pin_radius_m, &axis);
-                    sink.point(state, Some(wheel.body), shoe.body, &cp, law);
-                }
-            }
+        for &pair in &state.contact.pairs {
+            self.apply_pair(state, pair, &mut sink);
         }
         if let Some(ground) = &self.ground {
-            let points = self
-                .shoes
-                .iter()
-                .flat_map(|shoe| shoe.ground_points_m.iter().map(move |p| (shoe.body, p)));
-            let ceiling = ground.surface.ceiling_m();
-            for ((body, p), anchor) in points.zip(anchors.iter_mut()) {
-                let w = world_point(state, body, p);
-                let cp = if w.z > ceiling {
-                    // Clear of the highest point of the road: no contact, no road lookup.
-                    ContactPoint {
-                        point_m: w,
-                        normal: Vec3::z(),
-                        depth_m: ceiling - w.z,
-                    }
-                } else {
-                    let (height, [gx, gy]) = ground.surface.height_and_gradient(w.x, w.y);
-                    point_surface(&w, height, &Vec3::new(-gx, -gy, 1.0).normalize())
-                };
-                let f = match &ground.stick {
-                    None => sink.point(state, None, body, &cp, &ground.law),
-                    Some(stick) => {
-                        sink.stuck_point(state, body, &cp, &ground.law, stick, anchor, anchoring)
-                    }
-                };
+            for (k, (body, p)) in self.ground_point_list().enumerate() {
+                let f = self.apply_ground_point(state, ground, k, body, p, &mut sink);
                 sink.totals.ground_force_n += f.z;
             }
         }
         (sink.power, sink.totals)
+    }
+
+    /// The near pair (shoe collider `ci`, wheel collider `cj`): the shoe's face on the
+    /// wheel, its guide horn between the flanges and its pin on the teeth.
+    fn apply_pair(&self, state: &State, (ci, cj): (usize, usize), sink: &mut Sink<'_>) {
+        let (Owner::Shoe(s), Owner::Wheel(w)) = (self.owners[ci], self.owners[cj]) else {
+            return;
+        };
+        let (shoe, wheel) = (&self.shoes[s], &self.wheels[w]);
+        let law = self.law(wheel.kind);
+        let wb = &state.bodies[wheel.body.0];
+        let axis = wb.orientation * Vec3::y();
+        let a = world_point(state, shoe.body, &shoe.wheel_face_m[0]);
+        let b = world_point(state, shoe.body, &shoe.wheel_face_m[1]);
+        let cp = circle_segment(&wb.position_m, wheel.radius_m, &axis, &a, &b);
+        sink.point(state, Some(wheel.body), shoe.body, &cp, law);
+        if cp.depth_m > 0.0 {
+            let engagement = step(cp.depth_m, 0.0, 0.0, law.normal.damping_ramp_m, 1.0);
+            self.apply_guide(state, wheel, shoe, &axis, engagement, sink);
+        }
+        if let Some(teeth) = &wheel.teeth {
+            let pin = world_point(state, shoe.body, &shoe.pin_m);
+            let local = wb.orientation.inverse() * (pin - wb.position_m);
+            for centre in nearest_teeth(teeth, &local) {
+                let tooth = wb.position_m + wb.orientation * centre;
+                let cp = circle_circle(&tooth, teeth.tooth_radius_m, &pin, shoe.pin_radius_m, &axis);
+                sink.point(state, Some(wheel.body), shoe.body, &cp, law);
+            }
+        }
+    }
+
+    /// Where the ground sample point `local` of the shoe `body` meets the road.
+    fn ground_contact(ground: &Ground, state: &State, body: BodyId, local: &Vec3) -> ContactPoint {
+        let w = world_point(state, body, local);
+        let ceiling = ground.surface.ceiling_m();
+        if w.z > ceiling {
+            // Clear of the highest point of the road: no contact, no road lookup.
+            ContactPoint {
+                point_m: w,
+                normal: Vec3::z(),
+                depth_m: ceiling - w.z,
+            }
+        } else {
+            let (height, [gx, gy]) = ground.surface.height_and_gradient(w.x, w.y);
+            point_surface(&w, height, &Vec3::new(-gx, -gy, 1.0).normalize())
+        }
+    }
+
+    /// Ground sample point `k` (of the shoe `body`, at `local`); returns the force on the shoe.
+    fn apply_ground_point(
+        &self,
+        state: &State,
+        ground: &Ground,
+        k: usize,
+        body: BodyId,
+        local: &Vec3,
+        sink: &mut Sink<'_>,
+    ) -> Vec3 {
+        let cp = Self::ground_contact(ground, state, body, local);
+        match &ground.stick {
+            None => sink.point(state, None, body, &cp, &ground.law),
+            Some(stick) => {
+                let anchor = match state.contact.anchoring {
+                    Anchoring::Evolve => state.contact.anchors.get(k).copied().flatten(),
+                    Anchoring::Released => None,
+                };
+                sink.stuck_point(state, body, &cp, &ground.law, stick, anchor)
+            }
+        }
+    }
+
+    /// The forces of one contact element alone (for its Jacobian blocks).
+    pub fn apply_element(&self, state: &State, element: ContactElement, out: &mut Wrenches) {
+        let mut sink = Sink {
+            out,
+            power: Power::default(),
+            totals: ContactTotals::default(),
+        };
+        match element {
+            ContactElement::Pair(ci, cj) => self.apply_pair(state, (ci, cj), &mut sink),
+            ContactElement::GroundPoint { index, body, local_m } => {
+                if let Some(ground) = &self.ground {
+                    self.apply_ground_point(state, ground, index, body, &local_m, &mut sink);
+                }
+            }
+        }
+    }
+
+    /// The contact elements of `state`'s history with the bodies each touches (the wheel
+    /// or `None` for the ground, then the shoe).
+    pub fn elements(&self, state: &State) -> Vec<(ContactElement, [Option<BodyId>; 2])> {
+        let mut out: Vec<_> = state
+            .contact
+            .pairs
+            .iter()
+            .filter_map(|&(ci, cj)| match (self.owners[ci], self.owners[cj]) {
+                (Owner::Shoe(s), Owner::Wheel(w)) => Some((
+                    ContactElement::Pair(ci, cj),
+                    [Some(self.wheels[w].body), Some(self.shoes[s].body)],
+                )),
+                _ => None,
+            })
+            .collect();
+        if self.ground.is_some() {
+            out.extend(self.ground_point_list().enumerate().map(|(index, (body, p))| {
+                (
+                    ContactElement::GroundPoint {
+                        index,
+                        body,
+                        local_m: *p,
+                    },
+                    [None, Some(body)],
+                )
+            }));
+        }
+        out
+    }
+
+    /// Moves the `anchors` (one per ground point) to `state`: set where a point touched
+    /// down, dragged along a stretch past the static limit, cleared where it lifted off.
+    /// Returns the spring energy given up on the way [J] (sliding's shortfall, lift-off).
+    pub fn evolve_anchors(&self, state: &State, anchors: &mut [Option<Anchor>]) -> f64 {
+        let Some(ground) = &self.ground else {
+            return 0.0;
+        };
+        let Some(stick) = &ground.stick else {
+            return 0.0;
+        };
+        let mut released = 0.0;
+        for ((body, p), anchor) in self.ground_point_list().zip(anchors.iter_mut()) {
+            let cp = Self::ground_contact(ground, state, body, p);
+            let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
+            if cp.depth_m <= 0.0 {
+                if let Some(a) = anchor.take() {
+                    released += stick.energy_j(&a.point_m, &foot, &cp.normal);
+                }
+                continue;
+            }
+            let v = material_velocity(state, Some(body), &cp.point_m);
+            let (approach, _) = normal_and_slip(&cp.normal, &v);
+            let normal = ground.law.normal.force_n(cp.depth_m, approach);
+            let fresh = Anchor {
+                point_m: foot,
+                sliding: false,
+            };
+            *anchor = Some(anchor.map_or(fresh, |a| {
+                let dragged = stick.drag(&ground.law.friction, normal, &a.point_m, &foot, &cp.normal);
+                released += stick.energy_j(&a.point_m, &foot, &cp.normal)
+                    - stick.energy_j(&dragged.point_m, &foot, &cp.normal);
+                dragged
+            }));
+        }
+        released
     }
 }
 
@@ -290,8 +410,8 @@ impl Sink<'_> {
 
 impl Sink<'_> {
     /// Forces of the ground point `cp` on the shoe `body` with elastic–plastic stiction
-    /// to its `anchor`; returns the force on the shoe.
-    #[allow(clippy::too_many_arguments)]
+    /// to `anchor` (`None`: anchored where it is, the spring carrying nothing); returns
+    /// the force on the shoe.
     fn stuck_point(
         &mut self,
         state: &State,
@@ -299,33 +419,17 @@ impl Sink<'_> {
         cp: &ContactPoint,
         law: &PairLaw,
         stick: &StickLaw,
-        anchor: &mut Option<Vec3>,
-        anchoring: Anchoring,
+        anchor: Option<Anchor>,
     ) -> Vec3 {
-        let evolve = anchoring == Anchoring::Evolve;
-        let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
         if cp.depth_m <= 0.0 {
-            // Lift-off: the spring's stretch is given up.
-            if let Some(a) = anchor.take_if(|_| evolve) {
-                self.power.released_j += stick.energy_j(&a, &foot, &cp.normal);
-            }
             return Vec3::zeros();
         }
+        let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
         let v_rel = material_velocity(state, Some(body), &cp.point_m);
         let (approach, slip) = normal_and_slip(&cp.normal, &v_rel);
         let normal = law.normal.force_n(cp.depth_m, approach);
-        if evolve {
-            *anchor = Some(anchor.map_or(foot, |a| {
-                let dragged = stick.drag(&law.friction, normal, &a, &foot, &cp.normal);
-                // Sliding gives up the stretch beyond the dynamic limit.
-                self.power.released_j += stick.energy_j(&a, &foot, &cp.normal)
-                    - stick.energy_j(&dragged, &foot, &cp.normal);
-                dragged
-            }));
-        }
-        // Released: anchored where it is, so the spring carries nothing.
-        let a = anchor.filter(|_| evolve).unwrap_or(foot);
-        let friction = stick.force_n(&law.friction, normal, &a, &foot, &cp.normal, &slip);
+        let (a, sliding) = anchor.map_or((foot, false), |a| (a.point_m, a.sliding));
+        let friction = stick.force_n(&law.friction, normal, &a, &foot, &cp.normal, &slip, sliding);
         let spring = stick.spring_n(&a, &foot, &cp.normal);
         let energy = stick.energy_j(&a, &foot, &cp.normal);
         let f = normal * cp.normal + friction;

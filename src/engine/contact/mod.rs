@@ -10,6 +10,7 @@ pub mod friction;
 pub mod geometry;
 pub mod ground;
 pub mod guide;
+pub mod history;
 pub mod law;
 pub mod pairs;
 pub mod stick;

@@ -34,6 +34,18 @@ pub enum Anchoring {
     Released,
 }
 
+/// Where a ground point stuck, and whether it slid at the last step boundary.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Anchor {
+    /// The anchor on the ground [m, world].
+    pub point_m: Vec3,
+    /// The point was dragged past the static limit at the last boundary: within the next
+    /// step its force is limited by `μd·N`, else by `μs·N`. Deciding the regime at step
+    /// boundaries keeps the force continuous inside a step (Newton needs that; the jump
+    /// from `μs·N` to `μd·N` happens between steps).
+    pub sliding: bool,
+}
+
 /// The tangential spring and damper of a sticking point.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -52,7 +64,7 @@ fn tangential(v: &Vec3, normal: &Vec3) -> Vec3 {
 impl StickLaw {
     /// The anchor after the point reached `foot` (on the surface, normal `normal`) under
     /// the normal force `normal_n`: kept while the spring stays within `μs·N`, else dragged
-    /// along the stretch until the spring carries `μd·N`.
+    /// along the stretch until the spring carries `μd·N` (and then sliding).
     pub fn drag(
         &self,
         friction: &FrictionLaw,
@@ -60,18 +72,25 @@ impl StickLaw {
         anchor: &Vec3,
         foot: &Vec3,
         normal: &Vec3,
-    ) -> Vec3 {
+    ) -> Anchor {
         let d = tangential(&(foot - anchor), normal);
         let spring = self.stiffness_n_per_m * d.norm();
         if spring <= friction.static_coefficient * normal_n.max(0.0) {
-            return *anchor;
+            return Anchor {
+                point_m: *anchor,
+                sliding: false,
+            };
         }
-        foot - d * (friction.dynamic_coefficient * normal_n.max(0.0) / spring)
+        Anchor {
+            point_m: foot - d * (friction.dynamic_coefficient * normal_n.max(0.0) / spring),
+            sliding: true,
+        }
     }
 
     /// Tangential force [N] on a point at `foot` anchored at `anchor`, slipping at
-    /// `slip_mps` (tangential), under `normal_n`: the spring and damper while that stays
-    /// within `μs·N`, else `μd·N` along it (sliding).
+    /// `slip_mps` (tangential), under `normal_n`: the spring and damper, limited to
+    /// `μs·N` (sticking) or `μd·N` (`sliding`) along it.
+    #[allow(clippy::too_many_arguments)]
     pub fn force_n(
         &self,
         friction: &FrictionLaw,
@@ -80,15 +99,21 @@ impl StickLaw {
         foot: &Vec3,
         normal: &Vec3,
         slip_mps: &Vec3,
+        sliding: bool,
     ) -> Vec3 {
         let n = normal_n.max(0.0);
         let d = tangential(&(foot - anchor), normal);
         let trial = -self.stiffness_n_per_m * d - self.damping_ns_per_m * slip_mps;
         let size = trial.norm();
-        if size <= friction.static_coefficient * n {
+        let coefficient = if sliding {
+            friction.dynamic_coefficient
+        } else {
+            friction.static_coefficient
+        };
+        if size <= coefficient * n {
             trial
         } else {
-            trial * (friction.dynamic_coefficient * n / size)
+            trial * (coefficient * n / size)
         }
     }
 
@@ -127,23 +152,33 @@ mod tests {
         let (a, n) = (Vec3::new(1.0, 2.0, 0.0), Vec3::z());
         let foot = a + Vec3::new(4e-4, -3e-4, 0.0);
         let slip = Vec3::new(0.01, 0.0, 0.0);
-        let f = LAW.force_n(&FRICTION, 1000.0, &a, &(foot + n * 1e-3), &n, &slip);
+        let f = LAW.force_n(&FRICTION, 1000.0, &a, &(foot + n * 1e-3), &n, &slip, false);
         let expect = -5.0e5 * Vec3::new(4e-4, -3e-4, 0.0) - 400.0 * slip;
         assert!((f - expect).norm() < 1e-9, "{f}");
-        assert_eq!(LAW.drag(&FRICTION, 1000.0, &a, &foot, &n), a);
+        assert_eq!(
+            LAW.drag(&FRICTION, 1000.0, &a, &foot, &n),
+            Anchor {
+                point_m: a,
+                sliding: false
+            }
+        );
     }
 
-    /// Past μs·N the force is μd·N along the trial force and the dragged anchor leaves the
-    /// spring at μd·N (tolerance 1e-9 N).
+    /// A sticking point is held to μs·N along the trial force; once dragged past it at a
+    /// boundary, the anchor leaves the spring at μd·N and the sliding point carries μd·N
+    /// (tolerance 1e-9 N).
     #[test]
     fn slides_at_the_dynamic_limit_and_drags_the_anchor() {
         let (a, n, normal) = (Vec3::zeros(), Vec3::z(), 1000.0);
         let foot = Vec3::new(0.01, 0.0, 0.0); // 5000 N of spring, limit 800 N
-        let f = LAW.force_n(&FRICTION, normal, &a, &foot, &n, &Vec3::zeros());
-        assert!((f - Vec3::new(-700.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
+        let f = LAW.force_n(&FRICTION, normal, &a, &foot, &n, &Vec3::zeros(), false);
+        assert!((f - Vec3::new(-800.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
         let dragged = LAW.drag(&FRICTION, normal, &a, &foot, &n);
-        let spring = LAW.stiffness_n_per_m * (foot - dragged).norm();
+        assert!(dragged.sliding);
+        let spring = LAW.stiffness_n_per_m * (foot - dragged.point_m).norm();
         assert!((spring - 700.0).abs() < 1e-9, "{spring}");
-        assert!(dragged.x > 0.0 && dragged.y == 0.0);
+        assert!(dragged.point_m.x > 0.0 && dragged.point_m.y == 0.0);
+        let f = LAW.force_n(&FRICTION, normal, &dragged.point_m, &foot, &n, &Vec3::zeros(), true);
+        assert!((f - Vec3::new(-700.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
     }
 }

@@ -214,6 +214,10 @@ impl ForceElement for Bushing {
             .dot(&self.law.stiffness_n_per_m.component_mul(&r.deflection_m))
             + 0.5 * err.dot(&self.law.rot_stiffness_nm_per_rad.component_mul(&err))
     }
+
+    fn bodies(&self) -> [Option<crate::engine::BodyId>; 2] {
+        [self.frame1.body, self.frame2.body]
+    }
 }
 
 #[cfg(test)]
@@ -296,6 +300,7 @@ mod tests {
         };
         mech.bushings.push(bushing.clone());
         let state = State {
+            contact: Default::default(),
             t_s: 0.0,
             bodies: vec![
                 BodyState::at_rest(

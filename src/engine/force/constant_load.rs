@@ -41,4 +41,8 @@ impl ForceElement for ConstantLoad {
             .force_world_n
             .dot(&(b.position_m + b.orientation * self.point_body_m))
     }
+
+    fn bodies(&self) -> [Option<BodyId>; 2] {
+        [Some(self.body), None]
+    }
 }

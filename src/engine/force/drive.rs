@@ -46,6 +46,10 @@ impl ForceElement for DriveTorque {
     fn potential_energy_j(&self, _state: &State) -> f64 {
         0.0
     }
+
+    fn bodies(&self) -> [Option<BodyId>; 2] {
+        [Some(self.carrier), Some(self.wheel)]
+    }
 }
 
 #[cfg(test)]
@@ -67,6 +71,7 @@ mod tests {
     #[test]
     fn torque_pair_and_power() {
         let state = State {
+            contact: Default::default(),
             t_s: 0.0,
             bodies: vec![
                 spinning(Vec3::new(0.0, 0.5, 0.0)),

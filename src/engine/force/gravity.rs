@@ -36,4 +36,9 @@ impl ForceElement for Gravity {
             .map(|(m, b)| -m * self.acceleration_mps2.dot(&b.position_m))
             .sum()
     }
+
+    /// Uniform gravity acts on every body but depends on no state: no Jacobian blocks.
+    fn bodies(&self) -> [Option<BodyId>; 2] {
+        [None, None]
+    }
 }

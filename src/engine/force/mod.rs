@@ -85,4 +85,8 @@ pub trait ForceElement {
 
     /// Potential energy the element stores or represents at this state [J].
     fn potential_energy_j(&self, state: &State) -> f64;
+
+    /// The (at most two) bodies the element's loads depend on and act on; `None` for the
+    /// ground. The Jacobian of the element has blocks for these bodies only.
+    fn bodies(&self) -> [Option<BodyId>; 2];
 }

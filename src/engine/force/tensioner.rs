@@ -107,4 +107,8 @@ impl ForceElement for Tensioner {
         let s = self.geometry(state).stroke;
         -self.force_n * s + 0.5 * self.stiffness_n_per_m * (s - self.free_stroke_m).powi(2)
     }
+
+    fn bodies(&self) -> [Option<crate::engine::BodyId>; 2] {
+        [self.frame1.body, self.frame2.body]
+    }
 }

@@ -1,0 +1,53 @@
+//! The contact history a [`State`] carries: which shoe and wheel colliders are near (pair
+//! finding) and where each ground sample point stuck (its anchor, `contact::stick`).
+//!
+//! `f` reads the history and never writes it, so Newton iterates and linearization
+//! perturbations cannot move it; [`ContactHistory::sync`] advances it at accepted step
+//! boundaries: pairs again when due, anchors set on touch-down, dragged while sliding,
+//! cleared on lift-off.
+
+use super::dispatch::ContactModel;
+use super::pairs::PairFinder;
+use super::stick::{Anchor, Anchoring};
+use crate::engine::State;
+
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ContactHistory {
+    /// Near (shoe collider, wheel collider) pairs of the last pair finding, sorted.
+    pub pairs: Vec<(usize, usize)>,
+    /// Where each ground sample point stuck (shoes in order); empty before the first sync.
+    pub anchors: Vec<Option<Anchor>>,
+    /// Whether the anchors follow the motion (a ride) or are released (the settle, the
+    /// linearization: every point counts as anchored where it is).
+    pub anchoring: Anchoring,
+    /// Time since the pairs were last found [s]; `None`: never found for these poses.
+    pub since_pairs_s: Option<f64>,
+}
+
+impl ContactHistory {
+    /// True when the pairs have been found for this state's poses at least once.
+    pub fn is_synced(&self) -> bool {
+        self.since_pairs_s.is_some()
+    }
+
+    /// Brings the history up to `state` (whose history this is), `dt_s` after the last
+    /// sync: pairs again when `model.pair_period_s` has passed (or never found), anchors
+    /// evolved when they follow the motion. Returns the anchors' released spring energy [J].
+    pub fn sync(state: &mut State, model: &ContactModel, finder: &mut PairFinder, dt_s: f64) -> f64 {
+        let mut h = std::mem::take(&mut state.contact);
+        let since = h.since_pairs_s.map(|s| s + dt_s);
+        if since.is_none_or(|s| s + 0.5 * dt_s >= model.pair_period_s) {
+            finder.find(&model.colliders, state, &mut h.pairs);
+            h.since_pairs_s = Some(0.0);
+        } else {
+            h.since_pairs_s = since;
+        }
+        h.anchors.resize(model.ground_points(), None);
+        let released = match h.anchoring {
+            Anchoring::Evolve => model.evolve_anchors(state, &mut h.anchors),
+            Anchoring::Released => 0.0,
+        };
+        state.contact = h;
+        released
+    }
+}

@@ -1,0 +1,440 @@
+//! Lie-group generalized-α (Chung & Hulbert 1993; Arnold & Brüls 2007) at a fixed step,
+//! solved by modified Newton on the residual `M v̇ − Q(x)`.
+//!
+//! **Scheme.** Per body the velocity `ν = (v, ω)` (world linear, body angular) and an
+//! auxiliary acceleration `a`:
+//!
+//! ```text
+//! p ← p + h·Δ_v,  q ← q ∘ exp(h·Δ_ω),   Δ = ν_n + h(½ − β)·a_n + hβ·a_{n+1}
+//! ν_{n+1} = ν_n + h(1 − γ)·a_n + hγ·a_{n+1}
+//! (1 − αm)·a_{n+1} + αm·a_n = (1 − αf)·v̇_{n+1} + αf·v̇_n
+//! M v̇_{n+1} = Q(x_{n+1})                (f itself: every element, contact and gyroscopic term)
+//! ```
+//!
+//! with `αm = (2ρ∞ − 1)/(ρ∞ + 1)`, `αf = ρ∞/(ρ∞ + 1)`, `γ = ½ + αf − αm`,
+//! `β = ¼(γ + ½)²` — second order, unconditionally stable, and with ρ∞ the spectral
+//! radius at `h·ω → ∞`. `a₀ = v̇₀ = f(x₀)`.
+//!
+//! **Numerical damping and period error** of an undamped oscillator at h = 5e-4 s,
+//! ρ∞ = 0.8 (the amplification matrix's eigenvalues, ECOSYSTEM.md §11): ξ̄ = 0.000 / 0.001
+//! / 0.005 % and period error −0.08 / −0.55 / −1.43 % at 30 / 80 / 130 Hz, so the chain
+//! modes (ζ 0.05–5 %) keep their physical damping; the 4.2 kHz shoe-pitch link mode
+//! (h·ω = 13) is damped at once. At 1e-3 s the same errors are those of 60 / 160 / 260 Hz.
+//! `tests/implicit.rs` measures both against theory.
+//!
+//! **Newton.** The unknown is `v̇_{n+1}`. The iteration matrix is
+//! `S = M + γ'·C + β'·K` with `γ' = hγ(1 − αf)/(1 − αm)`, `β' = h²β(1 − αf)/(1 − αm)` and
+//! the symmetrized element blocks `K`, `C` ([`crate::engine::jacobian`]), factored by
+//! sparse Cholesky ([`super::sparse`]). It is kept across steps (modified Newton) and
+//! refreshed when the iteration contracts slowly or fails; a step that fails with a fresh
+//! matrix is taken again as two half steps (down to 1/64 of the step), and if that fails
+//! too the run stops with [`StepError::NotConverged`]: an unconverged step is never
+//! accepted. The contact history is frozen over a step and synced after it.
+//!
+//! **Convergence** is measured on the velocity correction of each iteration, per degree
+//! of freedom against `atol + rtol·|ν|`, in the max norm, and the step is accepted when
+//! the estimated remaining error `θ/(1 − θ)·‖Δν‖` (θ the contraction rate) or the
+//! correction itself is within the tolerance.
+
+use super::sparse::{FactorError, SparseCholesky};
+use super::{Integrator, IntegratorStats, StepError};
+use crate::engine::force::Power;
+use crate::engine::jacobian::{self, BlockEntry, JacobianScratch};
+use crate::engine::{Mechanism, State, Vec3, Workspace, dynamics, rotation};
+use serde::{Deserialize, Serialize};
+
+pub fn default_dt_s() -> f64 {
+    5e-4
+}
+
+pub fn default_rho_inf() -> f64 {
+    0.8
+}
+
+/// Tolerances and limits of the Newton iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NewtonOptions {
+    /// Absolute tolerance of linear velocities [m/s].
+    pub velocity_tol_mps: f64,
+    /// Absolute tolerance of angular velocities [rad/s].
+    pub angular_velocity_tol_radps: f64,
+    /// Relative tolerance of both.
+    pub rel_tol: f64,
+    /// Iterations before a step counts as failed.
+    pub max_iterations: usize,
+    /// A contraction rate above this refreshes the iteration matrix for the next step.
+    pub refresh_rate: f64,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        Self {
+            velocity_tol_mps: 1e-6,
+            angular_velocity_tol_radps: 1e-5,
+            rel_tol: 1e-6,
+            max_iterations: 8,
+            refresh_rate: 0.3,
+        }
+    }
+}
+
+/// The scheme's coefficients for a spectral radius ρ∞.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AlphaCoefficients {
+    pub alpha_m: f64,
+    pub alpha_f: f64,
+    pub gamma: f64,
+    pub beta: f64,
+}
+
+impl AlphaCoefficients {
+    pub fn new(rho_inf: f64) -> Self {
+        let alpha_m = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0);
+        let alpha_f = rho_inf / (rho_inf + 1.0);
+        let gamma = 0.5 + alpha_f - alpha_m;
+        Self {
+            alpha_m,
+            alpha_f,
+            gamma,
+            beta: 0.25 * (gamma + 0.5).powi(2),
+        }
+    }
+
+    /// `∂a_{n+1}/∂v̇_{n+1}`.
+    fn c_a(&self) -> f64 {
+        (1.0 - self.alpha_f) / (1.0 - self.alpha_m)
+    }
+}
+
+/// Per-body 6-vectors (linear world, angular body), flat.
+type Flat = Vec<f64>;
+
+/// Why one attempt at a step failed.
+enum Attempt {
+    Diverged { error: f64 },
+    Factor,
+}
+
+#[derive(Debug)]
+pub struct GeneralizedAlpha {
+    pub dt_s: f64,
+    pub coefficients: AlphaCoefficients,
+    pub newton: NewtonOptions,
+    /// `v̇_n` and `a_n`; empty before the first step.
+    acc: Flat,
+    aux: Flat,
+    /// Power at the start of the step (the previous step's end) [W].
+    power_start: Power,
+    /// The step the factored matrix is for; `None`: no valid factorization.
+    factored_for: Option<f64>,
+    refresh_next: bool,
+    chol: SparseCholesky,
+    blocks: Vec<BlockEntry>,
+    triplets: Vec<faer::sparse::Triplet<usize, usize, f64>>,
+    jac_scratch: Option<JacobianScratch>,
+    trial: State,
+    residual: Flat,
+    stats: IntegratorStats,
+    iterations: u64,
+}
+
+impl GeneralizedAlpha {
+    pub fn new(dt_s: f64, rho_inf: f64, newton: NewtonOptions) -> Self {
+        Self {
+            dt_s,
+            coefficients: AlphaCoefficients::new(rho_inf),
+            newton,
+            acc: Vec::new(),
+            aux: Vec::new(),
+            power_start: Power::default(),
+            factored_for: None,
+            refresh_next: false,
+            chol: SparseCholesky::default(),
+            blocks: Vec::new(),
+            triplets: Vec::new(),
+            jac_scratch: None,
+            trial: State::new(0.0, Vec::new()),
+            residual: Vec::new(),
+            stats: IntegratorStats {
+                kind: "generalized_alpha",
+                dt: dt_s,
+                ..IntegratorStats::default()
+            },
+            iterations: 0,
+        }
+    }
+
+    /// `v̇ = f(x)` at `state` into `acc`, and the power there.
+    fn accelerations(mech: &Mechanism, state: &State, ws: &mut Workspace, acc: &mut Flat) -> Power {
+        dynamics::evaluate(mech, state, ws);
+        acc.clear();
+        for i in 0..state.bodies.len() {
+            acc.extend_from_slice(ws.linear_acc[i].as_slice());
+            acc.extend_from_slice(ws.angular_acc[i].as_slice());
+        }
+        ws.power
+    }
+
+    /// Factors `S` for the step `h` at `state`.
+    fn refresh(&mut self, mech: &Mechanism, state: &State, h: f64) -> Result<(), FactorError> {
+        let c = self.coefficients;
+        let scratch = self.jac_scratch.get_or_insert_with(|| JacobianScratch::new(mech));
+        jacobian::assemble(mech, state, scratch, &mut self.blocks);
+        jacobian::iteration_matrix(
+            mech,
+            &self.blocks,
+            h * c.gamma * c.c_a(),
+            h * h * c.beta * c.c_a(),
+            &mut self.triplets,
+        );
+        self.factored_for = None;
+        if std::env::var_os("TD_LU").is_some() {
+            self.chol.factor_lu(6 * mech.n_bodies(), &self.triplets)?;
+        } else {
+            self.chol.factor(6 * mech.n_bodies(), &self.triplets)?;
+        }
+        self.stats.jacobian_refreshes += 1;
+        self.stats.symbolic_analyses = self.chol.symbolic_analyses;
+        self.factored_for = Some(h);
+        Ok(())
+    }
+
+    /// The trial state at `start + h` for the accelerations `acc_new`; `aux_new` gets
+    /// `a_{n+1}`.
+    fn configure(&mut self, start: &State, h: f64, acc_new: &[f64], aux_new: &mut Flat) {
+        let c = self.coefficients;
+        let (ca, cb) = (c.c_a(), (c.alpha_f, c.alpha_m));
+        aux_new.clear();
+        aux_new.extend(
+            acc_new
+                .iter()
+                .zip(&self.acc)
+                .zip(&self.aux)
+                .map(|((w, v), a)| ca * w + (cb.0 * v - cb.1 * a) / (1.0 - c.alpha_m)),
+        );
+        self.trial.clone_from(start);
+        self.trial.t_s = start.t_s + h;
+        for (i, b) in self.trial.bodies.iter_mut().enumerate() {
+            let at = |v: &[f64], k: usize| Vec3::new(v[6 * i + k], v[6 * i + k + 1], v[6 * i + k + 2]);
+            let (a_n, a_new) = ((at(&self.aux, 0), at(&self.aux, 3)), (at(aux_new, 0), at(aux_new, 3)));
+            let dv = b.velocity_mps + h * ((0.5 - c.beta) * a_n.0 + c.beta * a_new.0);
+            let dw = b.angular_velocity_radps + h * ((0.5 - c.beta) * a_n.1 + c.beta * a_new.1);
+            b.position_m += h * dv;
+            b.orientation *= rotation::exp(&(h * dw));
+            b.orientation.renormalize();
+            b.velocity_mps += h * ((1.0 - c.gamma) * a_n.0 + c.gamma * a_new.0);
+            b.angular_velocity_radps += h * ((1.0 - c.gamma) * a_n.1 + c.gamma * a_new.1);
+        }
+    }
+
+    /// One attempt at the step `h` from `start`; on success `self.trial` is the new state,
+    /// and `acc`/`aux` are replaced by the step's.
+    fn attempt(
+        &mut self,
+        mech: &Mechanism,
+        start: &State,
+        h: f64,
+        ws: &mut Workspace,
+    ) -> Result<Power, Attempt> {
+        if self.factored_for != Some(h) || self.refresh_next {
+            self.refresh_next = false;
+            self.refresh(mech, start, h).map_err(|_: FactorError| Attempt::Factor)?;
+        }
+        let n = self.acc.len();
+        let mut acc_new = self.acc.clone();
+        let mut aux_new = Vec::with_capacity(n);
+        let gamma_h = h * self.coefficients.gamma * self.coefficients.c_a();
+        let opts = self.newton;
+        let mut previous: Option<f64> = None;
+        let mut refreshed_at_iterate = 0;
+        let mut trial_acc = Vec::with_capacity(n);
+        for iteration in 1..=opts.max_iterations {
+            self.configure(start, h, &acc_new, &mut aux_new);
+            Self::accelerations(mech, &self.trial, ws, &mut trial_acc);
+            // r = M (v̇ − f(x)); the Newton correction solves S Δ = −r.
+            self.residual.clear();
+            for (i, body) in mech.bodies.iter().enumerate() {
+                for k in 0..6 {
+                    let m = if k < 3 {
+                        body.mass_kg
+                    } else {
+                        body.inertia_kg_m2[k - 3]
+                    };
+                    let j = 6 * i + k;
+                    self.residual.push(-m * (acc_new[j] - trial_acc[j]));
+                }
+            }
+            self.chol.solve_in_place(&mut self.residual);
+            let mut error = 0.0_f64;
+            let mut worst = 0;
+            for (i, b) in self.trial.bodies.iter().enumerate() {
+                for k in 0..6 {
+                    let j = 6 * i + k;
+                    let (atol, v) = if k < 3 {
+                        (opts.velocity_tol_mps, b.velocity_mps[k])
+                    } else {
+                        (opts.angular_velocity_tol_radps, b.angular_velocity_radps[k - 3])
+                    };
+                    let dv = gamma_h * self.residual[j];
+                    let e = dv.abs() / (atol + opts.rel_tol * v.abs());
+                    if e > error {
+                        error = e;
+                        worst = j;
+                    }
+                }
+            }
+            for (a, d) in acc_new.iter_mut().zip(&self.residual) {
+                *a += d;
+            }
+            self.iterations += 1;
+            let rate = previous.map(|p| error / p);
+            if std::env::var_os("TD_DEBUG").is_some() {
+                eprintln!("t {:.6} h {:.2e} it {iteration} err {error:.3e} rate {rate:?} worst {} {}", start.t_s, h, mech.bodies[worst / 6].name, worst % 6);
+            }
+            let converged = match rate {
+                _ if error <= 0.1 => true,
+                Some(theta) if theta < 1.0 => theta / (1.0 - theta) * error <= 1.0,
+                _ => false,
+            };
+            if rate.is_some_and(|t| t >= 1.0) && error > 1.0 {
+                return Err(Attempt::Diverged { error });
+            }
+            // Slow contraction: the matrix of the step's start no longer describes the
+            // iterate (a contact closing, a large rotation): factor it at the iterate.
+            if !converged && rate.is_some_and(|t| t > 0.5) && refreshed_at_iterate < 2 {
+                refreshed_at_iterate += 1;
+                self.configure(start, h, &acc_new, &mut aux_new);
+                let trial = std::mem::replace(&mut self.trial, State::new(0.0, Vec::new()));
+                let r = self.refresh(mech, &trial, h);
+                self.trial = trial;
+                r.map_err(|_: FactorError| Attempt::Factor)?;
+                previous = None;
+                continue;
+            }
+            if converged {
+                if rate.is_some_and(|t| t > opts.refresh_rate) || iteration > 3 {
+                    self.refresh_next = true;
+                }
+                // The accepted state takes the last correction (velocities and poses).
+                self.configure(start, h, &acc_new, &mut aux_new);
+                let power_end = ws.power;
+                for (i, _) in mech.bodies.iter().enumerate() {
+                    ws.linear_acc[i] = Vec3::new(acc_new[6 * i], acc_new[6 * i + 1], acc_new[6 * i + 2]);
+                    ws.angular_acc[i] =
+                        Vec3::new(acc_new[6 * i + 3], acc_new[6 * i + 4], acc_new[6 * i + 5]);
+                }
+                self.acc = acc_new;
+                self.aux = aux_new;
+                return Ok(power_end);
+            }
+            previous = Some(error);
+        }
+        Err(Attempt::Diverged {
+            error: previous.unwrap_or(f64::INFINITY),
+        })
+    }
+
+    /// The step `h` from `state`, halved on failure down to `dt_s / 64`.
+    fn step_h(
+        &mut self,
+        mech: &Mechanism,
+        state: &mut State,
+        ws: &mut Workspace,
+        h: f64,
+        depth: u32,
+    ) -> Result<Power, StepError> {
+        let (acc0, aux0) = (self.acc.clone(), self.aux.clone());
+        let mut last_error = f64::INFINITY;
+        // A stale matrix first, then a fresh one.
+        for fresh in [false, true] {
+            if fresh {
+                if self.factored_for.is_none() {
+                    continue;
+                }
+                self.factored_for = None;
+            }
+            match self.attempt(mech, state, h, ws) {
+                Ok(power_end) => {
+                    let mean = Power {
+                        dissipated_w: 0.5 * (self.power_start.dissipated_w + power_end.dissipated_w),
+                        external_w: 0.5 * (self.power_start.external_w + power_end.external_w),
+                        released_j: 0.0,
+                    };
+                    self.power_start = power_end;
+                    std::mem::swap(state, &mut self.trial);
+                    let mut p = Power {
+                        dissipated_w: mean.dissipated_w * h,
+                        external_w: mean.external_w * h,
+                        released_j: 0.0,
+                    };
+                    p.released_j = dynamics::sync_history(mech, state, ws, h);
+                    return Ok(p);
+                }
+                Err(Attempt::Diverged { error }) => last_error = error,
+                Err(Attempt::Factor) => last_error = f64::INFINITY,
+            }
+            self.acc.clone_from(&acc0);
+            self.aux.clone_from(&aux0);
+        }
+        if depth >= 6 {
+            return Err(StepError::NotConverged {
+                t_s: state.t_s,
+                dt_s: h,
+                error: last_error,
+            });
+        }
+        self.stats.rejected_steps += 1;
+        let saved = state.clone();
+        let mut total = Power::default();
+        for _ in 0..2 {
+            match self.step_h(mech, state, ws, 0.5 * h, depth + 1) {
+                Ok(p) => total += p,
+                Err(e) => {
+                    *state = saved;
+                    self.acc = acc0;
+                    self.aux = aux0;
+                    return Err(e);
+                }
+            }
+        }
+        Ok(total)
+    }
+}
+
+impl Integrator for GeneralizedAlpha {
+    fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+
+    fn step(
+        &mut self,
+        mech: &Mechanism,
+        state: &mut State,
+        ws: &mut Workspace,
+    ) -> Result<Power, StepError> {
+        if !state.contact.is_synced() {
+            dynamics::sync_history(mech, state, ws, 0.0);
+        }
+        if self.acc.len() != 6 * mech.n_bodies() {
+            let mut acc = Vec::new();
+            self.power_start = Self::accelerations(mech, state, ws, &mut acc);
+            self.aux = acc.clone();
+            self.acc = acc;
+        }
+        let h = self.dt_s;
+        // Energy: the step's work (power × time) comes back; the trait reports power.
+        let p = self.step_h(mech, state, ws, h, 0)?;
+        self.stats.steps += 1;
+        self.stats.newton_iterations_mean = self.iterations as f64 / self.stats.steps as f64;
+        Ok(Power {
+            dissipated_w: p.dissipated_w / h,
+            external_w: p.external_w / h,
+            released_j: p.released_j,
+        })
+    }
+
+    fn stats(&self) -> IntegratorStats {
+        self.stats.clone()
+    }
+}

@@ -1,0 +1,169 @@
+//! Time integration at a fixed step: the implicit Lie-group generalized-α scheme
+//! ([`GeneralizedAlpha`], the default) and semi-implicit Euler ([`SemiImplicitEuler`],
+//! the explicit reference). Both advance the contact history at step boundaries only
+//! ([`dynamics::sync_history`]), so `f` stays pure inside a step.
+
+pub mod generalized_alpha;
+pub mod sparse;
+
+pub use generalized_alpha::{GeneralizedAlpha, NewtonOptions};
+
+use super::force::Power;
+use super::{Mechanism, State, Workspace, dynamics, rotation};
+use serde::Serialize;
+
+/// Why a step could not be taken.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    #[error(
+        "Newton's iteration did not converge at t = {t_s:.6} s, even at the step {dt_s:.3e} s \
+         (the largest correction was {error:.3e} of the tolerance)"
+    )]
+    NotConverged { t_s: f64, dt_s: f64, error: f64 },
+}
+
+/// What an integrator did, for the run summary (CLI.md `integrator`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct IntegratorStats {
+    pub kind: &'static str,
+    pub dt: f64,
+    pub steps: u64,
+    /// Newton iterations per accepted step (0 for the explicit scheme).
+    pub newton_iterations_mean: f64,
+    pub jacobian_refreshes: u64,
+    /// Steps whose Newton iteration failed and that were retaken in halves.
+    pub rejected_steps: u64,
+    /// Symbolic analyses of the iteration matrix's pattern (a new contact pattern).
+    pub symbolic_analyses: u64,
+}
+
+/// A fixed-step time integrator.
+pub trait Integrator {
+    /// Time step [s].
+    fn dt_s(&self) -> f64;
+
+    /// Advances `state` by one step and returns the mean power dissipated and injected by
+    /// the elements during it, for the energy ledger. On error `state` is unchanged.
+    fn step(
+        &mut self,
+        mech: &Mechanism,
+        state: &mut State,
+        ws: &mut Workspace,
+    ) -> Result<Power, StepError>;
+
+    /// The state with velocities at the same instant as the positions, for energy and
+    /// output (a staggered scheme stores them half a step off).
+    fn synchronized(&self, _mech: &Mechanism, state: &State, _ws: &mut Workspace) -> State {
+        state.clone()
+    }
+
+    /// What the integrator did so far.
+    fn stats(&self) -> IntegratorStats;
+}
+
+/// The step choice of a scenario.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum StepSection {
+    /// Semi-implicit Euler; the step defaults to 0.9 of the stability estimate
+    /// (`step_size::default_step`).
+    Explicit {
+        #[serde(default, deserialize_with = "some_f64")]
+        dt_s: Option<f64>,
+    },
+    /// Generalized-α (the default).
+    Implicit {
+        #[serde(default = "generalized_alpha::default_dt_s")]
+        dt_s: f64,
+        /// Spectral radius at infinite frequency: 1 conserves, 0 damps the highest
+        /// modes at once; 0.8 damps the kHz link modes, not the 1–130 Hz band.
+        #[serde(default = "generalized_alpha::default_rho_inf")]
+        rho_inf: f64,
+        #[serde(default)]
+        newton: NewtonOptions,
+    },
+}
+
+/// `dt_s: 4e-4` in a file reads as `Some(4e-4)`.
+fn some_f64<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    <f64 as serde::Deserialize>::deserialize(d).map(Some)
+}
+
+impl Default for StepSection {
+    fn default() -> Self {
+        Self::Implicit {
+            dt_s: generalized_alpha::default_dt_s(),
+            rho_inf: generalized_alpha::default_rho_inf(),
+            newton: NewtonOptions::default(),
+        }
+    }
+}
+
+/// Semi-implicit Euler: velocities from the forces at `x_n`, then positions and
+/// orientations from the new velocities (`q ← q ⊗ exp(ω dt)`, exact for the step's ω).
+///
+/// It is Störmer–Verlet with the stored velocity half a step behind the positions, so
+/// energy measured with the stored velocity oscillates by `O(ω·dt)`; measured with the
+/// [synchronized](Integrator::synchronized) velocity `v + (dt/2)·a(x)` it is `O((ω·dt)²)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SemiImplicitEuler {
+    pub dt_s: f64,
+    pub steps: u64,
+}
+
+impl SemiImplicitEuler {
+    pub fn new(dt_s: f64) -> Self {
+        Self { dt_s, steps: 0 }
+    }
+}
+
+impl Integrator for SemiImplicitEuler {
+    fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+
+    fn step(
+        &mut self,
+        mech: &Mechanism,
+        state: &mut State,
+        ws: &mut Workspace,
+    ) -> Result<Power, StepError> {
+        let dt = self.dt_s;
+        if !state.contact.is_synced() {
+            dynamics::sync_history(mech, state, ws, 0.0);
+        }
+        dynamics::evaluate(mech, state, ws);
+        for (i, b) in state.bodies.iter_mut().enumerate() {
+            b.velocity_mps += dt * ws.linear_acc[i];
+            b.angular_velocity_radps += dt * ws.angular_acc[i];
+            b.position_m += dt * b.velocity_mps;
+            b.orientation *= rotation::exp(&(dt * b.angular_velocity_radps));
+            b.orientation.renormalize();
+        }
+        state.t_s += dt;
+        self.steps += 1;
+        let mut power = ws.power;
+        power.released_j += dynamics::sync_history(mech, state, ws, dt);
+        Ok(power)
+    }
+
+    fn synchronized(&self, mech: &Mechanism, state: &State, ws: &mut Workspace) -> State {
+        dynamics::evaluate(mech, state, ws);
+        let mut s = state.clone();
+        let half = 0.5 * self.dt_s;
+        for (i, b) in s.bodies.iter_mut().enumerate() {
+            b.velocity_mps += half * ws.linear_acc[i];
+            b.angular_velocity_radps += half * ws.angular_acc[i];
+        }
+        s
+    }
+
+    fn stats(&self) -> IntegratorStats {
+        IntegratorStats {
+            kind: "explicit",
+            dt: self.dt_s,
+            steps: self.steps,
+            ..IntegratorStats::default()
+        }
+    }
+}

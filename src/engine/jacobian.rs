@@ -1,0 +1,253 @@
+//! The Jacobian of the generalized forces, in 6×6 body blocks: the stiffness
+//! `K = −∂Q/∂ξ` and damping `C = −∂Q/∂ν` each force element and contact adds between the
+//! (at most two) bodies it joins.
+//!
+//! Per body the pose tangent `ξ = (δp, δθ)` is a world translation and a body-frame
+//! rotation (`q ∘ exp(δθ)`, the integrator's update), the velocity `ν = (v, ω)` is the
+//! world linear and body angular velocity, and the generalized force `Q = (F, τ)` is the
+//! world force and the body-frame torque about the centre of mass — so the body's mass
+//! matrix is the constant diagonal `diag(m, m, m, Ix, Iy, Iz)`.
+//!
+//! The blocks are central differences of each element's own `apply` with every other body
+//! fixed and the contact history frozen (an element touches at most two bodies, so that
+//! costs 48 evaluations of one element, not of `f`). They shape the Newton iteration
+//! only: the residual is always `f` itself. The gyroscopic term `ω × Iω` is left out of
+//! the blocks (for the spinning wheels it is < 1 % of `M/(γ'h)` at 5e-4 s).
+
+use super::contact::dispatch::ContactModel;
+use super::force::{ForceElement, Wrenches};
+use super::{BodyId, BodyState, Mechanism, State, Vec3, rotation};
+use nalgebra::{SMatrix, Vector6};
+
+pub type Block6 = SMatrix<f64, 6, 6>;
+
+/// The loads of body `row` per unit motion of body `col`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockEntry {
+    pub row: usize,
+    pub col: usize,
+    /// `−∂Q_row/∂ξ_col`.
+    pub stiffness: Block6,
+    /// `−∂Q_row/∂ν_col`.
+    pub damping: Block6,
+}
+
+/// Difference steps of the element blocks: small against the bushings' deflections
+/// (2e-5 m under load), large against rounding of their 5e8 N/m stiffness.
+const STEP_POSITION_M: f64 = 1e-7;
+const STEP_ROTATION_RAD: f64 = 1e-7;
+const STEP_VELOCITY_MPS: f64 = 1e-5;
+const STEP_ANGULAR_VELOCITY_RADPS: f64 = 1e-5;
+
+fn step_of(k: usize) -> f64 {
+    [
+        STEP_POSITION_M,
+        STEP_ROTATION_RAD,
+        STEP_VELOCITY_MPS,
+        STEP_ANGULAR_VELOCITY_RADPS,
+    ][k / 3]
+}
+
+/// `b` moved along tangent coordinate `k` (0–2 δp, 3–5 δθ, 6–8 v, 9–11 ω) by `h`.
+fn perturb(b: &mut BodyState, k: usize, h: f64) {
+    let mut e = Vec3::zeros();
+    e[k % 3] = h;
+    match k / 3 {
+        0 => b.position_m += e,
+        1 => b.orientation *= rotation::exp(&e),
+        2 => b.velocity_mps += e,
+        _ => b.angular_velocity_radps += e,
+    }
+}
+
+/// Generalized force of body `i`: world force and body-frame torque.
+fn generalized(state: &State, w: &Wrenches, i: usize) -> Vector6<f64> {
+    let t = state.bodies[i].orientation.inverse() * w.torque_nm[i];
+    let f = w.force_n[i];
+    Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
+}
+
+/// Scratch for the element differences.
+#[derive(Debug, Clone)]
+pub struct JacobianScratch {
+    state: State,
+    wrenches: Wrenches,
+}
+
+impl JacobianScratch {
+    pub fn new(mech: &Mechanism) -> Self {
+        Self {
+            state: State::new(0.0, Vec::new()),
+            wrenches: Wrenches::zeros(mech.n_bodies()),
+        }
+    }
+}
+
+/// The blocks of one element (bodies `bodies`, loads by `apply`) at `state`, appended to
+/// `out`. With `skip_unloaded`, an element that exerts nothing at `state` adds nothing
+/// but zero blocks (a contact out of touch).
+pub fn element_blocks(
+    bodies: [Option<BodyId>; 2],
+    state: &mut State,
+    scratch: &mut Wrenches,
+    apply: &mut dyn FnMut(&State, &mut Wrenches),
+    skip_unloaded: bool,
+    out: &mut Vec<BlockEntry>,
+) {
+    let ids: Vec<usize> = bodies.iter().flatten().map(|b| b.0).collect();
+    let clear = |w: &mut Wrenches| {
+        for &i in &ids {
+            w.force_n[i] = Vec3::zeros();
+            w.torque_nm[i] = Vec3::zeros();
+        }
+    };
+    if skip_unloaded {
+        clear(scratch);
+        apply(state, scratch);
+        let loaded = ids
+            .iter()
+            .any(|&i| scratch.force_n[i] != Vec3::zeros() || scratch.torque_nm[i] != Vec3::zeros());
+        if !loaded {
+            // Zero blocks keep the pattern (and its symbolic analysis) while pairs hold.
+            for &row in &ids {
+                for &col in &ids {
+                    out.push(BlockEntry {
+                        row,
+                        col,
+                        stiffness: Block6::zeros(),
+                        damping: Block6::zeros(),
+                    });
+                }
+            }
+            return;
+        }
+    }
+    // d[r][s]: ∂Q_r / ∂(pose, velocity)_s, 6 × 12.
+    let mut d = vec![[SMatrix::<f64, 6, 12>::zeros(); 2]; ids.len()];
+    for (s, &col) in ids.iter().enumerate() {
+        let nominal = state.bodies[col];
+        for k in 0..12 {
+            let h = step_of(k);
+            let mut q = [[Vector6::zeros(); 2]; 2];
+            for (side, sign) in [1.0, -1.0].into_iter().enumerate() {
+                perturb(&mut state.bodies[col], k, sign * h);
+                clear(scratch);
+                apply(state, scratch);
+                for (r, &row) in ids.iter().enumerate() {
+                    q[side][r] = generalized(state, scratch, row);
+                }
+                state.bodies[col] = nominal;
+            }
+            for r in 0..ids.len() {
+                d[r][s].set_column(k, &((q[0][r] - q[1][r]) / (2.0 * h)));
+            }
+        }
+    }
+    for (r, &row) in ids.iter().enumerate() {
+        for (s, &col) in ids.iter().enumerate() {
+            out.push(BlockEntry {
+                row,
+                col,
+                stiffness: -d[r][s].fixed_columns::<6>(0).into_owned(),
+                damping: -d[r][s].fixed_columns::<6>(6).into_owned(),
+            });
+        }
+    }
+}
+
+fn elements_blocks<E: ForceElement>(
+    elements: &[E],
+    scratch: &mut JacobianScratch,
+    out: &mut Vec<BlockEntry>,
+) {
+    for e in elements {
+        let bodies = e.bodies();
+        if bodies.iter().all(Option::is_none) {
+            continue;
+        }
+        element_blocks(
+            bodies,
+            &mut scratch.state,
+            &mut scratch.wrenches,
+            &mut |s, w| {
+                e.apply(s, w);
+            },
+            false,
+            out,
+        );
+    }
+}
+
+fn contact_blocks(
+    model: &ContactModel,
+    scratch: &mut JacobianScratch,
+    out: &mut Vec<BlockEntry>,
+) {
+    for (element, bodies) in model.elements(&scratch.state) {
+        element_blocks(
+            bodies,
+            &mut scratch.state,
+            &mut scratch.wrenches,
+            &mut |s, w| model.apply_element(s, element, w),
+            true,
+            out,
+        );
+    }
+}
+
+/// Every element's blocks at `state` (its contact history frozen), appended to `out`
+/// (cleared first). Several entries may name the same body pair; they add up.
+pub fn assemble(
+    mech: &Mechanism,
+    state: &State,
+    scratch: &mut JacobianScratch,
+    out: &mut Vec<BlockEntry>,
+) {
+    out.clear();
+    scratch.state.clone_from(state);
+    elements_blocks(&mech.bushings, scratch, out);
+    elements_blocks(&mech.loads, scratch, out);
+    elements_blocks(&mech.tensioners, scratch, out);
+    elements_blocks(&mech.drives, scratch, out);
+    if let Some(model) = &mech.contact {
+        contact_blocks(model, scratch, out);
+    }
+}
+
+/// The lower triangle (row ≥ col) of the symmetrized iteration matrix
+/// `S = M + c·C + k·K` as scalar triplets (duplicates to be summed), body `i`'s
+/// coordinates at rows `6i..6i+6`.
+pub fn iteration_matrix(
+    mech: &Mechanism,
+    blocks: &[BlockEntry],
+    c: f64,
+    k: f64,
+    out: &mut Vec<faer::sparse::Triplet<usize, usize, f64>>,
+) {
+    use faer::sparse::Triplet;
+    out.clear();
+    for (i, b) in mech.bodies.iter().enumerate() {
+        for a in 0..3 {
+            out.push(Triplet::new(6 * i + a, 6 * i + a, b.mass_kg));
+            out.push(Triplet::new(6 * i + 3 + a, 6 * i + 3 + a, b.inertia_kg_m2[a]));
+        }
+    }
+    for e in blocks {
+        let s = c * e.damping + k * e.stiffness;
+        for a in 0..6 {
+            for b in 0..6 {
+                let (r, col) = (6 * e.row + a, 6 * e.col + b);
+                let v = s[(a, b)];
+                // ½(S + Sᵀ): each entry gives half to (r, col) and half to (col, r); of
+                // the two only the lower one is stored.
+                if std::env::var_os("TD_LU").is_some() {
+                    out.push(Triplet::new(r, col, v));
+                } else if r == col {
+                    out.push(Triplet::new(r, col, v));
+                } else {
+                    out.push(Triplet::new(r.max(col), r.min(col), 0.5 * v));
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,83 @@
+//! The assembled element blocks against a central difference of the whole `f`: the
+//! generalized forces `M·f(x)` moved along a pseudo-random direction of every body's
+//! pose tangent (world translation, body rotation) or velocity.
+
+use std::path::Path;
+use trackdyn::engine::jacobian::{self, JacobianScratch};
+use trackdyn::engine::{State, Vec3, Workspace, dynamics, evaluate, rotation};
+use trackdyn::scenario::Scenario;
+
+fn generalized(p: &trackdyn::scenario::study::Prepared, s: &State, ws: &mut Workspace) -> Vec<f64> {
+    evaluate(&p.mechanism, s, ws);
+    let mut q = Vec::new();
+    for (i, b) in p.mechanism.bodies.iter().enumerate() {
+        q.extend((ws.linear_acc[i] * b.mass_kg).iter());
+        q.extend(ws.angular_acc[i].component_mul(&b.inertia_kg_m2).iter());
+    }
+    q
+}
+
+/// A deterministic direction with components in [−1, 1].
+fn direction(n: usize, seed: u64) -> Vec<f64> {
+    let mut x = seed;
+    (0..n)
+        .map(|_| {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        })
+        .collect()
+}
+
+#[test]
+fn blocks_match_a_difference_of_f_on_the_tank() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
+    let p = Scenario::load(&path).unwrap().prepare().unwrap();
+    let mech = &p.mechanism;
+    let mut ws = Workspace::new(mech);
+    let mut x0 = p.initial.clone();
+    dynamics::sync_history(mech, &mut x0, &mut ws, 0.0);
+    let mut blocks = Vec::new();
+    jacobian::assemble(mech, &x0, &mut JacobianScratch::new(mech), &mut blocks);
+    let n = mech.n_bodies();
+    for (kind, seed) in [("pose", 1), ("velocity", 2)] {
+        let e = direction(6 * n, seed);
+        let moved = |eps: f64| {
+            let mut s = x0.clone();
+            for (i, b) in s.bodies.iter_mut().enumerate() {
+                let lin = Vec3::new(e[6 * i], e[6 * i + 1], e[6 * i + 2]) * eps;
+                let ang = Vec3::new(e[6 * i + 3], e[6 * i + 4], e[6 * i + 5]) * eps;
+                if kind == "pose" {
+                    b.position_m += lin;
+                    b.orientation *= rotation::exp(&ang);
+                } else {
+                    b.velocity_mps += lin;
+                    b.angular_velocity_radps += ang;
+                }
+            }
+            s
+        };
+        let eps = if kind == "pose" { 1e-8 } else { 1e-6 };
+        let qp = generalized(&p, &moved(eps), &mut ws);
+        let qm = generalized(&p, &moved(-eps), &mut ws);
+        let fd: Vec<f64> = qp.iter().zip(&qm).map(|(a, b)| (a - b) / (2.0 * eps)).collect();
+        let mut jv = vec![0.0; 6 * n];
+        for b in &blocks {
+            let m = if kind == "pose" { b.stiffness } else { b.damping };
+            for r in 0..6 {
+                for c in 0..6 {
+                    jv[6 * b.row + r] -= m[(r, c)] * e[6 * b.col + c];
+                }
+            }
+        }
+        let scale = fd.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let mut worst = (0.0, 0);
+        for i in 0..6 * n {
+            let d = (jv[i] - fd[i]).abs();
+            if d > worst.0 {
+                worst = (d, i);
+            }
+        }
+        eprintln!("{kind}: scale {scale:.3e} worst {:.3e} at {} ({}): jv {:.4e} fd {:.4e}", worst.0, worst.1, mech.bodies[worst.1 / 6].name, jv[worst.1], fd[worst.1]);
+        assert!(worst.0 < 1e-4 * scale, "{kind}");
+    }
+}
