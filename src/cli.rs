@@ -224,6 +224,21 @@ fn run_scenario(path: &Path, out: &Path, quiet: bool) -> Result<()> {
             summary.log.bytes_per_simulated_s,
             100.0 * summary.log.writer_wall_s / summary.wall_s.max(1e-9)
         );
+        for (phase, s) in [
+            ("settle", &summary.settle_integrator),
+            ("run", &summary.integrator),
+        ] {
+            if let Some(s) = s.as_ref().filter(|s| s.kind == "generalized_alpha") {
+                eprintln!(
+                    "{phase}: {} steps, {:.2} Newton iterations per step, {} Jacobian refreshes, {} steps retaken in halves, {} symbolic analyses",
+                    s.steps,
+                    s.newton_iterations_mean,
+                    s.jacobian_refreshes,
+                    s.rejected_steps,
+                    s.symbolic_analyses
+                );
+            }
+        }
     }
     match summary.status {
         trackdyn::scenario::runner::Status::Completed => Ok(()),
@@ -515,8 +530,22 @@ fn settle(path: &Path, format: Format) -> Result<()> {
         settle_summary(&report),
         started.elapsed().as_secs_f64()
     );
+    let converged = || {
+        if report.converged {
+            Ok(())
+        } else {
+            Err(anyhow::anyhow!(
+                "the settle did not converge: residual {:.3e} of the weight (on {}) after {:.3} s, above the tolerance {:.1e} (settle.residual_tolerance); lengthen settle.duration_s",
+                report.residual,
+                report.residual_body,
+                report.t_settle,
+                report.residual_tolerance
+            ))
+        }
+    };
     if format == Format::Json {
-        return print_json(&report);
+        print_json(&report)?;
+        return converged();
     }
     println!("{}: static equilibrium\n", report.scenario);
     println!(
@@ -582,7 +611,7 @@ fn settle(path: &Path, format: Format) -> Result<()> {
         ]);
     }
     print!("{i}");
-    Ok(())
+    converged()
 }
 
 /// Bad analysis input (a window longer than the record, a negative overlap): exit 2.

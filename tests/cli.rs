@@ -257,3 +257,17 @@ fn log_analysis_refuses_unreadable_logs() {
         assert!(err.contains(args[1]), "{err}");
     }
 }
+
+/// A settle that stops far from equilibrium says so and exits 1 (it used to print
+/// "settled" with a residual of 1.15 × the weight and exit 0); the JSON still comes out,
+/// with `converged: false`.
+#[test]
+fn unconverged_settle_exits_1() {
+    let out = trackdyn(&["settle", "tests/data/short_settle.ron", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("did not converge"), "{stderr}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON only");
+    assert_eq!(v["converged"], serde_json::Value::Bool(false));
+    assert!(v["residual"].as_f64().unwrap() > 1e-3);
+}

@@ -1,6 +1,10 @@
 //! The assembled element blocks against a central difference of the whole `f`: the
-//! generalized forces `M·f(x)` moved along a pseudo-random direction of every body's
-//! pose tangent (world translation, body rotation) or velocity.
+//! generalized forces `M·f(x)` of the half tank at its wrapped design state (bushings,
+//! joints, tensioner, 34 shoe–wheel pairs with teeth and guides, the ground points),
+//! moved along a pseudo-random direction of every body's pose tangent (world translation,
+//! body rotation; step 1e-8) or velocity (1e-6). Agreement within 1e-4 of the largest
+//! generalized-force rate (measured: 1.3e-5 for poses, 1e-9 for velocities; the
+//! velocity blocks leave out only the gyroscopic term).
 
 use std::path::Path;
 use trackdyn::engine::jacobian::{self, JacobianScratch};
@@ -22,7 +26,9 @@ fn direction(n: usize, seed: u64) -> Vec<f64> {
     let mut x = seed;
     (0..n)
         .map(|_| {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         })
         .collect()
@@ -59,10 +65,18 @@ fn blocks_match_a_difference_of_f_on_the_tank() {
         let eps = if kind == "pose" { 1e-8 } else { 1e-6 };
         let qp = generalized(&p, &moved(eps), &mut ws);
         let qm = generalized(&p, &moved(-eps), &mut ws);
-        let fd: Vec<f64> = qp.iter().zip(&qm).map(|(a, b)| (a - b) / (2.0 * eps)).collect();
+        let fd: Vec<f64> = qp
+            .iter()
+            .zip(&qm)
+            .map(|(a, b)| (a - b) / (2.0 * eps))
+            .collect();
         let mut jv = vec![0.0; 6 * n];
         for b in &blocks {
-            let m = if kind == "pose" { b.stiffness } else { b.damping };
+            let m = if kind == "pose" {
+                b.stiffness
+            } else {
+                b.damping
+            };
             for r in 0..6 {
                 for c in 0..6 {
                     jv[6 * b.row + r] -= m[(r, c)] * e[6 * b.col + c];
@@ -77,7 +91,14 @@ fn blocks_match_a_difference_of_f_on_the_tank() {
                 worst = (d, i);
             }
         }
-        eprintln!("{kind}: scale {scale:.3e} worst {:.3e} at {} ({}): jv {:.4e} fd {:.4e}", worst.0, worst.1, mech.bodies[worst.1 / 6].name, jv[worst.1], fd[worst.1]);
-        assert!(worst.0 < 1e-4 * scale, "{kind}");
+        assert!(
+            worst.0 < 1e-4 * scale,
+            "{kind}: {:.3e} of {scale:.3e} at {} ({}): blocks {:.4e}, f {:.4e}",
+            worst.0,
+            worst.1,
+            mech.bodies[worst.1 / 6].name,
+            jv[worst.1],
+            fd[worst.1]
+        );
     }
 }

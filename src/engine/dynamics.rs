@@ -7,8 +7,8 @@
 //! finding, ground anchors) and is called by the integrators at step boundaries only.
 
 use super::contact::dispatch::ContactTotals;
-use super::contact::pairs::PairFinder;
 use super::contact::history::ContactHistory;
+use super::contact::pairs::PairFinder;
 use super::force::{ForceElement, Power, Wrenches};
 use super::{Mechanism, State, Vec3};
 

@@ -178,11 +178,7 @@ fn elements_blocks<E: ForceElement>(
     }
 }
 
-fn contact_blocks(
-    model: &ContactModel,
-    scratch: &mut JacobianScratch,
-    out: &mut Vec<BlockEntry>,
-) {
+fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut Vec<BlockEntry>) {
     for (element, bodies) in model.elements(&scratch.state) {
         element_blocks(
             bodies,
@@ -215,8 +211,8 @@ pub fn assemble(
 }
 
 /// The lower triangle (row ≥ col) of the symmetrized iteration matrix
-/// `S = M + c·C + k·K` as scalar triplets (duplicates to be summed), body `i`'s
-/// coordinates at rows `6i..6i+6`.
+/// `½(S + Sᵀ)`, `S = M + c·C + k·K`, as scalar triplets (duplicates to be summed), body
+/// `i`'s coordinates at rows `6i..6i+6`.
 pub fn iteration_matrix(
     mech: &Mechanism,
     blocks: &[BlockEntry],
@@ -229,20 +225,22 @@ pub fn iteration_matrix(
     for (i, b) in mech.bodies.iter().enumerate() {
         for a in 0..3 {
             out.push(Triplet::new(6 * i + a, 6 * i + a, b.mass_kg));
-            out.push(Triplet::new(6 * i + 3 + a, 6 * i + 3 + a, b.inertia_kg_m2[a]));
+            out.push(Triplet::new(
+                6 * i + 3 + a,
+                6 * i + 3 + a,
+                b.inertia_kg_m2[a],
+            ));
         }
     }
     for e in blocks {
         let s = c * e.damping + k * e.stiffness;
-        for a in 0..6 {
-            for b in 0..6 {
+        for b in 0..6 {
+            for a in 0..6 {
                 let (r, col) = (6 * e.row + a, 6 * e.col + b);
                 let v = s[(a, b)];
-                // ½(S + Sᵀ): each entry gives half to (r, col) and half to (col, r); of
-                // the two only the lower one is stored.
-                if std::env::var_os("TD_LU").is_some() {
-                    out.push(Triplet::new(r, col, v));
-                } else if r == col {
+                // Each entry gives half to (r, col) and half to (col, r); of the two only
+                // the lower one is stored.
+                if r == col {
                     out.push(Triplet::new(r, col, v));
                 } else {
                     out.push(Triplet::new(r.max(col), r.min(col), 0.5 * v));

@@ -122,6 +122,10 @@ pub struct SettleSection {
     /// Mass-proportional damping rate of the relaxation [1/s]: about twice the lowest
     /// suspension frequency in rad/s damps it critically.
     pub damping_per_s: f64,
+    /// The settle has converged when the largest net force on a body, at rest, is below
+    /// this fraction of the total weight (`trackdyn settle` exits 1 otherwise; `run` and
+    /// `modal` go on and log a warning).
+    pub residual_tolerance: f64,
 }
 
 impl Default for SettleSection {
@@ -129,6 +133,7 @@ impl Default for SettleSection {
         Self {
             duration_s: 3.0,
             damping_per_s: 20.0,
+            residual_tolerance: 1e-3,
         }
     }
 }
@@ -164,9 +169,9 @@ pub struct Scenario {
     /// Gravity acts along world −z with this magnitude; 0 switches it off [m/s²].
     #[serde(default = "standard_gravity")]
     pub gravity_mps2: f64,
-    /// The integrator and its step: `Implicit(dt_s: 5e-4)` (generalized-α, the default)
-    /// or `Explicit(dt_s: ..)` (semi-implicit Euler, the reference; its step defaults to
-    /// the stability estimate from the model's stiffness-to-mass ratios).
+    /// The integrator and its step: `Explicit(dt_s: ..)` (semi-implicit Euler, the
+    /// default; its step defaults to the stability estimate from the model's
+    /// stiffness-to-mass ratios) or `Implicit(dt_s: 5e-4)` (generalized-α).
     #[serde(default)]
     pub step: crate::engine::integrator::StepSection,
     #[serde(default)]
@@ -224,6 +229,7 @@ impl Scenario {
             }
         }
         c.non_negative("settle.damping_per_s", self.settle.damping_per_s);
+        c.positive("settle.residual_tolerance", self.settle.residual_tolerance);
         c.non_negative("gravity_mps2", self.gravity_mps2);
         use crate::engine::integrator::StepSection;
         match self.step {
@@ -238,7 +244,10 @@ impl Scenario {
                 if !(0.0..=1.0).contains(&rho_inf) {
                     c.fail("step.Implicit.rho_inf", "must be within [0, 1]");
                 }
-                c.positive("step.Implicit.newton.velocity_tol_mps", newton.velocity_tol_mps);
+                c.positive(
+                    "step.Implicit.newton.velocity_tol_mps",
+                    newton.velocity_tol_mps,
+                );
                 c.positive(
                     "step.Implicit.newton.angular_velocity_tol_radps",
                     newton.angular_velocity_tol_radps,

@@ -13,6 +13,8 @@ use super::settle::{SettleReport, check_finite, settle_observed, wheel_reports};
 use super::study::{Prepared, modal_instant, span_report};
 use super::{Rig, Scenario};
 use crate::engine::energy::{Energy, Ledger};
+use crate::engine::force::Power;
+use crate::engine::integrator::IntegratorStats;
 use crate::engine::{State, Vec3, Workspace};
 use crate::input::InputError;
 use crate::output::InstantReport;
@@ -62,6 +64,20 @@ pub struct RunSummary {
     pub modal: Vec<crate::output::InstantReport>,
     pub ride: Option<RideMetrics>,
     pub log: LogStats,
+    /// The integrator of the settle and of the run after it (CLI.md `integrator`).
+    pub integrator: Option<IntegratorStats>,
+    pub settle_integrator: Option<IntegratorStats>,
+    pub timings: Timings,
+}
+
+/// Wall time per stage [s] (CLI.md `timings`).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Timings {
+    pub settle_s: f64,
+    /// The time loop after the settle, modal instants and the writer included.
+    pub simulate_s: f64,
+    pub modal_s: Vec<f64>,
+    pub writer_s: f64,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -112,11 +128,12 @@ impl Logger<'_> {
         &mut self,
         state: &State,
         ws: &Workspace,
+        power: Power,
         phase: &str,
         ride: Option<&Ride>,
     ) -> Result<(), SimError> {
         self.steps += 1;
-        self.ledger.record(ws.power, self.p.dt_s);
+        self.ledger.record(power, self.p.dt_s);
         if self.stop.load(Ordering::Relaxed) {
             return Err(SimError::Interrupted { t_s: state.t_s });
         }
@@ -329,19 +346,32 @@ pub fn run(
     let mut last: Option<State> = None;
     let mut ride: Option<Ride> = None;
     let mut modal: Vec<InstantReport> = Vec::new();
-    let outcome =
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| -> Result<(), SimError> {
+    let mut timings = Timings::default();
+    let mut stats: Option<IntegratorStats> = None;
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
+        || -> Result<(), SimError> {
             let mut state = if p.vehicle.is_some() {
                 let (state, report) =
-                    settle_observed(&scenario.name, &p, &scenario.settle, &mut |s, ws| {
-                        logger.observe(s, ws, "settle", None)
+                    settle_observed(&scenario.name, &p, &scenario.settle, &mut |s, ws, power| {
+                        logger.observe(s, ws, power, "settle", None)
                     })?;
+                if !report.converged {
+                    let _ = logger.log.log(
+                        state.t_s,
+                        Level::Warning,
+                        &format!(
+                            "the settle did not converge: residual {:.3e} of the weight (tolerance {:.1e})",
+                            report.residual, report.residual_tolerance
+                        ),
+                    );
+                }
                 settle = Some(report);
                 state
             } else {
                 p.initial.clone()
             };
             t_end = state.t_s;
+            timings.settle_s = started.elapsed().as_secs_f64();
             ride = scenario.ride(&p, &state);
             if let Some(r) = &ride {
                 let teeth = p
@@ -375,7 +405,10 @@ pub fn run(
                     while let Some(t) = instants.next_if(|&t| start + t <= state.t_s + 0.5 * p.dt_s)
                     {
                         let mech = ride.as_ref().map_or(&p.mechanism, |r| &r.mechanism);
-                        match modal_instant(mech, &state, &p, &scenario.modal) {
+                        let modal_started = Instant::now();
+                        let result = modal_instant(mech, &state, &p, &scenario.modal);
+                        timings.modal_s.push(modal_started.elapsed().as_secs_f64());
+                        match result {
                             Ok(mut report) => {
                                 report.t = t;
                                 modal.push(report);
@@ -392,19 +425,23 @@ pub fn run(
                     if state.t_s + 0.5 * p.dt_s >= end {
                         break;
                     }
-                    match &mut ride {
+                    let power = match &mut ride {
                         Some(r) => r.step(integ.as_mut(), &mut state, &mut ws)?,
                         None => integ.step(&p.mechanism, &mut state, &mut ws)?,
                     };
                     t_end = state.t_s;
-                    logger.observe(&state, &ws, phase, ride.as_ref())?;
+                    stats = Some(integ.stats());
+                    logger.observe(&state, &ws, power, phase, ride.as_ref())?;
                 }
                 Ok(())
             })();
             last = Some(state);
             result
-        }));
+        },
+    ));
     let wall = started.elapsed().as_secs_f64();
+    timings.simulate_s = wall - timings.settle_s;
+    timings.writer_s = logger.writer.as_secs_f64();
     let t_reached = (logger.steps as f64) * p.dt_s;
     let (status, message) = match outcome {
         Ok(Ok(())) => (
@@ -460,6 +497,7 @@ pub fn run(
     let _ = log.log(t_reached, level, &message);
     log.finish()?;
     let file_bytes = std::fs::metadata(&mcap_path).map(|m| m.len()).unwrap_or(0);
+    let settle_integrator = settle.as_ref().map(|s| s.integrator.clone());
     let summary = RunSummary {
         scenario: scenario.name.clone(),
         status,
@@ -486,6 +524,9 @@ pub fn run(
                 0.0
             },
         },
+        integrator: stats,
+        settle_integrator,
+        timings,
     };
     let path = out_dir.join(format!("{}.summary.json", scenario.name));
     let text = serde_json::to_string_pretty(&summary).expect("the summary serializes");

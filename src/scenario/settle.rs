@@ -13,9 +13,8 @@ use super::run::SimError;
 use super::study::{Prepared, link_tensions, span_report};
 use crate::engine::contact::geometry::circle_segment;
 use crate::engine::contact::stick::Anchoring;
-use crate::engine::{
-    BodyId, Mechanism, State, Vec3, Workspace, evaluate,
-};
+use crate::engine::force::Power;
+use crate::engine::{BodyId, Mechanism, State, Vec3, Workspace, evaluate};
 use crate::model::build::TrackSide;
 use crate::output::{SpanReport, WheelReport};
 use serde::Serialize;
@@ -65,6 +64,10 @@ pub struct SettleReport {
     pub idlers: Vec<IdlerBalance>,
     pub steps: u64,
     pub dt: f64,
+    /// The residual is within the scenario's `settle.residual_tolerance`.
+    pub converged: bool,
+    pub residual_tolerance: f64,
+    pub integrator: crate::engine::integrator::IntegratorStats,
 }
 
 /// First and last shoe (loop order) lying on the idler at `state`: the contiguous block of
@@ -134,16 +137,17 @@ pub fn settle(
     p: &Prepared,
     section: &SettleSection,
 ) -> Result<(State, SettleReport), SimError> {
-    settle_observed(name, p, section, &mut |_, _| Ok(()))
+    settle_observed(name, p, section, &mut |_, _, _| Ok(()))
 }
 
-/// [`settle`], calling `observe` after every step (a logger, an interrupt check); an error
+/// [`settle`], calling `observe` after every step with the step's mean power (a logger,
+/// an interrupt check); an error
 /// from it stops the relaxation.
 pub fn settle_observed(
     name: &str,
     p: &Prepared,
     section: &SettleSection,
-    observe: &mut dyn FnMut(&State, &Workspace) -> Result<(), SimError>,
+    observe: &mut dyn FnMut(&State, &Workspace, Power) -> Result<(), SimError>,
 ) -> Result<(State, SettleReport), SimError> {
     let mech = &p.mechanism;
     let mut state = p.initial.clone();
@@ -155,19 +159,22 @@ pub fn settle_observed(
     let steps = (section.duration_s / p.dt_s).ceil() as u64;
     let keep = 1.0 - section.damping_per_s * p.dt_s;
     for _ in 0..steps {
-        integ.step(mech, &mut state, &mut ws)?;
+        let power = integ.step(mech, &mut state, &mut ws)?;
         for b in state.bodies.iter_mut() {
             b.velocity_mps *= keep;
             b.angular_velocity_radps *= keep;
         }
         check_finite(mech, &state)?;
-        observe(&state, &ws)?;
+        observe(&state, &ws, power)?;
     }
     for b in &mut state.bodies {
         b.velocity_mps = Vec3::zeros();
         b.angular_velocity_radps = Vec3::zeros();
     }
     evaluate(mech, &state, &mut ws);
+    // What follows the settle (a ride, a parked run) has the ground points stick where
+    // they stand from its first step on.
+    state.contact.anchoring = Anchoring::Evolve;
     let total_weight_n: f64 = mech
         .bodies
         .iter()
@@ -211,6 +218,9 @@ pub fn settle_observed(
             .collect(),
         steps,
         dt: p.dt_s,
+        converged: residual_force_n / total_weight_n <= section.residual_tolerance,
+        residual_tolerance: section.residual_tolerance,
+        integrator: integ.stats(),
     };
     Ok((state, report))
 }

@@ -281,7 +281,13 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
                 &r.mechanism
             }
             None => {
-                advance(&p.mechanism, &mut state, integrator.as_mut(), &mut ledger, t)?;
+                advance(
+                    &p.mechanism,
+                    &mut state,
+                    integrator.as_mut(),
+                    &mut ledger,
+                    t,
+                )?;
                 &p.mechanism
             }
         };

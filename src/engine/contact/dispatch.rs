@@ -236,7 +236,8 @@ impl ContactModel {
             let local = wb.orientation.inverse() * (pin - wb.position_m);
             for centre in nearest_teeth(teeth, &local) {
                 let tooth = wb.position_m + wb.orientation * centre;
-                let cp = circle_circle(&tooth, teeth.tooth_radius_m, &pin, shoe.pin_radius_m, &axis);
+                let cp =
+                    circle_circle(&tooth, teeth.tooth_radius_m, &pin, shoe.pin_radius_m, &axis);
                 sink.point(state, Some(wheel.body), shoe.body, &cp, law);
             }
         }
@@ -291,7 +292,11 @@ impl ContactModel {
         };
         match element {
             ContactElement::Pair(ci, cj) => self.apply_pair(state, (ci, cj), &mut sink),
-            ContactElement::GroundPoint { index, body, local_m } => {
+            ContactElement::GroundPoint {
+                index,
+                body,
+                local_m,
+            } => {
                 if let Some(ground) = &self.ground {
                     self.apply_ground_point(state, ground, index, body, &local_m, &mut sink);
                 }
@@ -315,16 +320,20 @@ impl ContactModel {
             })
             .collect();
         if self.ground.is_some() {
-            out.extend(self.ground_point_list().enumerate().map(|(index, (body, p))| {
-                (
-                    ContactElement::GroundPoint {
-                        index,
-                        body,
-                        local_m: *p,
-                    },
-                    [None, Some(body)],
-                )
-            }));
+            out.extend(
+                self.ground_point_list()
+                    .enumerate()
+                    .map(|(index, (body, p))| {
+                        (
+                            ContactElement::GroundPoint {
+                                index,
+                                body,
+                                local_m: *p,
+                            },
+                            [None, Some(body)],
+                        )
+                    }),
+            );
         }
         out
     }
@@ -350,14 +359,15 @@ impl ContactModel {
                 continue;
             }
             let v = material_velocity(state, Some(body), &cp.point_m);
-            let (approach, _) = normal_and_slip(&cp.normal, &v);
+            let (approach, slip) = normal_and_slip(&cp.normal, &v);
             let normal = ground.law.normal.force_n(cp.depth_m, approach);
             let fresh = Anchor {
                 point_m: foot,
                 sliding: false,
             };
             *anchor = Some(anchor.map_or(fresh, |a| {
-                let dragged = stick.drag(&ground.law.friction, normal, &a.point_m, &foot, &cp.normal);
+                let dragged =
+                    stick.drag(&ground.law.friction, normal, &a, &foot, &cp.normal, &slip);
                 released += stick.energy_j(&a.point_m, &foot, &cp.normal)
                     - stick.energy_j(&dragged.point_m, &foot, &cp.normal);
                 dragged
@@ -428,8 +438,19 @@ impl Sink<'_> {
         let v_rel = material_velocity(state, Some(body), &cp.point_m);
         let (approach, slip) = normal_and_slip(&cp.normal, &v_rel);
         let normal = law.normal.force_n(cp.depth_m, approach);
-        let (a, sliding) = anchor.map_or((foot, false), |a| (a.point_m, a.sliding));
-        let friction = stick.force_n(&law.friction, normal, &a, &foot, &cp.normal, &slip, sliding);
+        // Released (no anchor): anchored where it is, held to μs·N.
+        let (a, sliding, cap) =
+            anchor.map_or((foot, false, true), |a| (a.point_m, a.sliding, false));
+        let friction = stick.force_n(
+            &law.friction,
+            normal,
+            &a,
+            &foot,
+            &cp.normal,
+            &slip,
+            sliding,
+            cap,
+        );
         let spring = stick.spring_n(&a, &foot, &cp.normal);
         let energy = stick.energy_j(&a, &foot, &cp.normal);
         let f = normal * cp.normal + friction;

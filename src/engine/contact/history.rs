@@ -33,7 +33,12 @@ impl ContactHistory {
     /// Brings the history up to `state` (whose history this is), `dt_s` after the last
     /// sync: pairs again when `model.pair_period_s` has passed (or never found), anchors
     /// evolved when they follow the motion. Returns the anchors' released spring energy [J].
-    pub fn sync(state: &mut State, model: &ContactModel, finder: &mut PairFinder, dt_s: f64) -> f64 {
+    pub fn sync(
+        state: &mut State,
+        model: &ContactModel,
+        finder: &mut PairFinder,
+        dt_s: f64,
+    ) -> f64 {
         let mut h = std::mem::take(&mut state.contact);
         let since = h.since_pairs_s.map(|s| s + dt_s);
         if since.is_none_or(|s| s + 0.5 * dt_s >= model.pair_period_s) {

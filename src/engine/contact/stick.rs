@@ -34,15 +34,16 @@ pub enum Anchoring {
     Released,
 }
 
-/// Where a ground point stuck, and whether it slid at the last step boundary.
+/// Where a ground point stuck, and whether it slides over the next step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Anchor {
     /// The anchor on the ground [m, world].
     pub point_m: Vec3,
-    /// The point was dragged past the static limit at the last boundary: within the next
-    /// step its force is limited by `μd·N`, else by `μs·N`. Deciding the regime at step
-    /// boundaries keeps the force continuous inside a step (Newton needs that; the jump
-    /// from `μs·N` to `μd·N` happens between steps).
+    /// The regime over the next step, decided at the last step boundary: a sticking point
+    /// is the spring and damper to its anchor, a sliding one carries `μd·N` along them.
+    /// Deciding the regime at boundaries keeps the force smooth inside a step (Newton
+    /// needs that: a cap that switches inside the step stalls its convergence); the switch
+    /// lags by at most one step.
     pub sliding: bool,
 }
 
@@ -62,34 +63,43 @@ fn tangential(v: &Vec3, normal: &Vec3) -> Vec3 {
 }
 
 impl StickLaw {
-    /// The anchor after the point reached `foot` (on the surface, normal `normal`) under
-    /// the normal force `normal_n`: kept while the spring stays within `μs·N`, else dragged
-    /// along the stretch until the spring carries `μd·N` (and then sliding).
+    /// The anchor and regime for the next step of a point now at `foot` (on the surface,
+    /// normal `normal`), slipping at `slip_mps`, under the normal force `normal_n`:
+    /// - sticking, it goes on sticking while the spring and damper stay within `μs·N`;
+    /// - sliding, it goes on sliding while they exceed `μd·N`, and sticks again below;
+    /// - once sliding, the anchor is dragged along the stretch so the spring carries
+    ///   `μd·N` (Cundall–Strack), the rest of the stretch given up.
     pub fn drag(
         &self,
         friction: &FrictionLaw,
         normal_n: f64,
-        anchor: &Vec3,
+        anchor: &Anchor,
         foot: &Vec3,
         normal: &Vec3,
+        slip_mps: &Vec3,
     ) -> Anchor {
-        let d = tangential(&(foot - anchor), normal);
+        let n = normal_n.max(0.0);
+        let d = tangential(&(foot - anchor.point_m), normal);
+        let trial = (self.stiffness_n_per_m * d + self.damping_ns_per_m * slip_mps).norm();
+        let sliding = if anchor.sliding {
+            trial > friction.dynamic_coefficient * n
+        } else {
+            trial > friction.static_coefficient * n
+        };
         let spring = self.stiffness_n_per_m * d.norm();
-        if spring <= friction.static_coefficient * normal_n.max(0.0) {
-            return Anchor {
-                point_m: *anchor,
-                sliding: false,
-            };
-        }
-        Anchor {
-            point_m: foot - d * (friction.dynamic_coefficient * normal_n.max(0.0) / spring),
-            sliding: true,
-        }
+        let limit = friction.dynamic_coefficient * n;
+        let point_m = if sliding && spring > limit {
+            foot - d * (limit / spring)
+        } else {
+            anchor.point_m
+        };
+        Anchor { point_m, sliding }
     }
 
     /// Tangential force [N] on a point at `foot` anchored at `anchor`, slipping at
-    /// `slip_mps` (tangential), under `normal_n`: the spring and damper, limited to
-    /// `μs·N` (sticking) or `μd·N` (`sliding`) along it.
+    /// `slip_mps` (tangential), under `normal_n`: the spring and damper while sticking;
+    /// `μd·N` along them while `sliding`. `cap_static` limits a sticking point to `μs·N`
+    /// (for released anchors, which have no regime).
     #[allow(clippy::too_many_arguments)]
     pub fn force_n(
         &self,
@@ -100,20 +110,24 @@ impl StickLaw {
         normal: &Vec3,
         slip_mps: &Vec3,
         sliding: bool,
+        cap_static: bool,
     ) -> Vec3 {
         let n = normal_n.max(0.0);
         let d = tangential(&(foot - anchor), normal);
         let trial = -self.stiffness_n_per_m * d - self.damping_ns_per_m * slip_mps;
         let size = trial.norm();
-        let coefficient = if sliding {
-            friction.dynamic_coefficient
+        if sliding {
+            return if size > 0.0 {
+                trial * (friction.dynamic_coefficient * n / size)
+            } else {
+                Vec3::zeros()
+            };
+        }
+        let cap = friction.static_coefficient * n;
+        if cap_static && size > cap {
+            trial * (cap / size)
         } else {
-            friction.static_coefficient
-        };
-        if size <= coefficient * n {
             trial
-        } else {
-            trial * (coefficient * n / size)
         }
     }
 
@@ -145,40 +159,70 @@ mod tests {
     };
 
     /// Within the limit the point is a spring-damper to its anchor (to 1e-9 N, the rounding
-    /// of a 5e5 N/m spring on coordinates near 1 m) and
-    /// the anchor stays; the normal component of a stretch does not count.
+    /// of a 5e5 N/m spring on coordinates near 1 m) and the anchor stays, sticking; the
+    /// normal component of a stretch does not count.
     #[test]
     fn sticks_as_a_spring_damper_within_the_limit() {
         let (a, n) = (Vec3::new(1.0, 2.0, 0.0), Vec3::z());
         let foot = a + Vec3::new(4e-4, -3e-4, 0.0);
         let slip = Vec3::new(0.01, 0.0, 0.0);
-        let f = LAW.force_n(&FRICTION, 1000.0, &a, &(foot + n * 1e-3), &n, &slip, false);
+        let f = LAW.force_n(
+            &FRICTION,
+            1000.0,
+            &a,
+            &(foot + n * 1e-3),
+            &n,
+            &slip,
+            false,
+            false,
+        );
         let expect = -5.0e5 * Vec3::new(4e-4, -3e-4, 0.0) - 400.0 * slip;
         assert!((f - expect).norm() < 1e-9, "{f}");
-        assert_eq!(
-            LAW.drag(&FRICTION, 1000.0, &a, &foot, &n),
-            Anchor {
-                point_m: a,
-                sliding: false
-            }
-        );
+        let stuck = Anchor {
+            point_m: a,
+            sliding: false,
+        };
+        assert_eq!(LAW.drag(&FRICTION, 1000.0, &stuck, &foot, &n, &slip), stuck);
     }
 
-    /// A sticking point is held to μs·N along the trial force; once dragged past it at a
-    /// boundary, the anchor leaves the spring at μd·N and the sliding point carries μd·N
-    /// (tolerance 1e-9 N).
+    /// Past μs·N at a boundary the point slides: the anchor is dragged until the spring
+    /// carries μd·N, and the sliding point carries μd·N (tolerance 1e-9 N); it sticks again
+    /// once spring and damper fall below μd·N. Released anchors are held to μs·N.
     #[test]
     fn slides_at_the_dynamic_limit_and_drags_the_anchor() {
         let (a, n, normal) = (Vec3::zeros(), Vec3::z(), 1000.0);
         let foot = Vec3::new(0.01, 0.0, 0.0); // 5000 N of spring, limit 800 N
-        let f = LAW.force_n(&FRICTION, normal, &a, &foot, &n, &Vec3::zeros(), false);
-        assert!((f - Vec3::new(-800.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
-        let dragged = LAW.drag(&FRICTION, normal, &a, &foot, &n);
+        let still = Vec3::zeros();
+        let stuck = Anchor {
+            point_m: a,
+            sliding: false,
+        };
+        let dragged = LAW.drag(&FRICTION, normal, &stuck, &foot, &n, &still);
         assert!(dragged.sliding);
         let spring = LAW.stiffness_n_per_m * (foot - dragged.point_m).norm();
         assert!((spring - 700.0).abs() < 1e-9, "{spring}");
         assert!(dragged.point_m.x > 0.0 && dragged.point_m.y == 0.0);
-        let f = LAW.force_n(&FRICTION, normal, &dragged.point_m, &foot, &n, &Vec3::zeros(), true);
+        let f = LAW.force_n(
+            &FRICTION,
+            normal,
+            &dragged.point_m,
+            &foot,
+            &n,
+            &still,
+            true,
+            false,
+        );
         assert!((f - Vec3::new(-700.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
+        let back = LAW.drag(
+            &FRICTION,
+            normal,
+            &dragged,
+            &(foot - Vec3::new(1e-4, 0.0, 0.0)),
+            &n,
+            &still,
+        );
+        assert!(!back.sliding, "{back:?}");
+        let f = LAW.force_n(&FRICTION, normal, &a, &foot, &n, &still, false, true);
+        assert!((f - Vec3::new(-800.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
     }
 }

@@ -63,7 +63,8 @@ pub struct NewtonOptions {
     pub rel_tol: f64,
     /// Iterations before a step counts as failed.
     pub max_iterations: usize,
-    /// A contraction rate above this refreshes the iteration matrix for the next step.
+    /// A contraction rate above this refreshes the iteration matrix (at the iterate
+    /// within a step, at the next step's start after an accepted one).
     pub refresh_rate: f64,
 }
 
@@ -73,7 +74,7 @@ impl Default for NewtonOptions {
             velocity_tol_mps: 1e-6,
             angular_velocity_tol_radps: 1e-5,
             rel_tol: 1e-6,
-            max_iterations: 8,
+            max_iterations: 10,
             refresh_rate: 0.3,
         }
     }
@@ -129,6 +130,8 @@ pub struct GeneralizedAlpha {
     /// The step the factored matrix is for; `None`: no valid factorization.
     factored_for: Option<f64>,
     refresh_next: bool,
+    /// The matrix of the current attempt was factored for it.
+    fresh_matrix: bool,
     chol: SparseCholesky,
     blocks: Vec<BlockEntry>,
     triplets: Vec<faer::sparse::Triplet<usize, usize, f64>>,
@@ -150,6 +153,7 @@ impl GeneralizedAlpha {
             power_start: Power::default(),
             factored_for: None,
             refresh_next: false,
+            fresh_matrix: false,
             chol: SparseCholesky::default(),
             blocks: Vec::new(),
             triplets: Vec::new(),
@@ -179,7 +183,9 @@ impl GeneralizedAlpha {
     /// Factors `S` for the step `h` at `state`.
     fn refresh(&mut self, mech: &Mechanism, state: &State, h: f64) -> Result<(), FactorError> {
         let c = self.coefficients;
-        let scratch = self.jac_scratch.get_or_insert_with(|| JacobianScratch::new(mech));
+        let scratch = self
+            .jac_scratch
+            .get_or_insert_with(|| JacobianScratch::new(mech));
         jacobian::assemble(mech, state, scratch, &mut self.blocks);
         jacobian::iteration_matrix(
             mech,
@@ -189,11 +195,7 @@ impl GeneralizedAlpha {
             &mut self.triplets,
         );
         self.factored_for = None;
-        if std::env::var_os("TD_LU").is_some() {
-            self.chol.factor_lu(6 * mech.n_bodies(), &self.triplets)?;
-        } else {
-            self.chol.factor(6 * mech.n_bodies(), &self.triplets)?;
-        }
+        self.chol.factor(6 * mech.n_bodies(), &self.triplets)?;
         self.stats.jacobian_refreshes += 1;
         self.stats.symbolic_analyses = self.chol.symbolic_analyses;
         self.factored_for = Some(h);
@@ -216,8 +218,12 @@ impl GeneralizedAlpha {
         self.trial.clone_from(start);
         self.trial.t_s = start.t_s + h;
         for (i, b) in self.trial.bodies.iter_mut().enumerate() {
-            let at = |v: &[f64], k: usize| Vec3::new(v[6 * i + k], v[6 * i + k + 1], v[6 * i + k + 2]);
-            let (a_n, a_new) = ((at(&self.aux, 0), at(&self.aux, 3)), (at(aux_new, 0), at(aux_new, 3)));
+            let at =
+                |v: &[f64], k: usize| Vec3::new(v[6 * i + k], v[6 * i + k + 1], v[6 * i + k + 2]);
+            let (a_n, a_new) = (
+                (at(&self.aux, 0), at(&self.aux, 3)),
+                (at(aux_new, 0), at(aux_new, 3)),
+            );
             let dv = b.velocity_mps + h * ((0.5 - c.beta) * a_n.0 + c.beta * a_new.0);
             let dw = b.angular_velocity_radps + h * ((0.5 - c.beta) * a_n.1 + c.beta * a_new.1);
             b.position_m += h * dv;
@@ -237,9 +243,12 @@ impl GeneralizedAlpha {
         h: f64,
         ws: &mut Workspace,
     ) -> Result<Power, Attempt> {
+        self.fresh_matrix = false;
         if self.factored_for != Some(h) || self.refresh_next {
             self.refresh_next = false;
-            self.refresh(mech, start, h).map_err(|_: FactorError| Attempt::Factor)?;
+            self.fresh_matrix = true;
+            self.refresh(mech, start, h)
+                .map_err(|_: FactorError| Attempt::Factor)?;
         }
         let n = self.acc.len();
         let mut acc_new = self.acc.clone();
@@ -267,21 +276,19 @@ impl GeneralizedAlpha {
             }
             self.chol.solve_in_place(&mut self.residual);
             let mut error = 0.0_f64;
-            let mut worst = 0;
             for (i, b) in self.trial.bodies.iter().enumerate() {
                 for k in 0..6 {
                     let j = 6 * i + k;
                     let (atol, v) = if k < 3 {
                         (opts.velocity_tol_mps, b.velocity_mps[k])
                     } else {
-                        (opts.angular_velocity_tol_radps, b.angular_velocity_radps[k - 3])
+                        (
+                            opts.angular_velocity_tol_radps,
+                            b.angular_velocity_radps[k - 3],
+                        )
                     };
                     let dv = gamma_h * self.residual[j];
-                    let e = dv.abs() / (atol + opts.rel_tol * v.abs());
-                    if e > error {
-                        error = e;
-                        worst = j;
-                    }
+                    error = error.max(dv.abs() / (atol + opts.rel_tol * v.abs()));
                 }
             }
             for (a, d) in acc_new.iter_mut().zip(&self.residual) {
@@ -289,9 +296,6 @@ impl GeneralizedAlpha {
             }
             self.iterations += 1;
             let rate = previous.map(|p| error / p);
-            if std::env::var_os("TD_DEBUG").is_some() {
-                eprintln!("t {:.6} h {:.2e} it {iteration} err {error:.3e} rate {rate:?} worst {} {}", start.t_s, h, mech.bodies[worst / 6].name, worst % 6);
-            }
             let converged = match rate {
                 _ if error <= 0.1 => true,
                 Some(theta) if theta < 1.0 => theta / (1.0 - theta) * error <= 1.0,
@@ -302,7 +306,8 @@ impl GeneralizedAlpha {
             }
             // Slow contraction: the matrix of the step's start no longer describes the
             // iterate (a contact closing, a large rotation): factor it at the iterate.
-            if !converged && rate.is_some_and(|t| t > 0.5) && refreshed_at_iterate < 2 {
+            if !converged && rate.is_some_and(|t| t > opts.refresh_rate) && refreshed_at_iterate < 2
+            {
                 refreshed_at_iterate += 1;
                 self.configure(start, h, &acc_new, &mut aux_new);
                 let trial = std::mem::replace(&mut self.trial, State::new(0.0, Vec::new()));
@@ -313,14 +318,17 @@ impl GeneralizedAlpha {
                 continue;
             }
             if converged {
-                if rate.is_some_and(|t| t > opts.refresh_rate) || iteration > 3 {
+                if rate.is_some_and(|t| t > opts.refresh_rate)
+                    || iteration > opts.max_iterations / 2
+                {
                     self.refresh_next = true;
                 }
                 // The accepted state takes the last correction (velocities and poses).
                 self.configure(start, h, &acc_new, &mut aux_new);
                 let power_end = ws.power;
                 for (i, _) in mech.bodies.iter().enumerate() {
-                    ws.linear_acc[i] = Vec3::new(acc_new[6 * i], acc_new[6 * i + 1], acc_new[6 * i + 2]);
+                    ws.linear_acc[i] =
+                        Vec3::new(acc_new[6 * i], acc_new[6 * i + 1], acc_new[6 * i + 2]);
                     ws.angular_acc[i] =
                         Vec3::new(acc_new[6 * i + 3], acc_new[6 * i + 4], acc_new[6 * i + 5]);
                 }
@@ -349,15 +357,16 @@ impl GeneralizedAlpha {
         // A stale matrix first, then a fresh one.
         for fresh in [false, true] {
             if fresh {
-                if self.factored_for.is_none() {
-                    continue;
+                if self.fresh_matrix {
+                    break;
                 }
                 self.factored_for = None;
             }
             match self.attempt(mech, state, h, ws) {
                 Ok(power_end) => {
                     let mean = Power {
-                        dissipated_w: 0.5 * (self.power_start.dissipated_w + power_end.dissipated_w),
+                        dissipated_w: 0.5
+                            * (self.power_start.dissipated_w + power_end.dissipated_w),
                         external_w: 0.5 * (self.power_start.external_w + power_end.external_w),
                         released_j: 0.0,
                     };

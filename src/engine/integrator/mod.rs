@@ -1,6 +1,6 @@
 //! Time integration at a fixed step: the implicit Lie-group generalized-α scheme
-//! ([`GeneralizedAlpha`], the default) and semi-implicit Euler ([`SemiImplicitEuler`],
-//! the explicit reference). Both advance the contact history at step boundaries only
+//! ([`GeneralizedAlpha`]) and semi-implicit Euler ([`SemiImplicitEuler`], the explicit
+//! reference and still the default). Both advance the contact history at step boundaries only
 //! ([`dynamics::sync_history`]), so `f` stays pure inside a step.
 
 pub mod generalized_alpha;
@@ -71,7 +71,7 @@ pub enum StepSection {
         #[serde(default, deserialize_with = "some_f64")]
         dt_s: Option<f64>,
     },
-    /// Generalized-α (the default).
+    /// Generalized-α.
     Implicit {
         #[serde(default = "generalized_alpha::default_dt_s")]
         dt_s: f64,
@@ -90,12 +90,10 @@ fn some_f64<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Er
 }
 
 impl Default for StepSection {
+    /// The explicit reference until the implicit scheme is faster on rides too (see
+    /// `generalized_alpha`'s module docs for where it stands).
     fn default() -> Self {
-        Self::Implicit {
-            dt_s: generalized_alpha::default_dt_s(),
-            rho_inf: generalized_alpha::default_rho_inf(),
-            newton: NewtonOptions::default(),
-        }
+        Self::Explicit { dt_s: None }
     }
 }
 

@@ -1,9 +1,15 @@
-//! The sparse symmetric solve of the Newton iteration: faer's supernodal/simplicial
-//! Cholesky `LLᵀ` of the (symmetrized) iteration matrix, whose symbolic analysis (fill-
-//! reducing order, elimination tree) is kept while the block pattern holds — the chain's
-//! cyclic block-tridiagonal band, the wheels coupled to the shoes they touch, the hull
-//! arrow — and redone when contacts change it. Sequential (faer without rayon), so
-//! deterministic.
+//! The sparse symmetric solve of the Newton iteration: faer's Cholesky `LLᵀ` of the
+//! symmetrized iteration matrix, whose symbolic analysis (fill-reducing order,
+//! elimination tree) is kept while the block pattern holds — the chain's cyclic
+//! block-tridiagonal band, the wheels coupled to the shoes they touch, the hull arrow —
+//! and redone when contacts change it. Sequential (faer without rayon), so deterministic.
+//!
+//! Measured on the half tank (522 unknowns, 9324 stored entries of the lower triangle):
+//! the numeric factorization takes 0.08–0.12 ms, faer's sparse LU of the full matrix
+//! 0.65–1.4 ms and a dense LU 5–6 ms. The symmetrization costs Newton iterations where
+//! the Jacobian is strongly unsymmetric (sliding friction `μ·N`, whose tangential force
+//! follows the normal motion but not back): on a ride, LU with a fresh Jacobian per
+//! iterate converged quadratically where the symmetrized matrix contracted at 0.05–0.3.
 
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
@@ -34,7 +40,11 @@ pub struct SparseCholesky {
 impl SparseCholesky {
     /// Factors the `n × n` matrix whose lower triangle is given by `lower` (row ≥ col;
     /// duplicates summed).
-    pub fn factor(&mut self, n: usize, lower: &[Triplet<usize, usize, f64>]) -> Result<(), FactorError> {
+    pub fn factor(
+        &mut self,
+        n: usize,
+        lower: &[Triplet<usize, usize, f64>],
+    ) -> Result<(), FactorError> {
         self.factor = None;
         let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, lower)
             .map_err(|e| FactorError::Faer(format!("{e:?}")))?;
@@ -69,11 +79,19 @@ impl SparseCholesky {
     }
 
     /// Experiment: LU of the full matrix.
-    pub fn factor_lu(&mut self, n: usize, full: &[Triplet<usize, usize, f64>]) -> Result<(), FactorError> {
+    pub fn factor_lu(
+        &mut self,
+        n: usize,
+        full: &[Triplet<usize, usize, f64>],
+    ) -> Result<(), FactorError> {
         let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, full)
             .map_err(|e| FactorError::Faer(format!("{e:?}")))?;
-        let sym = faer::sparse::linalg::solvers::SymbolicLu::try_new(a.symbolic()).map_err(|e| FactorError::Faer(format!("{e:?}")))?;
-        self.lu = Some(faer::sparse::linalg::solvers::Lu::try_new_with_symbolic(sym, a.as_ref()).map_err(|e| FactorError::Faer(format!("{e:?}")))?);
+        let sym = faer::sparse::linalg::solvers::SymbolicLu::try_new(a.symbolic())
+            .map_err(|e| FactorError::Faer(format!("{e:?}")))?;
+        self.lu = Some(
+            faer::sparse::linalg::solvers::Lu::try_new_with_symbolic(sym, a.as_ref())
+                .map_err(|e| FactorError::Faer(format!("{e:?}")))?,
+        );
         self.factor = None;
         Ok(())
     }
@@ -111,7 +129,11 @@ mod tests {
                 .map(|i| d * x[i] - x[(i + 1) % n] - x[(i + n - 1) % n])
                 .collect();
             chol.solve_in_place(&mut b);
-            let err = b.iter().zip(&x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let err = b
+                .iter()
+                .zip(&x)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
             assert!(err < 1e-12, "d = {d}: {err}");
         }
         assert_eq!(chol.symbolic_analyses, 1);
