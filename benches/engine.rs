@@ -1,12 +1,17 @@
 //! Engine benchmarks: the straight-chain rig (chain_span1: 18 shoes, 19 bushings) and
 //! the half tank (87 bodies, 73 shoes, contacts, at its wrapped design position) — one
 //! integration step, the state matrix and its eigen-solution; and one evaluation of
-//! f(t, x) for the chain. `cargo bench --bench engine`.
+//! f(t, x) for the chain; and the implicit engine's parts on the half tank settled at
+//! 15 kN: one generalized-α step, the Jacobian's element blocks, the factorization of the
+//! iteration matrix and one solve. `cargo bench --bench engine`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
-use trackdyn::engine::{Integrator, SemiImplicitEuler, Workspace, evaluate};
+use trackdyn::engine::integrator::sparse::SparseCholesky;
+use trackdyn::engine::integrator::{GeneralizedAlpha, NewtonOptions};
+use trackdyn::engine::jacobian::{self, JacobianScratch};
+use trackdyn::engine::{Integrator, SemiImplicitEuler, Workspace, dynamics, evaluate};
 use trackdyn::modal::{DifferenceSteps, eigen, state_matrix};
 use trackdyn::scenario::Scenario;
 use trackdyn::scenario::study::Prepared;
@@ -57,5 +62,40 @@ fn tank(c: &mut Criterion) {
     step_and_modes(c, "half_tank", &prepared("atv_default_static_15kN.ron"), 10);
 }
 
-criterion_group!(benches, chain, tank);
+/// The implicit engine on the settled half tank (5e-4 s).
+fn implicit(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
+    let scenario = Scenario::load(&path).unwrap();
+    let p = scenario.prepare().unwrap();
+    let (mut state, _) = trackdyn::scenario::settle::settle("bench", &p, &scenario.settle).unwrap();
+    let mech = &p.mechanism;
+    let mut ws = Workspace::new(mech);
+    dynamics::sync_history(mech, &mut state, &mut ws, 0.0);
+    let mut g = c.benchmark_group("half_tank_implicit");
+    g.sample_size(20);
+    let mut integ = GeneralizedAlpha::new(5e-4, 0.8, NewtonOptions::default());
+    let mut s = state.clone();
+    g.bench_function("step", |b| {
+        b.iter(|| integ.step(mech, &mut s, &mut ws).unwrap())
+    });
+    let mut scratch = JacobianScratch::new(mech);
+    let mut blocks = Vec::new();
+    g.bench_function("jacobian_blocks", |b| {
+        b.iter(|| jacobian::assemble(mech, black_box(&state), &mut scratch, &mut blocks))
+    });
+    let mut triplets = Vec::new();
+    jacobian::iteration_matrix(mech, &blocks, 2.5e-4, 6.4e-8, &mut triplets);
+    let n = 6 * mech.n_bodies();
+    let mut chol = SparseCholesky::default();
+    g.bench_function("factor", |b| {
+        b.iter(|| chol.factor(n, black_box(&triplets)).unwrap())
+    });
+    let mut rhs = vec![1.0; n];
+    g.bench_function("solve", |b| {
+        b.iter(|| chol.solve_in_place(black_box(&mut rhs)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, chain, tank, implicit);
 criterion_main!(benches);

@@ -107,6 +107,15 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
+    /// Time the standard work (settle, modal, a short ride; half and full tank) and print
+    /// wall times, steps/s and real-time factors. Run from the project folder.
+    Bench {
+        /// One run each, the half tank only.
+        #[arg(long)]
+        quick: bool,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
     /// Ride analysis of a run's log: RMS, ISO 2631 Wk-weighted RMS, PSD, road PSD, FRF, modal lines.
     RideReport {
         log: PathBuf,
@@ -126,6 +135,7 @@ enum Command {
 
 pub fn run() -> Result<()> {
     match Cli::parse().command {
+        Command::Bench { quick, format } => bench(quick, format),
         Command::Modal {
             scenario,
             at,
@@ -249,6 +259,47 @@ fn run_scenario(path: &Path, out: &Path, quiet: bool) -> Result<()> {
 fn inspect(path: &Path) -> Result<()> {
     let report = trackdyn::output::inspect::inspect(path)?;
     print!("{report}");
+    Ok(())
+}
+
+fn bench(quick: bool, format: Format) -> Result<()> {
+    eprintln!(
+        "timing the standard work{} …",
+        if quick { " (quick)" } else { "" }
+    );
+    let rows = trackdyn::scenario::bench::bench(Path::new("."), quick)?;
+    if format == Format::Json {
+        return print_json(&rows);
+    }
+    let mut t = Table::new([
+        "work",
+        "scenario",
+        "wall [s]",
+        "steps",
+        "steps/s",
+        "real-time factor",
+        "runs",
+    ]);
+    for r in &rows {
+        t.row([
+            r.work.clone(),
+            r.scenario.clone(),
+            format!("{:.3}", r.wall_s),
+            r.steps.to_string(),
+            if r.steps > 0 {
+                format!("{:.0}", r.steps_per_s)
+            } else {
+                "-".into()
+            },
+            if r.real_time_factor > 0.0 {
+                format!("{:.3}", r.real_time_factor)
+            } else {
+                "-".into()
+            },
+            r.repeats.to_string(),
+        ]);
+    }
+    println!("{t}");
     Ok(())
 }
 

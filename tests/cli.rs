@@ -271,3 +271,32 @@ fn unconverged_settle_exits_1() {
     assert_eq!(v["converged"], serde_json::Value::Bool(false));
     assert!(v["residual"].as_f64().unwrap() > 1e-3);
 }
+
+/// `trackdyn bench --quick --format json`: one row per timed work with its wall time,
+/// steps, steps/s and real-time factor (the values are the machine's, not checked).
+#[test]
+fn bench_json_lists_the_timed_work() {
+    let out = trackdyn(&["bench", "--quick", "--format", "json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON only");
+    let rows = v.as_array().expect("an array of rows");
+    assert_eq!(rows.len(), 4, "settle, linearize, eigen, ride");
+    for r in rows {
+        for key in [
+            "work",
+            "scenario",
+            "wall_s",
+            "steps",
+            "steps_per_s",
+            "real_time_factor",
+            "repeats",
+        ] {
+            assert!(r.get(key).is_some(), "row lacks `{key}`: {r}");
+        }
+        assert!(r["wall_s"].as_f64().unwrap() > 0.0);
+    }
+}

@@ -1,6 +1,7 @@
 //! Scenario files: what to build (a rig or, later, a vehicle), the physics switches, the
 //! step, and the analyses to run; plus the run loop that advances a mechanism in time.
 
+pub mod bench;
 pub mod drive;
 pub mod ride;
 pub mod run;

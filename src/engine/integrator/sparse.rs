@@ -13,7 +13,7 @@
 
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::{Argsort, Pair, SparseColMat, SymbolicSparseColMat, Triplet};
 use faer::{MatMut, Side};
 
 /// Why the iteration matrix could not be factored.
@@ -28,11 +28,14 @@ pub enum FactorError {
 /// A factored symmetric positive definite matrix and the symbolic analysis of its pattern.
 #[derive(Debug, Default)]
 pub struct SparseCholesky {
-    /// The pattern the symbolic analysis is for: column pointers and row indices (lower).
-    pattern: (Vec<usize>, Vec<usize>),
+    /// The entry positions the pattern was built from; while they repeat (same elements,
+    /// same contact pairs) the pattern, its value order and the symbolic analysis are
+    /// reused and only the values are gathered.
+    positions: Vec<(usize, usize)>,
+    pattern: Option<(SymbolicSparseColMat<usize>, Argsort<usize>)>,
     symbolic: Option<SymbolicLlt<usize>>,
     factor: Option<Llt<usize, f64>>,
-    lu: Option<faer::sparse::linalg::solvers::Lu<usize, f64>>,
+    values: Vec<f64>,
     /// How often the symbolic analysis was redone.
     pub symbolic_analyses: u64,
 }
@@ -46,20 +49,30 @@ impl SparseCholesky {
         lower: &[Triplet<usize, usize, f64>],
     ) -> Result<(), FactorError> {
         self.factor = None;
-        let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, lower)
-            .map_err(|e| FactorError::Faer(format!("{e:?}")))?;
-        let sym = a.symbolic();
-        let same = self.symbolic.is_some()
-            && self.pattern.0 == sym.col_ptr()
-            && self.pattern.1 == sym.row_idx();
+        let faer_error = |e: &dyn std::fmt::Debug| FactorError::Faer(format!("{e:?}"));
+        let same = self.pattern.is_some()
+            && self.positions.len() == lower.len()
+            && self
+                .positions
+                .iter()
+                .zip(lower)
+                .all(|(p, t)| *p == (t.row, t.col));
         if !same {
-            self.symbolic = Some(
-                SymbolicLlt::try_new(sym, Side::Lower)
-                    .map_err(|e| FactorError::Faer(format!("{e:?}")))?,
-            );
-            self.pattern = (sym.col_ptr().to_vec(), sym.row_idx().to_vec());
+            self.positions = lower.iter().map(|t| (t.row, t.col)).collect();
+            let pairs: Vec<Pair<usize, usize>> =
+                lower.iter().map(|t| Pair::new(t.row, t.col)).collect();
+            let (sym, argsort) = SymbolicSparseColMat::try_new_from_indices(n, n, &pairs)
+                .map_err(|e| faer_error(&e))?;
+            self.symbolic =
+                Some(SymbolicLlt::try_new(sym.as_ref(), Side::Lower).map_err(|e| faer_error(&e))?);
+            self.pattern = Some((sym, argsort));
             self.symbolic_analyses += 1;
         }
+        let (sym, argsort) = self.pattern.as_ref().expect("built above");
+        self.values.clear();
+        self.values.extend(lower.iter().map(|t| t.val));
+        let a = SparseColMat::new_from_argsort(sym.clone(), argsort, &self.values)
+            .map_err(|e| faer_error(&e))?;
         let symbolic = self.symbolic.clone().expect("analysed above");
         let llt = Llt::try_new_with_symbolic(symbolic, a.as_ref(), Side::Lower)
             .map_err(|_| FactorError::NotPositiveDefinite)?;
@@ -70,34 +83,8 @@ impl SparseCholesky {
     /// Solves `A x = b` in place with the last factorization.
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let n = b.len();
-        if let Some(lu) = &self.lu {
-            lu.solve_in_place(MatMut::from_column_major_slice_mut(b, n, 1));
-            return;
-        }
         let llt = self.factor.as_ref().expect("factor before solving");
         llt.solve_in_place(MatMut::from_column_major_slice_mut(b, n, 1));
-    }
-
-    /// Experiment: LU of the full matrix.
-    pub fn factor_lu(
-        &mut self,
-        n: usize,
-        full: &[Triplet<usize, usize, f64>],
-    ) -> Result<(), FactorError> {
-        let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, full)
-            .map_err(|e| FactorError::Faer(format!("{e:?}")))?;
-        let sym = faer::sparse::linalg::solvers::SymbolicLu::try_new(a.symbolic())
-            .map_err(|e| FactorError::Faer(format!("{e:?}")))?;
-        self.lu = Some(
-            faer::sparse::linalg::solvers::Lu::try_new_with_symbolic(sym, a.as_ref())
-                .map_err(|e| FactorError::Faer(format!("{e:?}")))?,
-        );
-        self.factor = None;
-        Ok(())
-    }
-
-    pub fn is_factored(&self) -> bool {
-        self.factor.is_some()
     }
 }
 

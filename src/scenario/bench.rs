@@ -1,0 +1,151 @@
+//! `trackdyn bench`: times the standard work of the project on this machine — the half
+//! tank's settle, its modal analysis at the settled state (linearization and
+//! eigen-solution), a short ride, and (without `--quick`) the full tank's settle and
+//! modal analysis — and reports wall times, steps per second and real-time factors, the
+//! median of `repeats` runs each. Speed is measured here and in `benches/`, never asserted
+//! in tests.
+
+use super::Scenario;
+use super::runner::run;
+use super::study::{StudyError, starting_state};
+use crate::input::InputError;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+/// One timed piece of work.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    pub work: String,
+    pub scenario: String,
+    /// Median wall time [s].
+    pub wall_s: f64,
+    /// Integration steps of the work (0 for a modal analysis).
+    pub steps: u64,
+    pub steps_per_s: f64,
+    /// Simulated seconds per wall second (0 where nothing is simulated).
+    pub real_time_factor: f64,
+    pub repeats: usize,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error(transparent)]
+    Input(#[from] InputError),
+    #[error(transparent)]
+    Study(#[from] StudyError),
+    #[error(transparent)]
+    Run(#[from] super::runner::RunError),
+    #[error("the bench ride `{0}` did not complete: {1}")]
+    Ride(String, String),
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn row(work: &str, scenario: &str, walls: Vec<f64>, steps: u64, simulated_s: f64) -> BenchRow {
+    let repeats = walls.len();
+    let wall_s = median(walls);
+    BenchRow {
+        work: work.into(),
+        scenario: scenario.into(),
+        wall_s,
+        steps,
+        steps_per_s: steps as f64 / wall_s,
+        real_time_factor: simulated_s / wall_s,
+        repeats,
+    }
+}
+
+/// Settle and modal analysis of `scenario`.
+fn statics(
+    scenario: &Scenario,
+    label: &str,
+    repeats: usize,
+    out: &mut Vec<BenchRow>,
+) -> Result<(), BenchError> {
+    let p = scenario.prepare()?;
+    let (mut settle, mut linearize, mut eigen) = (Vec::new(), Vec::new(), Vec::new());
+    let mut steps = 0;
+    let mut simulated = 0.0;
+    for _ in 0..repeats {
+        let started = Instant::now();
+        let (state, report) = starting_state(scenario, &p)?;
+        settle.push(started.elapsed().as_secs_f64());
+        if let Some(r) = report {
+            steps = r.steps;
+            simulated = r.t_settle;
+        }
+        let m = crate::modal::analyze(&p.mechanism, &state, &p.layout, &scenario.modal.options())
+            .map_err(StudyError::from)?;
+        linearize.push(m.linearize_time.as_secs_f64());
+        eigen.push(m.eigen_time.as_secs_f64());
+    }
+    let n = 12 * p.mechanism.n_bodies();
+    out.push(row(
+        &format!("settle, {label}"),
+        &scenario.name,
+        settle,
+        steps,
+        simulated,
+    ));
+    out.push(row(
+        &format!("linearize, {label} ({n} states)"),
+        &scenario.name,
+        linearize,
+        0,
+        0.0,
+    ));
+    out.push(row(
+        &format!("eigen-solution, {label} ({n} states)"),
+        &scenario.name,
+        eigen,
+        0,
+        0.0,
+    ));
+    Ok(())
+}
+
+/// Runs the benchmark from the project folder `root` (its `scenarios/`); `quick`: one run
+/// each, the half tank only.
+pub fn bench(root: &Path, quick: bool) -> Result<Vec<BenchRow>, BenchError> {
+    let repeats = if quick { 1 } else { 3 };
+    let load = |name: &str| Scenario::load(&root.join("scenarios").join(name));
+    let mut rows = Vec::new();
+    let half = load("atv_default_static_15kN.ron")?;
+    statics(&half, "half tank", repeats, &mut rows)?;
+    if !quick {
+        let mut full = half.clone();
+        full.name = "atv_default_static_15kN (full vehicle)".into();
+        if let super::Rig::Vehicle(rig) = &mut full.rig {
+            rig.half_vehicle = false;
+        }
+        statics(&full, "full tank", repeats, &mut rows)?;
+    }
+    let ride = load("smoke_short.ron")?;
+    let out_dir: PathBuf =
+        std::env::temp_dir().join(format!("trackdyn-bench-{}", std::process::id()));
+    let stop = AtomicBool::new(false);
+    let (mut walls, mut steps, mut simulated) = (Vec::new(), 0, 0.0);
+    for _ in 0..repeats {
+        let (summary, _) = run(&ride, &out_dir, &stop)?;
+        if summary.status != super::runner::Status::Completed {
+            return Err(BenchError::Ride(ride.name.clone(), summary.message));
+        }
+        walls.push(summary.wall_s);
+        steps = summary.steps;
+        simulated = summary.t_end;
+    }
+    let _ = std::fs::remove_dir_all(&out_dir);
+    rows.push(row(
+        "ride (settle + ride, logged), half tank",
+        &ride.name,
+        walls,
+        steps,
+        simulated,
+    ));
+    Ok(rows)
+}
