@@ -15,11 +15,12 @@
 //! `β = ¼(γ + ½)²` — second order, unconditionally stable, and with ρ∞ the spectral
 //! radius at `h·ω → ∞`. `a₀ = v̇₀ = f(x₀)`.
 //!
-//! **Numerical damping and period error** of an undamped oscillator at h = 5e-4 s,
+//! **Numerical damping and frequency error** of an undamped oscillator at h = 5e-4 s,
 //! ρ∞ = 0.8 (the amplification matrix's eigenvalues, ECOSYSTEM.md §11): ξ̄ = 0.000 / 0.001
-//! / 0.005 % and period error −0.08 / −0.55 / −1.43 % at 30 / 80 / 130 Hz, so the chain
-//! modes (ζ 0.05–5 %) keep their physical damping; the 4.2 kHz shoe-pitch link mode
-//! (h·ω = 13) is damped at once. At 1e-3 s the same errors are those of 60 / 160 / 260 Hz.
+//! / 0.005 % and frequency error −0.08 / −0.55 / −1.43 % at 30 / 80 / 130 Hz (the
+//! period is 0.08 / 0.55 / 1.45 % long), so the chain modes (ζ 0.05–5 %) keep their
+//! physical damping; the 4.2 kHz shoe-pitch link mode (h·ω = 13, ρ = 0.914 a step) is
+//! damped to 1.2 % within 50 steps. At 1e-3 s the same errors are those of 60 / 160 / 260 Hz.
 //! `tests/implicit.rs` measures both against theory.
 //!
 //! **Newton.** The unknown is `v̇_{n+1}`. The iteration matrix is
@@ -35,6 +36,22 @@
 //! of freedom against `atol + rtol·|ν|`, in the max norm, and the step is accepted when
 //! the estimated remaining error `θ/(1 − θ)·‖Δν‖` (θ the contraction rate) or the
 //! correction itself is within the tolerance.
+
+//!
+//! **Where it stands** (measured on this 2-core machine, half tank): settling to static
+//! equilibrium it takes 1–3 iterations a step and reaches the explicit scheme's state
+//! (span tensions within 0.01 %, modes within 0.005 %) in 2.3–3.1 s instead of 8.5 s; a
+//! step of the parked, settled tank costs 77 µs (one iteration, no refresh), the element
+//! blocks 1.06 ms, the factorization 0.22 ms and a solve 13 µs (`benches/engine.rs`). On
+//! a ride it is not yet faster than the explicit reference: the lower run's ground points
+//! touch down, lift off and switch between sticking and sliding every few steps, which
+//! changes their blocks by up to 230× a shoe's pitch inertia within one step, and the
+//! sliding friction (`μ·N`) makes the matrix strongly unsymmetric; with the symmetrized
+//! matrix from the step's start Newton needs ~10 iterations a step (with a fresh
+//! unsymmetric matrix at every iterate, 3–4, converging quadratically). What would close
+//! it: analytic contact blocks refreshed at every iterate (cheap, per body), the
+//! unsymmetric part kept (an LU or a preconditioned Krylov solve on the Cholesky
+//! factor), the bushing blocks kept across steps.
 
 use super::sparse::{FactorError, SparseCholesky};
 use super::{Integrator, IntegratorStats, StepError};
