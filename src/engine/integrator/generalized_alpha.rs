@@ -28,7 +28,8 @@
 //! the symmetrized element blocks `K`, `C` ([`crate::engine::jacobian`]), factored by
 //! sparse Cholesky ([`super::sparse`]). It is kept across steps (modified Newton) and
 //! refreshed when the iteration contracts slowly or fails; a step that fails with a fresh
-//! matrix is taken again as two half steps (down to 1/64 of the step), and if that fails
+//! matrix is taken again as two half steps (down to 1/1024 of the step; the next step starts
+//! at the substep that worked and grows back a level a step), and if that fails
 //! too the run stops with [`StepError::NotConverged`]: an unconverged step is never
 //! accepted. The contact history is frozen over a step and synced after it.
 //!
@@ -59,6 +60,11 @@ use crate::engine::force::Power;
 use crate::engine::jacobian::{self, BlockEntry, JacobianScratch};
 use crate::engine::{Mechanism, State, Vec3, Workspace, dynamics, rotation};
 use serde::{Deserialize, Serialize};
+
+/// A failed step is retaken in halves down to `dt / 2^MAX_HALVINGS` (1/1024: the wrap's
+/// first milliseconds, when the shoes snap onto the wheels and the ground, need
+/// ~1e-5 s).
+const MAX_HALVINGS: u32 = 10;
 
 pub fn default_dt_s() -> f64 {
     5e-4
@@ -151,12 +157,16 @@ pub struct GeneralizedAlpha {
     fresh_matrix: bool,
     chol: SparseCholesky,
     blocks: Vec<BlockEntry>,
+    contact_blocks: Vec<BlockEntry>,
     triplets: Vec<faer::sparse::Triplet<usize, usize, f64>>,
     jac_scratch: Option<JacobianScratch>,
     trial: State,
     residual: Flat,
     stats: IntegratorStats,
     iterations: u64,
+    /// Halvings the current step starts at, and the deepest one the last step needed.
+    level: u32,
+    deepest: u32,
 }
 
 impl GeneralizedAlpha {
@@ -173,6 +183,7 @@ impl GeneralizedAlpha {
             fresh_matrix: false,
             chol: SparseCholesky::default(),
             blocks: Vec::new(),
+            contact_blocks: Vec::new(),
             triplets: Vec::new(),
             jac_scratch: None,
             trial: State::new(0.0, Vec::new()),
@@ -183,6 +194,8 @@ impl GeneralizedAlpha {
                 ..IntegratorStats::default()
             },
             iterations: 0,
+            level: 0,
+            deepest: 0,
         }
     }
 
@@ -203,10 +216,12 @@ impl GeneralizedAlpha {
         let scratch = self
             .jac_scratch
             .get_or_insert_with(|| JacobianScratch::new(mech));
-        jacobian::assemble(mech, state, scratch, &mut self.blocks);
+        // Kept apart: the contact blocks are the ones that change from step to step.
+        jacobian::assemble_elements(mech, state, scratch, &mut self.blocks);
+        jacobian::assemble_contacts(mech, state, scratch, &mut self.contact_blocks);
         jacobian::iteration_matrix(
             mech,
-            &self.blocks,
+            &[&self.blocks, &self.contact_blocks],
             h * c.gamma * c.c_a(),
             h * h * c.beta * c.c_a(),
             &mut self.triplets,
@@ -360,7 +375,8 @@ impl GeneralizedAlpha {
         })
     }
 
-    /// The step `h` from `state`, halved on failure down to `dt_s / 64`.
+    /// The step `h` (at halving level `depth`) from `state`, halved on failure down to
+    /// `dt_s / 2^MAX_HALVINGS`.
     fn step_h(
         &mut self,
         mech: &Mechanism,
@@ -395,6 +411,7 @@ impl GeneralizedAlpha {
                         released_j: 0.0,
                     };
                     p.released_j = dynamics::sync_history(mech, state, ws, h);
+                    self.deepest = self.deepest.max(depth);
                     return Ok(p);
                 }
                 Err(Attempt::Diverged { error }) => last_error = error,
@@ -403,7 +420,7 @@ impl GeneralizedAlpha {
             self.acc.clone_from(&acc0);
             self.aux.clone_from(&aux0);
         }
-        if depth >= 6 {
+        if depth >= MAX_HALVINGS {
             return Err(StepError::NotConverged {
                 t_s: state.t_s,
                 dt_s: h,
@@ -449,8 +466,23 @@ impl Integrator for GeneralizedAlpha {
             self.acc = acc;
         }
         let h = self.dt_s;
-        // Energy: the step's work (power × time) comes back; the trait reports power.
-        let p = self.step_h(mech, state, ws, h, 0)?;
+        // A step that needed halving starts the next one at the substep that worked and
+        // grows back one level per step (no failed attempts at the full step while a
+        // contact transient lasts).
+        let level = self.level;
+        let substeps = 1u32 << level;
+        let sub = h / f64::from(substeps);
+        self.deepest = level;
+        let mut p = Power::default();
+        for _ in 0..substeps {
+            // Energy: each substep's work (power × time) comes back; the trait reports power.
+            p += self.step_h(mech, state, ws, sub, level)?;
+        }
+        self.level = if self.deepest > level {
+            self.deepest
+        } else {
+            level.saturating_sub(1)
+        };
         self.stats.steps += 1;
         self.stats.newton_iterations_mean = self.iterations as f64 / self.stats.steps as f64;
         Ok(Power {
