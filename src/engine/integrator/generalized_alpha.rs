@@ -376,7 +376,7 @@ impl GeneralizedAlpha {
     }
 
     /// The step `h` (at halving level `depth`) from `state`, halved on failure down to
-    /// `dt_s / 2^MAX_HALVINGS`.
+    /// `dt_s / 2^MAX_HALVINGS`. Returns the step's work in `Power`'s fields (W·s, not W).
     fn step_h(
         &mut self,
         mech: &Mechanism,
@@ -396,23 +396,16 @@ impl GeneralizedAlpha {
                 self.factored_for = None;
             }
             match self.attempt(mech, state, h, ws) {
-                Ok(power_end) => {
-                    let mean = Power {
-                        dissipated_w: 0.5
-                            * (self.power_start.dissipated_w + power_end.dissipated_w),
-                        external_w: 0.5 * (self.power_start.external_w + power_end.external_w),
-                        released_j: 0.0,
-                    };
-                    self.power_start = power_end;
+                Ok(end) => {
+                    // The step's work by the trapezoid of the start and end powers [J].
+                    let start = std::mem::replace(&mut self.power_start, end);
                     std::mem::swap(state, &mut self.trial);
-                    let mut p = Power {
-                        dissipated_w: mean.dissipated_w * h,
-                        external_w: mean.external_w * h,
-                        released_j: 0.0,
-                    };
-                    p.released_j = dynamics::sync_history(mech, state, ws, h);
                     self.deepest = self.deepest.max(depth);
-                    return Ok(p);
+                    return Ok(Power {
+                        dissipated_w: 0.5 * (start.dissipated_w + end.dissipated_w) * h,
+                        external_w: 0.5 * (start.external_w + end.external_w) * h,
+                        released_j: dynamics::sync_history(mech, state, ws, h),
+                    });
                 }
                 Err(Attempt::Diverged { error }) => last_error = error,
                 Err(Attempt::Factor) => last_error = f64::INFINITY,
