@@ -112,6 +112,10 @@ struct Logger<'a> {
     stop: &'a AtomicBool,
     /// The hull's samples during a ride, for the ride metrics.
     ride_samples: Vec<RideSample>,
+    /// Where samples are evaluated when the integrator's workspace is a step behind the
+    /// state (the explicit scheme); `None` for the implicit one, whose workspace holds
+    /// the accepted step's accelerations.
+    sample_ws: Option<Workspace>,
 }
 
 /// One output sample of a ride.
@@ -146,8 +150,16 @@ impl Logger<'_> {
             }
             self.next_signal_s += self.signal_period_s;
             let started = Instant::now();
-            self.sample(state, ws, phase, ride, poses)
-                .map_err(|e| SimError::Log(e.to_string()))?;
+            // The explicit scheme's workspace holds the evaluation before its step: take
+            // the sample's loads and accelerations at the sampled state itself.
+            let mut own = self.sample_ws.take();
+            if let Some(w) = own.as_mut() {
+                let mech = ride.map_or(&self.p.mechanism, |r| &r.mechanism);
+                crate::engine::evaluate(mech, state, w);
+            }
+            let result = self.sample(state, own.as_ref().unwrap_or(ws), phase, ride, poses);
+            self.sample_ws = own;
+            result.map_err(|e| SimError::Log(e.to_string()))?;
             self.writer += started.elapsed();
         }
         Ok(())
@@ -339,6 +351,11 @@ pub fn run(
         ledger: Ledger::default(),
         stop,
         ride_samples: Vec::new(),
+        sample_ws: matches!(
+            p.step,
+            crate::engine::integrator::StepSection::Explicit { .. }
+        )
+        .then(|| Workspace::new(&p.mechanism)),
     };
     let started = Instant::now();
     let mut settle: Option<SettleReport> = None;
