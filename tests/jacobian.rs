@@ -102,3 +102,82 @@ fn blocks_match_a_difference_of_f_on_the_tank() {
         );
     }
 }
+
+/// The analytic blocks of the ground points against central differences of each point's
+/// own force (`jacobian::element_blocks` on `apply_element`), on the tank at its design
+/// state: released anchors (the settle), sticking anchors stretched by 20 µm, and
+/// anchors stretched by 1 mm and sliding. Agreement within 1e-3 of each block's largest entry (the
+/// analytic blocks leave out the 0.25 mm shift of the contact point with the depth).
+#[test]
+fn ground_point_blocks_match_their_differences() {
+    use trackdyn::engine::contact::dispatch::ContactElement;
+    use trackdyn::engine::contact::ground_blocks::ground_point_blocks;
+    use trackdyn::engine::contact::stick::{Anchor, Anchoring};
+    use trackdyn::engine::force::Wrenches;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
+    let p = Scenario::load(&path).unwrap().prepare().unwrap();
+    let mech = &p.mechanism;
+    let model = mech.contact.as_ref().unwrap();
+    let mut ws = Workspace::new(mech);
+    let mut base = p.initial.clone();
+    dynamics::sync_history(mech, &mut base, &mut ws, 0.0);
+    // Some motion, so the dampers and the sliding directions matter.
+    for (i, b) in base.bodies.iter_mut().enumerate() {
+        b.velocity_mps = Vec3::new(0.01 * (i % 3) as f64, -0.004, 0.002 * (i % 5) as f64);
+        b.angular_velocity_radps = Vec3::new(0.0, 0.05 * (i % 2) as f64, 0.01);
+    }
+    let mut checked = 0;
+    for case in ["released", "sticking", "sliding"] {
+        let mut state = base.clone();
+        match case {
+            "released" => state.contact.anchoring = Anchoring::Released,
+            _ => {
+                // A sliding point's force μN·t̂ turns over a stretch of |trial|/k_s: at
+                // 1 mm the differences' truncation (h/L)² is 1e-8; at 20 µm it was 3e-3.
+                let stretch = if case == "sliding" { 1e-3 } else { 2e-5 };
+                for a in state.contact.anchors.iter_mut().flatten() {
+                    *a = Anchor {
+                        point_m: a.point_m + Vec3::new(stretch, -0.5 * stretch, 0.0),
+                        sliding: case == "sliding",
+                    };
+                }
+            }
+        }
+        let mut scratch = Wrenches::zeros(mech.n_bodies());
+        for (element, bodies) in model.elements(&state) {
+            let ContactElement::GroundPoint {
+                index,
+                body,
+                local_m,
+            } = element
+            else {
+                continue;
+            };
+            let (k, c) = ground_point_blocks(model, &state, index, body, &local_m).unwrap();
+            let mut fd = Vec::new();
+            let mut s = state.clone();
+            jacobian::element_blocks(
+                bodies,
+                &mut s,
+                &mut scratch,
+                &mut |st, w| model.apply_element(st, element, w),
+                true,
+                &mut fd,
+            );
+            let e = &fd[0];
+            for (name, a, b) in [("K", &k, &e.stiffness), ("C", &c, &e.damping)] {
+                let scale = b.abs().max().max(a.abs().max());
+                if scale == 0.0 {
+                    continue;
+                }
+                let err = (a - b).abs().max();
+                assert!(
+                    err <= 1e-3 * scale,
+                    "{case}, point {index}, {name}: {err:.3e} of {scale:.3e}\nanalytic {a}\ndifferences {b}"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 200, "{checked} blocks compared");
+}

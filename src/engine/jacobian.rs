@@ -10,11 +10,13 @@
 //!
 //! The blocks are central differences of each element's own `apply` with every other body
 //! fixed and the contact history frozen (an element touches at most two bodies, so that
-//! costs 48 evaluations of one element, not of `f`). They shape the Newton iteration
+//! costs 48 evaluations of one element, not of `f`); the ground points with stiction have
+//! analytic blocks (`contact::ground_blocks`, checked against those differences). They shape the Newton iteration
 //! only: the residual is always `f` itself. The gyroscopic term `ω × Iω` is left out of
 //! the blocks (for the spinning wheels it is < 1 % of `M/(γ'h)` at 5e-4 s).
 
-use super::contact::dispatch::ContactModel;
+use super::contact::dispatch::{ContactElement, ContactModel};
+use super::contact::ground_blocks::ground_point_blocks;
 use super::force::{ForceElement, Wrenches};
 use super::{BodyId, BodyState, Mechanism, State, Vec3, rotation};
 use nalgebra::{SMatrix, Vector6};
@@ -180,6 +182,23 @@ fn elements_blocks<E: ForceElement>(
 
 fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut Vec<BlockEntry>) {
     for (element, bodies) in model.elements(&scratch.state) {
+        // Ground points with stiction have analytic blocks (one body each).
+        if let ContactElement::GroundPoint {
+            index,
+            body,
+            local_m,
+        } = element
+            && let Some((stiffness, damping)) =
+                ground_point_blocks(model, &scratch.state, index, body, &local_m)
+        {
+            out.push(BlockEntry {
+                row: body.0,
+                col: body.0,
+                stiffness,
+                damping,
+            });
+            continue;
+        }
         element_blocks(
             bodies,
             &mut scratch.state,

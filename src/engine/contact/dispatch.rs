@@ -244,7 +244,12 @@ impl ContactModel {
     }
 
     /// Where the ground sample point `local` of the shoe `body` meets the road.
-    fn ground_contact(ground: &Ground, state: &State, body: BodyId, local: &Vec3) -> ContactPoint {
+    pub(super) fn ground_contact(
+        ground: &Ground,
+        state: &State,
+        body: BodyId,
+        local: &Vec3,
+    ) -> ContactPoint {
         let w = world_point(state, body, local);
         let ceiling = ground.surface.ceiling_m();
         if w.z > ceiling {
@@ -274,11 +279,7 @@ impl ContactModel {
         match &ground.stick {
             None => sink.point(state, None, body, &cp, &ground.law),
             Some(stick) => {
-                let anchor = match state.contact.anchoring {
-                    Anchoring::Evolve => state.contact.anchors.get(k).copied().flatten(),
-                    Anchoring::Released => None,
-                };
-                sink.stuck_point(state, body, &cp, &ground.law, stick, anchor)
+                sink.stuck_point(state, body, &cp, &ground.law, stick, anchor_of(state, k))
             }
         }
     }
@@ -374,6 +375,15 @@ impl ContactModel {
             }));
         }
         released
+    }
+}
+
+/// The anchor ground point `k` is held by at `state` (`None`: released or just touched
+/// down, anchored where it is).
+pub(super) fn anchor_of(state: &State, k: usize) -> Option<Anchor> {
+    match state.contact.anchoring {
+        Anchoring::Evolve => state.contact.anchors.get(k).copied().flatten(),
+        Anchoring::Released => None,
     }
 }
 

@@ -9,6 +9,7 @@ pub mod dispatch;
 pub mod friction;
 pub mod geometry;
 pub mod ground;
+pub mod ground_blocks;
 pub mod guide;
 pub mod history;
 pub mod law;

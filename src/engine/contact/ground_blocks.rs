@@ -1,0 +1,148 @@
+//! Analytic Jacobian blocks of a ground sample point with stiction (`dispatch`'s
+//! `stuck_point`): the shoe's stiffness `K = −∂Q/∂ξ` and damping `C = −∂Q/∂ν` in the
+//! integrator's coordinates (world translation and body rotation `q∘exp(δθ)`; world
+//! velocity and body angular velocity; `Q` = world force and body torque).
+//!
+//! The road is taken as its tangent plane at the point (its curvature left out: it only
+//! shapes Newton's iteration, the residual is f itself). With `p = x + R·r` the sample
+//! point, `n` the road normal, depth `δ = −n·(p − p₀)` and approach `a = −n·v`, the normal
+//! force `N = k·δ^e + STEP(δ)·c·a`; the tangential force is the stick spring and damper
+//! `−k_s·P(p − anchor) − c_s·P·v` (`P = I − nnᵀ`), or `μ·N` along them while sliding or
+//! beyond the static limit of a released point.
+
+use super::dispatch::{ContactModel, anchor_of};
+use super::law::step;
+use crate::engine::jacobian::Block6;
+use crate::engine::rotation::skew;
+use crate::engine::{BodyId, Mat3, State, Vec3};
+use nalgebra::{SMatrix, Vector3};
+
+type Map3x6 = SMatrix<f64, 3, 6>;
+
+/// The blocks `(K, C)` of ground point `index` (of shoe `body`, at `local` in its frame);
+/// `None` where the model has no stiction law (the regularized friction: differenced).
+pub fn ground_point_blocks(
+    model: &ContactModel,
+    state: &State,
+    index: usize,
+    body: BodyId,
+    local: &Vec3,
+) -> Option<(Block6, Block6)> {
+    let ground = model.ground.as_ref()?;
+    let stick = ground.stick.as_ref()?;
+    let cp = ContactModel::ground_contact(ground, state, body, local);
+    if cp.depth_m <= 0.0 {
+        return Some((Block6::zeros(), Block6::zeros()));
+    }
+    let b = &state.bodies[body.0];
+    let rot = b.orientation.to_rotation_matrix().into_inner();
+    let n = cp.normal;
+    let arm_w = cp.point_m - b.position_m;
+    let arm_b = rot.transpose() * arm_w;
+    let omega_w = b.angular_velocity_world();
+    let v = b.velocity_mps + omega_w.cross(&arm_w);
+    let approach = -n.dot(&v);
+    let law = &ground.law;
+    let (k, e, c, ramp) = (
+        law.normal.stiffness,
+        law.normal.exponent,
+        law.normal.damping_ns_per_m,
+        law.normal.damping_ramp_m,
+    );
+    let delta = cp.depth_m;
+    let s = step(delta, 0.0, 0.0, ramp, 1.0);
+    let normal = (k * delta.powf(e) + s * c * approach).max(0.0);
+    // ∂N/∂p and ∂N/∂v (row vectors), zero where the clamp holds N at 0.
+    let (dn_dp, dn_dv) = if normal > 0.0 {
+        let ds = if delta < ramp {
+            let u = delta / ramp;
+            6.0 * u * (1.0 - u) / ramp
+        } else {
+            0.0
+        };
+        let dn_ddelta = k * e * delta.powf(e - 1.0) + ds * c * approach;
+        (-dn_ddelta * n.transpose(), -(s * c) * n.transpose())
+    } else {
+        (Vector3::zeros().transpose(), Vector3::zeros().transpose())
+    };
+    let p = Mat3::identity() - n * n.transpose();
+    let foot = cp.point_m + n * (0.5 * delta);
+    let slip = p * v;
+    let anchor = anchor_of(state, index);
+    let (stretch, sliding, capped) = match anchor {
+        Some(a) => (p * (foot - a.point_m), a.sliding, false),
+        None => (Vec3::zeros(), false, true),
+    };
+    // A released point has no spring (its anchor moves with it).
+    let k_s = if anchor.is_some() {
+        stick.stiffness_n_per_m
+    } else {
+        0.0
+    };
+    let trial = -k_s * stretch - stick.damping_ns_per_m * slip;
+    let d_trial_dp = -k_s * p;
+    let d_trial_dv = -stick.damping_ns_per_m * p;
+    let mu = if sliding {
+        law.friction.dynamic_coefficient
+    } else {
+        law.friction.static_coefficient
+    };
+    let size = trial.norm();
+    let limited = sliding || (capped && size > mu * normal);
+    let (dt_dp, dt_dv) = if !limited {
+        (d_trial_dp, d_trial_dv)
+    } else if size > 0.0 {
+        let t = trial / size;
+        let perp = (Mat3::identity() - t * t.transpose()) * (mu * normal / size);
+        (
+            mu * t * dn_dp + perp * d_trial_dp,
+            mu * t * dn_dv + perp * d_trial_dv,
+        )
+    } else {
+        (Mat3::zeros(), Mat3::zeros())
+    };
+    let force = normal * n
+        + if limited && size > 0.0 {
+            trial * (mu * normal / size)
+        } else if limited {
+            Vec3::zeros()
+        } else {
+            trial
+        };
+    let df_dp = n * dn_dp + dt_dp;
+    let df_dv = n * dn_dv + dt_dv;
+    // Body coordinates: the sample point moves with dx − R[r]×dθ, the contact point's
+    // velocity with dv − R[r_c]×dω − R[ω_b × r_c]×dθ.
+    let mut jp = Map3x6::zeros();
+    jp.fixed_view_mut::<3, 3>(0, 0).copy_from(&Mat3::identity());
+    jp.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(-rot * skew(local)));
+    let mut jv = Map3x6::zeros();
+    jv.fixed_view_mut::<3, 3>(0, 0).copy_from(&Mat3::identity());
+    jv.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(-rot * skew(&arm_b)));
+    let mut jv_theta = Map3x6::zeros();
+    let w_b = b.angular_velocity_radps;
+    jv_theta
+        .fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(-rot * skew(&w_b.cross(&arm_b))));
+    let dq_f_dxi = df_dp * jp + df_dv * jv_theta;
+    let dq_f_dnu = df_dv * jv;
+    let lever = skew(&arm_b) * rot.transpose();
+    let mut dq_dxi = Block6::zeros();
+    dq_dxi.fixed_view_mut::<3, 6>(0, 0).copy_from(&dq_f_dxi);
+    dq_dxi
+        .fixed_view_mut::<3, 6>(3, 0)
+        .copy_from(&(lever * dq_f_dxi));
+    // The body torque r_c × (Rᵀ F) also turns with the body: [r_c]×[RᵀF]×.
+    let f_b = rot.transpose() * force;
+    let turn = skew(&arm_b) * skew(&f_b);
+    let mut t3 = dq_dxi.fixed_view_mut::<3, 3>(3, 3);
+    t3 += turn;
+    let mut dq_dnu = Block6::zeros();
+    dq_dnu.fixed_view_mut::<3, 6>(0, 0).copy_from(&dq_f_dnu);
+    dq_dnu
+        .fixed_view_mut::<3, 6>(3, 0)
+        .copy_from(&(lever * dq_f_dnu));
+    Some((-dq_dxi, -dq_dnu))
+}
