@@ -89,26 +89,20 @@ pub fn ground_point_blocks(
     };
     let size = trial.norm();
     let limited = sliding || (capped && size > mu * normal);
-    let (dt_dp, dt_dv) = if !limited {
-        (d_trial_dp, d_trial_dv)
+    let (tangential, dt_dp, dt_dv) = if !limited {
+        (trial, d_trial_dp, d_trial_dv)
     } else if size > 0.0 {
         let t = trial / size;
         let perp = (Mat3::identity() - t * t.transpose()) * (mu * normal / size);
         (
+            t * (mu * normal),
             mu * t * dn_dp + perp * d_trial_dp,
             mu * t * dn_dv + perp * d_trial_dv,
         )
     } else {
-        (Mat3::zeros(), Mat3::zeros())
+        (Vec3::zeros(), Mat3::zeros(), Mat3::zeros())
     };
-    let force = normal * n
-        + if limited && size > 0.0 {
-            trial * (mu * normal / size)
-        } else if limited {
-            Vec3::zeros()
-        } else {
-            trial
-        };
+    let force = normal * n + tangential;
     let df_dp = n * dn_dp + dt_dp;
     let df_dv = n * dn_dv + dt_dv;
     // Body coordinates: the sample point moves with dx − R[r]×dθ, the contact point's
