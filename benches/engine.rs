@@ -84,7 +84,7 @@ fn implicit(c: &mut Criterion) {
         b.iter(|| jacobian::assemble(mech, black_box(&state), &mut scratch, &mut blocks))
     });
     let mut triplets = Vec::new();
-    jacobian::iteration_matrix(mech, &[&blocks], 2.5e-4, 6.4e-8, &mut triplets);
+    jacobian::iteration_matrix(mech, &blocks, 2.5e-4, 6.4e-8, &mut triplets);
     let n = 6 * mech.n_bodies();
     let mut chol = SparseCholesky::default();
     g.bench_function("factor", |b| {

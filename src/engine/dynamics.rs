@@ -119,19 +119,22 @@ pub fn sync_history(mech: &Mechanism, state: &mut State, ws: &mut Workspace, dt_
     }
 }
 
+/// Finds the contact history of a state that has none yet (a built or edited state)
+/// before its first evaluation.
+pub fn ensure_history(mech: &Mechanism, state: &mut State, ws: &mut Workspace) {
+    if !state.contact.is_synced() {
+        sync_history(mech, state, ws, 0.0);
+    }
+}
+
 /// `f(t, x)` as a pure function on the flat state layout of [`State::to_flat`]:
 /// `(ṗ, q̇, v̇, ω̇)` per body with `q̇ = ½ q ⊗ (0, ω)`.
 /// The contact history is synced on a copy first if the state has none.
 pub fn derivative(mech: &Mechanism, state: &State) -> Vec<f64> {
     let mut ws = Workspace::new(mech);
-    let mut synced;
-    let state = if state.contact.is_synced() {
-        state
-    } else {
-        synced = state.clone();
-        sync_history(mech, &mut synced, &mut ws, 0.0);
-        &synced
-    };
+    let mut synced = state.clone();
+    ensure_history(mech, &mut synced, &mut ws);
+    let state = &synced;
     evaluate(mech, state, &mut ws);
     let mut xdot = Vec::with_capacity(state.bodies.len() * super::state::FLAT_PER_BODY);
     for (i, b) in state.bodies.iter().enumerate() {

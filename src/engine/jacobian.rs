@@ -210,22 +210,9 @@ fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut
     }
 }
 
-/// Every element's blocks at `state` (its contact history frozen), appended to `out`
-/// (cleared first). Several entries may name the same body pair; they add up.
+/// Every element's blocks at `state` (its contact history frozen), into `out` (cleared
+/// first). Several entries may name the same body pair; they add up.
 pub fn assemble(
-    mech: &Mechanism,
-    state: &State,
-    scratch: &mut JacobianScratch,
-    out: &mut Vec<BlockEntry>,
-) {
-    assemble_elements(mech, state, scratch, out);
-    let mut contacts = Vec::new();
-    assemble_contacts(mech, state, scratch, &mut contacts);
-    out.extend(contacts);
-}
-
-/// The force elements' blocks (bushings, loads, tensioners, drives) into `out` (cleared).
-pub fn assemble_elements(
     mech: &Mechanism,
     state: &State,
     scratch: &mut JacobianScratch,
@@ -237,18 +224,6 @@ pub fn assemble_elements(
     elements_blocks(&mech.loads, scratch, out);
     elements_blocks(&mech.tensioners, scratch, out);
     elements_blocks(&mech.drives, scratch, out);
-}
-
-/// The contact elements' blocks (pairs of `state`'s history, ground points) into `out`
-/// (cleared).
-pub fn assemble_contacts(
-    mech: &Mechanism,
-    state: &State,
-    scratch: &mut JacobianScratch,
-    out: &mut Vec<BlockEntry>,
-) {
-    out.clear();
-    scratch.state.clone_from(state);
     if let Some(model) = &mech.contact {
         contact_blocks(model, scratch, out);
     }
@@ -259,7 +234,7 @@ pub fn assemble_contacts(
 /// `i`'s coordinates at rows `6i..6i+6`.
 pub fn iteration_matrix(
     mech: &Mechanism,
-    blocks: &[&[BlockEntry]],
+    blocks: &[BlockEntry],
     c: f64,
     k: f64,
     out: &mut Vec<faer::sparse::Triplet<usize, usize, f64>>,
@@ -276,7 +251,7 @@ pub fn iteration_matrix(
             ));
         }
     }
-    for e in blocks.iter().flat_map(|b| b.iter()) {
+    for e in blocks {
         let s = c * e.damping + k * e.stiffness;
         for b in 0..6 {
             for a in 0..6 {

@@ -105,9 +105,7 @@ pub fn state_matrix(mech: &Mechanism, x0: &State, steps: &DifferenceSteps) -> DM
     // perturbations; ground anchors released (the ground's friction adds damping, no
     // stiffness: `contact::stick`).
     let mut nominal = x0.clone();
-    if !nominal.contact.is_synced() {
-        crate::engine::dynamics::sync_history(mech, &mut nominal, &mut ws, 0.0);
-    }
+    crate::engine::dynamics::ensure_history(mech, &mut nominal, &mut ws);
     nominal.contact.anchoring = crate::engine::contact::stick::Anchoring::Released;
     let x0 = &nominal;
     let mut plus = vec![0.0; n];

@@ -157,7 +157,6 @@ pub struct GeneralizedAlpha {
     fresh_matrix: bool,
     chol: SparseCholesky,
     blocks: Vec<BlockEntry>,
-    contact_blocks: Vec<BlockEntry>,
     triplets: Vec<faer::sparse::Triplet<usize, usize, f64>>,
     jac_scratch: Option<JacobianScratch>,
     trial: State,
@@ -183,7 +182,6 @@ impl GeneralizedAlpha {
             fresh_matrix: false,
             chol: SparseCholesky::default(),
             blocks: Vec::new(),
-            contact_blocks: Vec::new(),
             triplets: Vec::new(),
             jac_scratch: None,
             trial: State::new(0.0, Vec::new()),
@@ -216,12 +214,10 @@ impl GeneralizedAlpha {
         let scratch = self
             .jac_scratch
             .get_or_insert_with(|| JacobianScratch::new(mech));
-        // Kept apart: the contact blocks are the ones that change from step to step.
-        jacobian::assemble_elements(mech, state, scratch, &mut self.blocks);
-        jacobian::assemble_contacts(mech, state, scratch, &mut self.contact_blocks);
+        jacobian::assemble(mech, state, scratch, &mut self.blocks);
         jacobian::iteration_matrix(
             mech,
-            &[&self.blocks, &self.contact_blocks],
+            &self.blocks,
             h * c.gamma * c.c_a(),
             h * h * c.beta * c.c_a(),
             &mut self.triplets,
@@ -449,9 +445,7 @@ impl Integrator for GeneralizedAlpha {
         state: &mut State,
         ws: &mut Workspace,
     ) -> Result<Power, StepError> {
-        if !state.contact.is_synced() {
-            dynamics::sync_history(mech, state, ws, 0.0);
-        }
+        dynamics::ensure_history(mech, state, ws);
         if self.acc.len() != 6 * mech.n_bodies() {
             let mut acc = Vec::new();
             self.power_start = Self::accelerations(mech, state, ws, &mut acc);

@@ -127,9 +127,7 @@ impl Integrator for SemiImplicitEuler {
         ws: &mut Workspace,
     ) -> Result<Power, StepError> {
         let dt = self.dt_s;
-        if !state.contact.is_synced() {
-            dynamics::sync_history(mech, state, ws, 0.0);
-        }
+        dynamics::ensure_history(mech, state, ws);
         dynamics::evaluate(mech, state, ws);
         for (i, b) in state.bodies.iter_mut().enumerate() {
             b.velocity_mps += dt * ws.linear_acc[i];
