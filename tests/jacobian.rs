@@ -7,7 +7,8 @@
 //! velocity blocks leave out only the gyroscopic term).
 
 use std::path::Path;
-use trackdyn::engine::jacobian::{self, JacobianScratch};
+use trackdyn::engine::force::ForceElement;
+use trackdyn::engine::jacobian::{self, Differences, JacobianScratch};
 use trackdyn::engine::{State, Vec3, Workspace, dynamics, evaluate, rotation};
 use trackdyn::scenario::Scenario;
 
@@ -162,6 +163,7 @@ fn ground_point_blocks_match_their_differences() {
                 &mut scratch,
                 &mut |st, w| model.apply_element(st, element, w),
                 true,
+                Differences::ALL,
                 &mut fd,
             );
             let e = &fd[0];
@@ -180,4 +182,60 @@ fn ground_point_blocks_match_their_differences() {
         }
     }
     assert!(checked > 200, "{checked} blocks compared");
+}
+
+/// Each bushing's blocks (damping `GᵀCG` from its rate map, stiffness differenced in the
+/// poses with the first body's translation taken from the second's) against central
+/// differences of its own `apply` in every coordinate, on the wrapped tank with every body
+/// moving (so the damper's rates and the frames' turning matter): within 1e-6 of each
+/// block's largest entry (both sides are exact up to the differences' truncation,
+/// (h/L)² ≈ 1e-10, and rounding of the 5e8 N/m links, ≈ 1e-16·5e8/1e-7 = 5e-1 N/m
+/// against entries of 1e8).
+#[test]
+fn bushing_blocks_match_their_differences() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
+    let p = Scenario::load(&path).unwrap().prepare().unwrap();
+    let mech = &p.mechanism;
+    let mut state = p.initial.clone();
+    for (i, b) in state.bodies.iter_mut().enumerate() {
+        b.velocity_mps = Vec3::new(0.3 * (i % 3) as f64, -0.1, 0.05 * (i % 5) as f64);
+        b.angular_velocity_radps = Vec3::new(0.2, 2.0 * (i % 4) as f64 - 3.0, 0.1);
+    }
+    let mut scratch = trackdyn::engine::force::Wrenches::zeros(mech.n_bodies());
+    let mut checked = 0;
+    for bushing in &mech.bushings {
+        let (mut analytic, mut fd) = (Vec::new(), Vec::new());
+        let mut s = state.clone();
+        jacobian::bushing_blocks(bushing, &mut s, &mut scratch, &mut analytic);
+        jacobian::element_blocks(
+            bushing.bodies(),
+            &mut s,
+            &mut scratch,
+            &mut |st, w| {
+                bushing.apply(st, w);
+            },
+            false,
+            Differences::ALL,
+            &mut fd,
+        );
+        assert_eq!(analytic.len(), fd.len());
+        for (a, b) in analytic.iter().zip(&fd) {
+            for (name, x, y) in [
+                ("K", &a.stiffness, &b.stiffness),
+                ("C", &a.damping, &b.damping),
+            ] {
+                let scale = x.abs().max().max(y.abs().max());
+                let err = (x - y).abs().max();
+                assert!(
+                    err <= 1e-6 * scale,
+                    "{} ({}, {}) {name}: {err:.3e} of {scale:.3e}",
+                    bushing.name,
+                    a.row,
+                    a.col
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 500, "{checked} blocks compared");
 }

@@ -17,7 +17,7 @@
 
 use super::contact::dispatch::{ContactElement, ContactModel};
 use super::contact::ground_blocks::ground_point_blocks;
-use super::force::{ForceElement, Wrenches};
+use super::force::{Bushing, ForceElement, Wrenches};
 use super::{BodyId, BodyState, Mechanism, State, Vec3, rotation};
 use nalgebra::{SMatrix, Vector6};
 
@@ -85,15 +85,34 @@ impl JacobianScratch {
     }
 }
 
+/// Which tangent coordinates an element's blocks are differenced in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Differences {
+    /// Velocities too (else only poses; the damping blocks are left zero for the caller).
+    pub velocities: bool,
+    /// The loads depend on the two bodies' positions only through their difference, so
+    /// the first body's translation columns are minus the second's (not differenced).
+    pub relative_translation: bool,
+}
+
+impl Differences {
+    /// Every coordinate of both bodies.
+    pub const ALL: Self = Self {
+        velocities: true,
+        relative_translation: false,
+    };
+}
+
 /// The blocks of one element (bodies `bodies`, loads by `apply`) at `state`, appended to
-/// `out`. With `skip_unloaded`, an element that exerts nothing at `state` adds nothing
-/// but zero blocks (a contact out of touch).
+/// `out`, differenced in the coordinates `which`. With `skip_unloaded`, an element that
+/// exerts nothing at `state` adds nothing but zero blocks (a contact out of touch).
 pub fn element_blocks(
     bodies: [Option<BodyId>; 2],
     state: &mut State,
     scratch: &mut Wrenches,
     apply: &mut dyn FnMut(&State, &mut Wrenches),
     skip_unloaded: bool,
+    which: Differences,
     out: &mut Vec<BlockEntry>,
 ) {
     let ids: Vec<usize> = bodies.iter().flatten().map(|b| b.0).collect();
@@ -124,11 +143,16 @@ pub fn element_blocks(
             return;
         }
     }
+    let relative = which.relative_translation && ids.len() == 2;
+    let coordinates = if which.velocities { 12 } else { 6 };
     // d[r][s]: ∂Q_r / ∂(pose, velocity)_s, 6 × 12.
     let mut d = vec![[SMatrix::<f64, 6, 12>::zeros(); 2]; ids.len()];
     for (s, &col) in ids.iter().enumerate() {
         let nominal = state.bodies[col];
-        for k in 0..12 {
+        for k in 0..coordinates {
+            if relative && s == 0 && k < 3 {
+                continue;
+            }
             let h = step_of(k);
             let mut q = [[Vector6::zeros(); 2]; 2];
             for (side, sign) in [1.0, -1.0].into_iter().enumerate() {
@@ -145,6 +169,12 @@ pub fn element_blocks(
             }
         }
     }
+    if relative {
+        for r in 0..2 {
+            let second = d[r][1].fixed_columns::<3>(0).into_owned();
+            d[r][0].fixed_columns_mut::<3>(0).copy_from(&(-second));
+        }
+    }
     for (r, &row) in ids.iter().enumerate() {
         for (s, &col) in ids.iter().enumerate() {
             out.push(BlockEntry {
@@ -153,6 +183,59 @@ pub fn element_blocks(
                 stiffness: -d[r][s].fixed_columns::<6>(0).into_owned(),
                 damping: -d[r][s].fixed_columns::<6>(6).into_owned(),
             });
+        }
+    }
+}
+
+/// A bushing's blocks: its damping `GᵀCG` exactly, from the rate map `G` of its
+/// deflections (the loads are `−Gᵀ(K·e + C·ė)` with `ė = G·ν`, so `−∂Q/∂ν = GᵀCG`), and its
+/// stiffness — material and geometric (the tension turning with the frames), and the
+/// damper's dependence on the pose — by central differences of the poses alone, the
+/// first body's translation from the second's.
+pub fn bushing_blocks(
+    bushing: &Bushing,
+    state: &mut State,
+    scratch: &mut Wrenches,
+    out: &mut Vec<BlockEntry>,
+) {
+    let first = out.len();
+    element_blocks(
+        bushing.bodies(),
+        state,
+        scratch,
+        &mut |s, w| {
+            bushing.apply(s, w);
+        },
+        false,
+        Differences {
+            velocities: false,
+            relative_translation: true,
+        },
+        out,
+    );
+    let g = bushing.rate_map(state);
+    let law = &bushing.law;
+    let c = Vector6::new(
+        law.damping_ns_per_m.x,
+        law.damping_ns_per_m.y,
+        law.damping_ns_per_m.z,
+        law.rot_damping_nms_per_rad.x,
+        law.rot_damping_nms_per_rad.y,
+        law.rot_damping_nms_per_rad.z,
+    );
+    let sides: Vec<usize> = bushing
+        .bodies()
+        .iter()
+        .enumerate()
+        .filter_map(|(side, b)| b.map(|_| side))
+        .collect();
+    let mut entry = first;
+    for &r in &sides {
+        let g_r = g.fixed_columns::<6>(6 * r);
+        for &s in &sides {
+            let g_s = g.fixed_columns::<6>(6 * s);
+            out[entry].damping = g_r.transpose() * Block6::from_diagonal(&c) * g_s;
+            entry += 1;
         }
     }
 }
@@ -175,6 +258,7 @@ fn elements_blocks<E: ForceElement>(
                 e.apply(s, w);
             },
             false,
+            Differences::ALL,
             out,
         );
     }
@@ -205,6 +289,7 @@ fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut
             &mut scratch.wrenches,
             &mut |s, w| model.apply_element(s, element, w),
             true,
+            Differences::ALL,
             out,
         );
     }
@@ -220,7 +305,9 @@ pub fn assemble(
 ) {
     out.clear();
     scratch.state.clone_from(state);
-    elements_blocks(&mech.bushings, scratch, out);
+    for b in &mech.bushings {
+        bushing_blocks(b, &mut scratch.state, &mut scratch.wrenches, out);
+    }
     elements_blocks(&mech.loads, scratch, out);
     elements_blocks(&mech.tensioners, scratch, out);
     elements_blocks(&mech.drives, scratch, out);
@@ -240,6 +327,7 @@ pub fn iteration_matrix(
     out: &mut Vec<faer::sparse::Triplet<usize, usize, f64>>,
 ) {
     use faer::sparse::Triplet;
+    let full = std::env::var("TD_LU").is_ok();
     out.clear();
     for (i, b) in mech.bodies.iter().enumerate() {
         for a in 0..3 {
@@ -259,7 +347,7 @@ pub fn iteration_matrix(
                 let v = s[(a, b)];
                 // Each entry gives half to (r, col) and half to (col, r); of the two only
                 // the lower one is stored.
-                if r == col {
+                if r == col || full {
                     out.push(Triplet::new(r, col, v));
                 } else {
                     out.push(Triplet::new(r.max(col), r.min(col), 0.5 * v));

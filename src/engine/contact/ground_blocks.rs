@@ -7,8 +7,8 @@
 //! shapes Newton's iteration, the residual is f itself). With `p = x + R·r` the sample
 //! point, `n` the road normal, depth `δ = −n·(p − p₀)` and approach `a = −n·v`, the normal
 //! force `N = k·δ^e + STEP(δ)·c·a`; the tangential force is the stick spring and damper
-//! `−k_s·P(p − anchor) − c_s·P·v` (`P = I − nnᵀ`), or `μ·N` along them while sliding or
-//! beyond the static limit of a released point.
+//! `−k_s·P(p − anchor) − c_s·P·v` (`P = I − nnᵀ`), capped at `μ·N` along them while
+//! sliding (`μd`) and for a released point (`μs`).
 
 use super::dispatch::{ContactModel, anchor_of};
 use super::law::step;
@@ -88,7 +88,7 @@ pub fn ground_point_blocks(
         law.friction.static_coefficient
     };
     let size = trial.norm();
-    let limited = sliding || (capped && size > mu * normal);
+    let limited = (sliding || capped) && size > mu * normal;
     let (tangential, dt_dp, dt_dv) = if !limited {
         (trial, d_trial_dp, d_trial_dv)
     } else if size > 0.0 {

@@ -40,10 +40,14 @@ pub struct Anchor {
     /// The anchor on the ground [m, world].
     pub point_m: Vec3,
     /// The regime over the next step, decided at the last step boundary: a sticking point
-    /// is the spring and damper to its anchor, a sliding one carries `μd·N` along them.
-    /// Deciding the regime at boundaries keeps the force smooth inside a step (Newton
-    /// needs that: a cap that switches inside the step stalls its convergence); the switch
-    /// lags by at most one step.
+    /// is the spring and damper to its anchor, a sliding one the same force capped at
+    /// `μd·N` (the return mapping of plasticity: elastic trial, then the cap). Deciding
+    /// the regime at boundaries keeps the force smooth inside a step (Newton needs that:
+    /// a cap that switches inside the step stalls its convergence); the switch lags by at
+    /// most one step. The cap (not `μd·N` along the trial force whatever its size) keeps
+    /// the force continuous where the trial force passes through zero within a step —
+    /// measured on smoke_short's ride, Newton otherwise cycled between ±μd·N on lightly
+    /// loaded shoes.
     pub sliding: bool,
 }
 
@@ -97,8 +101,8 @@ impl StickLaw {
     }
 
     /// Tangential force [N] on a point at `foot` anchored at `anchor`, slipping at
-    /// `slip_mps` (tangential), under `normal_n`: the spring and damper while sticking;
-    /// `μd·N` along them while `sliding`. `cap_static` limits a sticking point to `μs·N`
+    /// `slip_mps` (tangential), under `normal_n`: the spring and damper while sticking,
+    /// capped at `μd·N` while `sliding`. `cap_static` limits a sticking point to `μs·N`
     /// (for released anchors, which have no regime).
     #[allow(clippy::too_many_arguments)]
     pub fn force_n(
@@ -116,15 +120,14 @@ impl StickLaw {
         let d = tangential(&(foot - anchor), normal);
         let trial = -self.stiffness_n_per_m * d - self.damping_ns_per_m * slip_mps;
         let size = trial.norm();
-        if sliding {
-            return if size > 0.0 {
-                trial * (friction.dynamic_coefficient * n / size)
-            } else {
-                Vec3::zeros()
-            };
-        }
-        let cap = friction.static_coefficient * n;
-        if cap_static && size > cap {
+        let cap = if sliding {
+            friction.dynamic_coefficient * n
+        } else if cap_static {
+            friction.static_coefficient * n
+        } else {
+            f64::INFINITY
+        };
+        if size > cap {
             trial * (cap / size)
         } else {
             trial
@@ -186,8 +189,9 @@ mod tests {
     }
 
     /// Past μs·N at a boundary the point slides: the anchor is dragged until the spring
-    /// carries μd·N, and the sliding point carries μd·N (tolerance 1e-9 N); it sticks again
-    /// once spring and damper fall below μd·N. Released anchors are held to μs·N.
+    /// carries μd·N, and the sliding point carries μd·N (tolerance 1e-9 N), the spring and
+    /// damper themselves below it; it sticks again once they fall below μd·N at a
+    /// boundary. Released anchors are held to μs·N.
     #[test]
     fn slides_at_the_dynamic_limit_and_drags_the_anchor() {
         let (a, n, normal) = (Vec3::zeros(), Vec3::z(), 1000.0);
@@ -222,6 +226,20 @@ mod tests {
             &still,
         );
         assert!(!back.sliding, "{back:?}");
+        // Still sliding but below the cap (the trial force passing through zero inside a
+        // step): the spring and damper themselves, continuous.
+        let near = dragged.point_m + Vec3::new(1e-4, 0.0, 0.0);
+        let f = LAW.force_n(
+            &FRICTION,
+            normal,
+            &dragged.point_m,
+            &near,
+            &n,
+            &still,
+            true,
+            false,
+        );
+        assert!((f - Vec3::new(-50.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
         let f = LAW.force_n(&FRICTION, normal, &a, &foot, &n, &still, false, true);
         assert!((f - Vec3::new(-800.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
     }

@@ -66,6 +66,9 @@ use serde::{Deserialize, Serialize};
 /// ~1e-5 s).
 const MAX_HALVINGS: u32 = 10;
 
+/// Damped corrections within one attempt (each halves the last correction).
+const MAX_BACKTRACKS: u32 = 4;
+
 pub fn default_dt_s() -> f64 {
     5e-4
 }
@@ -286,6 +289,8 @@ impl GeneralizedAlpha {
         let mut previous: Option<f64> = None;
         let mut refreshed_at_iterate = 0;
         let mut trial_acc = Vec::with_capacity(n);
+        let mut last_correction = Vec::with_capacity(n);
+        let mut backtracks = 0;
         for iteration in 1..=opts.max_iterations {
             self.configure(start, h, &acc_new, &mut aux_new);
             Self::accelerations(mech, &self.trial, ws, &mut trial_acc);
@@ -319,10 +324,26 @@ impl GeneralizedAlpha {
                     error = error.max(dv.abs() / (atol + opts.rel_tol * v.abs()));
                 }
             }
+            self.iterations += 1;
+            // Damping: a correction larger than the last one overshot a kink of f (a
+            // sliding cap, a contact closing or opening): step back half of the last
+            // correction instead (the iteration counts).
+            if let Some(p) = previous
+                && error > p
+                && error > 1.0
+                && backtracks < MAX_BACKTRACKS
+            {
+                backtracks += 1;
+                for (a, d) in acc_new.iter_mut().zip(last_correction.iter_mut()) {
+                    *d *= 0.5;
+                    *a -= *d;
+                }
+                continue;
+            }
+            last_correction.clone_from(&self.residual);
             for (a, d) in acc_new.iter_mut().zip(&self.residual) {
                 *a += d;
             }
-            self.iterations += 1;
             let rate = previous.map(|p| error / p);
             let converged = match rate {
                 _ if error <= 0.1 => true,
