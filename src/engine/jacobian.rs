@@ -170,9 +170,9 @@ pub fn element_blocks(
         }
     }
     if relative {
-        for r in 0..2 {
-            let second = d[r][1].fixed_columns::<3>(0).into_owned();
-            d[r][0].fixed_columns_mut::<3>(0).copy_from(&(-second));
+        for row in d.iter_mut() {
+            let second = row[1].fixed_columns::<3>(0).into_owned();
+            row[0].fixed_columns_mut::<3>(0).copy_from(&(-second));
         }
     }
     for (r, &row) in ids.iter().enumerate() {
