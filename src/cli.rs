@@ -552,9 +552,14 @@ fn analytic(path: &Path, tension_n: Option<f64>, format: Format) -> Result<()> {
 }
 
 fn settle_summary(r: &SettleReport) -> String {
+    let steps = if r.dt_max > r.dt {
+        format!("{} steps of {:.3e} … {:.3e} s", r.steps, r.dt, r.dt_max)
+    } else {
+        format!("{} steps of {:.3e} s", r.steps, r.dt)
+    };
     format!(
-        "settled in {:.2} s ({} steps of {:.3e} s): residual {:.2e} of the weight (on {}), ground force {:.1} N of {:.1} N weight",
-        r.t_settle, r.steps, r.dt, r.residual, r.residual_body, r.ground_force_n, r.total_weight_n
+        "settled in {:.2} s ({steps}): residual {:.2e} of the weight (on {}), ground force {:.1} N of {:.1} N weight",
+        r.t_settle, r.residual, r.residual_body, r.ground_force_n, r.total_weight_n
     )
 }
 

@@ -14,6 +14,7 @@ use super::study::{Prepared, link_tensions, span_report};
 use crate::engine::contact::geometry::circle_segment;
 use crate::engine::contact::stick::Anchoring;
 use crate::engine::force::Power;
+use crate::engine::integrator::IntegratorStats;
 use crate::engine::{BodyId, Mechanism, State, Vec3, Workspace, evaluate};
 use crate::model::build::TrackSide;
 use crate::output::{SpanReport, WheelReport};
@@ -62,8 +63,11 @@ pub struct SettleReport {
     pub spans: Vec<SettledSpan>,
     pub tensioner_force_n: f64,
     pub idlers: Vec<IdlerBalance>,
+    /// Relaxation steps taken: the first at `dt`, growing to `dt_max` once the iteration
+    /// is quiet (implicit schemes).
     pub steps: u64,
     pub dt: f64,
+    pub dt_max: f64,
     /// The residual is within the scenario's `settle.residual_tolerance`.
     pub converged: bool,
     pub residual_tolerance: f64,
@@ -131,6 +135,44 @@ pub fn check_finite(mech: &Mechanism, state: &State) -> Result<(), SimError> {
     }
 }
 
+/// An implicit relaxation doubles its step, up to this many times the scenario's, after
+/// each window of [`WINDOW_STEPS`] steps that needed no halving and at most
+/// [`QUIET_ITERATIONS`] Newton iterations a step: the relaxation's end state is what
+/// matters, not its path, and once the wrap's contact transient has passed, large steps
+/// relax the slow hull and span modes in fewer of them.
+const MAX_GROWTH: f64 = 8.0;
+const WINDOW_STEPS: u64 = 100;
+const QUIET_ITERATIONS: f64 = 2.0;
+
+/// The integrator's counters at the start of a window of steps.
+struct Window {
+    steps: u64,
+    rejected: u64,
+    iterations: f64,
+}
+
+impl Window {
+    fn start(stats: &IntegratorStats) -> Self {
+        Self {
+            steps: stats.steps,
+            rejected: stats.rejected_steps,
+            iterations: stats.newton_iterations_mean * stats.steps as f64,
+        }
+    }
+
+    fn is_over(&self, stats: &IntegratorStats) -> bool {
+        stats.steps >= self.steps + WINDOW_STEPS
+    }
+
+    fn is_quiet(&self, stats: &IntegratorStats) -> bool {
+        let n = stats.steps - self.steps;
+        self.is_over(stats)
+            && stats.rejected_steps == self.rejected
+            && (stats.newton_iterations_mean * stats.steps as f64 - self.iterations)
+                <= QUIET_ITERATIONS * n as f64
+    }
+}
+
 /// Relaxes `p` to static equilibrium; returns the settled state (at rest) and its report.
 pub fn settle(
     name: &str,
@@ -156,16 +198,32 @@ pub fn settle_observed(
     // contact): the lower run settles where the chain puts it, not where it touched down.
     state.contact.anchoring = Anchoring::Released;
     let mut integ = p.integrator();
-    let steps = (section.duration_s / p.dt_s).ceil() as u64;
-    let keep = 1.0 - section.damping_per_s * p.dt_s;
-    for _ in 0..steps {
+    let t_end = state.t_s + section.duration_s;
+    let mut dt = p.dt_s;
+    let (mut steps, mut window) = (0u64, Window::start(&integ.stats()));
+    while state.t_s < t_end - 1e-9 * p.dt_s {
+        // The last step lands on the end, so what follows starts at the same instant
+        // however the step grew.
+        let h = dt.min(t_end - state.t_s);
+        if h != integ.dt_s() {
+            integ.set_dt_s(h);
+        }
         let power = integ.step(mech, &mut state, &mut ws)?;
+        steps += 1;
+        let keep = 1.0 - section.damping_per_s * h;
         for b in state.bodies.iter_mut() {
             b.velocity_mps *= keep;
             b.angular_velocity_radps *= keep;
         }
         check_finite(mech, &state)?;
         observe(&state, &ws, power)?;
+        let stats = integ.stats();
+        if window.is_quiet(&stats) && dt < MAX_GROWTH * p.dt_s && integ.set_dt_s(2.0 * dt) {
+            dt *= 2.0;
+            window = Window::start(&stats);
+        } else if window.is_over(&stats) {
+            window = Window::start(&stats);
+        }
     }
     for b in &mut state.bodies {
         b.velocity_mps = Vec3::zeros();
@@ -218,6 +276,7 @@ pub fn settle_observed(
             .collect(),
         steps,
         dt: p.dt_s,
+        dt_max: dt,
         converged: residual_force_n / total_weight_n <= section.residual_tolerance,
         residual_tolerance: section.residual_tolerance,
         integrator: integ.stats(),

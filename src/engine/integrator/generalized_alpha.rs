@@ -503,4 +503,9 @@ impl Integrator for GeneralizedAlpha {
     fn stats(&self) -> IntegratorStats {
         self.stats.clone()
     }
+
+    fn set_dt_s(&mut self, dt_s: f64) -> bool {
+        self.dt_s = dt_s;
+        true
+    }
 }

@@ -59,6 +59,12 @@ pub trait Integrator {
 
     /// What the integrator did so far.
     fn stats(&self) -> IntegratorStats;
+
+    /// Takes the following steps at `dt_s` if the scheme allows it (an implicit one; the
+    /// explicit step is bound by stability) and says whether it did.
+    fn set_dt_s(&mut self, _dt_s: f64) -> bool {
+        false
+    }
 }
 
 /// The step choice of a scenario.
