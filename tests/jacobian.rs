@@ -184,13 +184,14 @@ fn ground_point_blocks_match_their_differences() {
     assert!(checked > 200, "{checked} blocks compared");
 }
 
-/// Each bushing's blocks (damping `GᵀCG` from its rate map, stiffness differenced in the
-/// poses with the first body's translation taken from the second's) against central
-/// differences of its own `apply` in every coordinate, on the wrapped tank with every body
-/// moving (so the damper's rates and the frames' turning matter): within 1e-6 of each
-/// block's largest entry (both sides are exact up to the differences' truncation,
-/// (h/L)² ≈ 1e-10, and rounding of the 5e8 N/m links, ≈ 1e-16·5e8/1e-7 = 5e-1 N/m
-/// against entries of 1e8).
+/// Each bushing's analytic blocks (`force::bushing_blocks`: damping `GᵀCG` from its rate
+/// map; material, damper and geometric stiffness) against central differences of its own
+/// `apply` in every coordinate, on the wrapped tank with every body moving (so the
+/// dampers' rates and the frames' turning matter), as modelled and with a strong
+/// rotational damper: within 1e-6 of the largest entry of each 3×3 part (translation,
+/// rotation; parts below 1e-8 of the block's largest entry count as that). Both sides are
+/// exact up to the differences' truncation, (h/L)² ≈ 1e-10, and their rounding,
+/// ≈ 1e-16·|Q|/h.
 #[test]
 fn bushing_blocks_match_their_differences() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
@@ -203,10 +204,18 @@ fn bushing_blocks_match_their_differences() {
     }
     let mut scratch = trackdyn::engine::force::Wrenches::zeros(mech.n_bodies());
     let mut checked = 0;
-    for bushing in &mech.bushings {
+    // Each bushing as modelled, and with a strong rotational damper (the tank's links damp
+    // their pin rotation by only 0.01 N·m·s/rad, too little for ∂J/∂δ·ω to show).
+    let damped = mech.bushings.iter().map(|b| {
+        let mut b = b.clone();
+        b.law.rot_damping_nms_per_rad = Vec3::new(500.0, 800.0, 300.0);
+        b
+    });
+    for bushing in mech.bushings.iter().cloned().chain(damped) {
+        let bushing = &bushing;
         let (mut analytic, mut fd) = (Vec::new(), Vec::new());
         let mut s = state.clone();
-        jacobian::bushing_blocks(bushing, &mut s, &mut scratch, &mut analytic);
+        jacobian::bushing_blocks(bushing, &s, &mut analytic);
         jacobian::element_blocks(
             bushing.bodies(),
             &mut s,
@@ -224,15 +233,20 @@ fn bushing_blocks_match_their_differences() {
                 ("K", &a.stiffness, &b.stiffness),
                 ("C", &a.damping, &b.damping),
             ] {
-                let scale = x.abs().max().max(y.abs().max());
-                let err = (x - y).abs().max();
-                assert!(
-                    err <= 1e-6 * scale,
-                    "{} ({}, {}) {name}: {err:.3e} of {scale:.3e}",
-                    bushing.name,
-                    a.row,
-                    a.col
-                );
+                let whole = x.abs().max().max(y.abs().max());
+                // Per 3×3 part (translation, rotation), so that small rotational terms count.
+                for (r, c) in [(0, 0), (0, 3), (3, 0), (3, 3)] {
+                    let (xs, ys) = (x.fixed_view::<3, 3>(r, c), y.fixed_view::<3, 3>(r, c));
+                    let scale = xs.abs().max().max(ys.abs().max()).max(1e-8 * whole);
+                    let err = (xs - ys).abs().max();
+                    assert!(
+                        err <= 1e-6 * scale,
+                        "{} ({}, {}) {name}[{r}, {c}]: {err:.3e} of {scale:.3e}",
+                        bushing.name,
+                        a.row,
+                        a.col
+                    );
+                }
                 checked += 1;
             }
         }

@@ -187,55 +187,24 @@ pub fn element_blocks(
     }
 }
 
-/// A bushing's blocks: its damping `GᵀCG` exactly, from the rate map `G` of its
-/// deflections (the loads are `−Gᵀ(K·e + C·ė)` with `ė = G·ν`, so `−∂Q/∂ν = GᵀCG`), and its
-/// stiffness — material and geometric (the tension turning with the frames), and the
-/// damper's dependence on the pose — by central differences of the poses alone, the
-/// first body's translation from the second's.
-pub fn bushing_blocks(
-    bushing: &Bushing,
-    state: &mut State,
-    scratch: &mut Wrenches,
-    out: &mut Vec<BlockEntry>,
-) {
-    let first = out.len();
-    element_blocks(
-        bushing.bodies(),
-        state,
-        scratch,
-        &mut |s, w| {
-            bushing.apply(s, w);
-        },
-        false,
-        Differences {
-            velocities: false,
-            relative_translation: true,
-        },
-        out,
-    );
-    let g = bushing.rate_map(state);
-    let law = &bushing.law;
-    let c = Vector6::new(
-        law.damping_ns_per_m.x,
-        law.damping_ns_per_m.y,
-        law.damping_ns_per_m.z,
-        law.rot_damping_nms_per_rad.x,
-        law.rot_damping_nms_per_rad.y,
-        law.rot_damping_nms_per_rad.z,
-    );
-    let sides: Vec<usize> = bushing
+/// A bushing's blocks (analytic, `force::bushing_blocks`), appended in the order of
+/// [`element_blocks`].
+pub fn bushing_blocks(bushing: &Bushing, state: &State, out: &mut Vec<BlockEntry>) {
+    let (k, c) = super::force::bushing_blocks::bushing_blocks(bushing, state);
+    let sides: Vec<(usize, usize)> = bushing
         .bodies()
         .iter()
         .enumerate()
-        .filter_map(|(side, b)| b.map(|_| side))
+        .filter_map(|(side, b)| b.map(|id| (side, id.0)))
         .collect();
-    let mut entry = first;
-    for &r in &sides {
-        let g_r = g.fixed_columns::<6>(6 * r);
-        for &s in &sides {
-            let g_s = g.fixed_columns::<6>(6 * s);
-            out[entry].damping = g_r.transpose() * Block6::from_diagonal(&c) * g_s;
-            entry += 1;
+    for &(r, row) in &sides {
+        for &(s, col) in &sides {
+            out.push(BlockEntry {
+                row,
+                col,
+                stiffness: k.fixed_view::<6, 6>(6 * r, 6 * s).into_owned(),
+                damping: c.fixed_view::<6, 6>(6 * r, 6 * s).into_owned(),
+            });
         }
     }
 }
@@ -306,7 +275,7 @@ pub fn assemble(
     out.clear();
     scratch.state.clone_from(state);
     for b in &mech.bushings {
-        bushing_blocks(b, &mut scratch.state, &mut scratch.wrenches, out);
+        bushing_blocks(b, state, out);
     }
     elements_blocks(&mech.loads, scratch, out);
     elements_blocks(&mech.tensioners, scratch, out);

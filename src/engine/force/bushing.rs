@@ -50,13 +50,13 @@ pub struct Bushing {
 }
 
 /// World kinematics of a marker.
-struct FrameMotion {
-    origin: Vec3,
-    rotation: Quat,
+pub(super) struct FrameMotion {
+    pub origin: Vec3,
+    pub rotation: Quat,
     /// From the body's centre of mass to the marker origin, world axes.
-    arm: Vec3,
-    velocity: Vec3,
-    omega_world: Vec3,
+    pub arm: Vec3,
+    pub velocity: Vec3,
+    pub omega_world: Vec3,
 }
 
 fn frame_motion(marker: &Marker, state: &State) -> FrameMotion {
@@ -148,7 +148,7 @@ impl Bushing {
         self.evaluate(state).0
     }
 
-    fn evaluate(&self, state: &State) -> (BushingResponse, [FrameMotion; 2], Mat3) {
+    pub(super) fn evaluate(&self, state: &State) -> (BushingResponse, [FrameMotion; 2], Mat3) {
         let law = &self.law;
         let f1 = frame_motion(&self.frame1, state);
         let f2 = frame_motion(&self.frame2, state);
@@ -174,56 +174,6 @@ impl Bushing {
             torque_nm: torque,
         };
         (response, [f1, f2], rel.jacobian)
-    }
-}
-
-/// `∂(d, c)/∂(δp₁, δθ₁, δp₂, δθ₂)`: how the deflection `d` and rotation coordinates `c`
-/// follow each body's pose tangent (world translation, body rotation) — and, the same map,
-/// how their rates follow the bodies' velocities (`ė = G·ν`). Columns of a ground frame
-/// are zero.
-pub type RateMap = nalgebra::SMatrix<f64, 6, 12>;
-
-impl Bushing {
-    /// The rate map `G` at `state` (derived in the module doc of `engine::jacobian`'s
-    /// bushing blocks): `δd = −F₁ᵀδx₁ + [d]×M₁ᵀδθ₁ + F₁ᵀδx₂` with `δxᵢ = δpᵢ − Rᵢ[oᵢ]×δθᵢ`,
-    /// and `δc = J·(M₂ᵀδθ₂ − Qᵀ M₁ᵀδθ₁)`, `Q = F₁ᵀF₂` the relative rotation.
-    pub fn rate_map(&self, state: &State) -> RateMap {
-        use crate::engine::rotation::skew;
-        let (r, [f1, f2], jac) = self.evaluate(state);
-        let f1_t = f1.rotation.inverse().to_rotation_matrix().into_inner();
-        let q_t = (f2.rotation.inverse() * f1.rotation)
-            .to_rotation_matrix()
-            .into_inner();
-        let mut g = RateMap::zeros();
-        for (side, marker, motion) in [(0, &self.frame1, &f1), (1, &self.frame2, &f2)] {
-            if marker.body.is_none() {
-                continue;
-            }
-            let m_t = marker
-                .pose
-                .rotation
-                .inverse()
-                .to_rotation_matrix()
-                .into_inner();
-            let sign = if side == 0 { -1.0 } else { 1.0 };
-            // −Rᵢ[oᵢ]× = −[aᵢ]×Rᵢ, with aᵢ the world arm.
-            let body_rot = (motion.rotation * marker.pose.rotation.inverse())
-                .to_rotation_matrix()
-                .into_inner();
-            let dx_dtheta = -skew(&motion.arm) * body_rot;
-            let c = 6 * side;
-            g.fixed_view_mut::<3, 3>(0, c).copy_from(&(sign * f1_t));
-            let mut d_theta = sign * f1_t * dx_dtheta;
-            if side == 0 {
-                d_theta += skew(&r.deflection_m) * m_t;
-                g.fixed_view_mut::<3, 3>(3, c + 3)
-                    .copy_from(&(-jac * q_t * m_t));
-            } else {
-                g.fixed_view_mut::<3, 3>(3, c + 3).copy_from(&(jac * m_t));
-            }
-            g.fixed_view_mut::<3, 3>(0, c + 3).copy_from(&d_theta);
-        }
-        g
     }
 }
 

@@ -3,6 +3,7 @@
 //! logs can ask for a kind's share by name.
 
 pub mod bushing;
+pub mod bushing_blocks;
 pub mod constant_load;
 pub mod drive;
 pub mod gravity;
