@@ -53,7 +53,6 @@ pub fn write(
 ) -> Result<(), LogError> {
     let mut log = McapLog::create(path)?;
     log.write_typed("/scene", 0.0, &scene::scene(mech, 0.0))?;
-    let schema = modal_schema();
     let mut t = 0.0;
     let dt = 1.0 / FRAMES_PER_CYCLE as f64;
     for m in modes {
@@ -86,7 +85,7 @@ pub fn write(
             let shown = json!({"t": t, "index": m.index, "freq_hz": m.freq_hz, "damping_ratio": m.damping_ratio, "class": m.class,
                                "span": m.span, "harmonic": m.harmonic, "scale": scale, "amplitude_m": AMPLITUDE_M,
                                "slow_motion": m.freq_hz});
-            log.write_json("/modal", "trackdyn.ModeShown", &schema, t, &shown)?;
+            log.write_json("/modal", "trackdyn.ModeShown", modal_schema, t, &shown)?;
             t += dt;
         }
     }

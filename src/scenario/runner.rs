@@ -185,7 +185,7 @@ impl Logger<'_> {
         self.log.write_json(
             "/run",
             "trackdyn.Run",
-            &signals::run_schema(),
+            signals::run_schema,
             t,
             &signals::run(
                 t,
@@ -204,7 +204,7 @@ impl Logger<'_> {
         self.log.write_json(
             "/vehicle/hull",
             "trackdyn.Hull",
-            &signals::hull_schema(),
+            signals::hull_schema,
             t,
             &signals::hull(t, hull, &acceleration),
         )?;
@@ -236,7 +236,7 @@ impl Logger<'_> {
         self.log.write_json(
             "/drive",
             "trackdyn.Drive",
-            &signals::drive_schema(),
+            signals::drive_schema,
             t,
             &signals::drive(t, target, speed, &sprockets),
         )?;
@@ -256,7 +256,7 @@ impl Logger<'_> {
         self.log.write_json(
             "/track/spans",
             "trackdyn.TrackSpans",
-            &signals::spans_schema(),
+            signals::spans_schema,
             t,
             &signals::spans(t, &sides),
         )?;
@@ -268,7 +268,7 @@ impl Logger<'_> {
         self.log.write_json(
             "/wheels",
             "trackdyn.Wheels",
-            &signals::wheels_schema(),
+            signals::wheels_schema,
             t,
             &signals::wheels(t, &wheels),
         )
