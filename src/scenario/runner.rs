@@ -104,6 +104,9 @@ struct Logger<'a> {
     signal_period_s: f64,
     next_signal_s: f64,
     steps: u64,
+    /// Time of the last observed step's end [s]: the step's length for the ledger (the
+    /// settle's relaxation grows its step) and the simulated time reached.
+    t_s: f64,
     samples: u64,
     /// Time of the last sample written [s].
     last_sample_s: f64,
@@ -137,7 +140,8 @@ impl Logger<'_> {
         ride: Option<&Ride>,
     ) -> Result<(), SimError> {
         self.steps += 1;
-        self.ledger.record(power, self.p.dt_s);
+        self.ledger.record(power, state.t_s - self.t_s);
+        self.t_s = state.t_s;
         if self.stop.load(Ordering::Relaxed) {
             return Err(SimError::Interrupted { t_s: state.t_s });
         }
@@ -345,6 +349,7 @@ pub fn run(
         signal_period_s: 1.0 / output.signal_rate_hz.unwrap_or(output.rate_hz),
         next_signal_s: 0.0,
         steps: 0,
+        t_s: p.initial.t_s,
         samples: 0,
         last_sample_s: f64::NEG_INFINITY,
         writer: Duration::ZERO,
@@ -459,7 +464,7 @@ pub fn run(
     let wall = started.elapsed().as_secs_f64();
     timings.simulate_s = wall - timings.settle_s;
     timings.writer_s = logger.writer.as_secs_f64();
-    let t_reached = (logger.steps as f64) * p.dt_s;
+    let t_reached = logger.t_s;
     let (status, message) = match outcome {
         Ok(Ok(())) => (
             Status::Completed,

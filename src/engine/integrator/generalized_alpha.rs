@@ -39,20 +39,28 @@
 //! correction itself is within the tolerance.
 
 //!
+//! **Damping.** An iterate whose correction is larger than the last one has overshot a
+//! kink of `f` (a sliding point's cap, a contact closing or opening): half the last
+//! correction is taken back instead, up to [`MAX_BACKTRACKS`] times an attempt (on
+//! `smoke_short`'s ride the steps retaken in halves fell from 1212 to 736 of 8000).
+//!
 //! **Where it stands** (measured on this 2-core machine, half tank): settling to static
-//! equilibrium it takes 1–3 iterations a step and reaches the explicit scheme's state
-//! (span tensions within 0.01 %, modes within 0.005 %) in 2.3–3.1 s instead of 8.5 s; a
-//! step of the parked, settled tank costs 77 µs (one iteration, no refresh), the element
-//! blocks 1.06 ms, the factorization 0.22 ms and a solve 13 µs (`benches/engine.rs`). On
-//! a ride it is not yet faster than the explicit reference: the lower run's ground points
-//! touch down, lift off and switch between sticking and sliding every few steps, which
-//! changes their blocks by up to 230× a shoe's pitch inertia within one step, and the
-//! sliding friction (`μ·N`) makes the matrix strongly unsymmetric; with the symmetrized
-//! matrix from the step's start Newton needs ~10 iterations a step (with a fresh
-//! unsymmetric matrix at every iterate, 3–4, converging quadratically). What would close
-//! it: analytic contact blocks refreshed at every iterate (cheap, per body), the
-//! unsymmetric part kept (an LU or a preconditioned Krylov solve on the Cholesky
-//! factor), the bushing blocks kept across steps.
+//! equilibrium it takes 1–3 iterations a step and, with the settle's step growth
+//! (`scenario::settle`), reaches the explicit scheme's state in 1.1–1.2 s instead of
+//! 8.5 s; a step of the parked, settled tank costs 77 µs (one iteration, no refresh), the
+//! Jacobian blocks 0.43 ms (bushings analytic, the shoe–wheel pairs still differenced),
+//! the factorization 0.25 ms and a solve 13 µs (`benches/engine.rs`). On a ride it is
+//! not yet faster than the explicit reference (`smoke_short`: 16.9 s against 15.2 s; 6.9
+//! iterations and 1.7 refreshes a step). Measured causes: an LU of the exact,
+//! unsymmetric matrix refreshed at every iterate needs as many iterations as the
+//! symmetrized Cholesky (8.3 against 8.0), so the symmetrization is not it; Newton
+//! stalls on the ground points of lightly loaded shoes, whose friction flips between
+//! `±μ·N` across a stick band a few mm/s wide (`μN/c_s`) while the shoe's pitch (the
+//! 4.2 kHz link mode) moves 0.5 rad/s between iterates. A secant (Kačanov) tangent for
+//! the capped points converges, but linearly: 23–26 iterations a step. What would close
+//! it: a per-point active set (semi-smooth Newton on the stick/slide complementarity), or
+//! a tangential damper at the contact small enough that the band is wide against the
+//! shoes' motion within a step.
 
 use super::sparse::{FactorError, SparseCholesky};
 use super::{Integrator, IntegratorStats, StepError};
