@@ -8,7 +8,7 @@
 
 use std::path::Path;
 use trackdyn::engine::force::ForceElement;
-use trackdyn::engine::jacobian::{self, Differences, JacobianScratch};
+use trackdyn::engine::jacobian::{self, JacobianScratch};
 use trackdyn::engine::{State, Vec3, Workspace, dynamics, evaluate, rotation};
 use trackdyn::scenario::Scenario;
 
@@ -163,7 +163,6 @@ fn ground_point_blocks_match_their_differences() {
                 &mut scratch,
                 &mut |st, w| model.apply_element(st, element, w),
                 true,
-                Differences::ALL,
                 &mut fd,
             );
             let e = &fd[0];
@@ -224,7 +223,6 @@ fn bushing_blocks_match_their_differences() {
                 bushing.apply(st, w);
             },
             false,
-            Differences::ALL,
             &mut fd,
         );
         assert_eq!(analytic.len(), fd.len());

@@ -8,11 +8,13 @@
 //! world force and the body-frame torque about the centre of mass — so the body's mass
 //! matrix is the constant diagonal `diag(m, m, m, Ix, Iy, Iz)`.
 //!
-//! The blocks are central differences of each element's own `apply` with every other body
-//! fixed and the contact history frozen (an element touches at most two bodies, so that
-//! costs 48 evaluations of one element, not of `f`); the ground points with stiction have
-//! analytic blocks (`contact::ground_blocks`, checked against those differences). They shape the Newton iteration
-//! only: the residual is always `f` itself. The gyroscopic term `ω × Iω` is left out of
+//! The bushings (every link and joint) and the ground points with stiction have analytic
+//! blocks (`force::bushing_blocks`, `contact::ground_blocks`); the rest — the shoe–wheel
+//! pairs, tensioner, loads and drives — are central differences of each element's own
+//! `apply` with every other body fixed and the contact history frozen (an element touches
+//! at most two bodies, so that costs 48 evaluations of one element, not of `f`), which
+//! is also what `tests/jacobian.rs` checks the analytic ones against. They shape the
+//! Newton iteration only: the residual is always `f` itself. The gyroscopic term `ω × Iω` is left out of
 //! the blocks (for the spinning wheels it is < 1 % of `M/(γ'h)` at 5e-4 s).
 
 use super::contact::dispatch::{ContactElement, ContactModel};
@@ -85,34 +87,15 @@ impl JacobianScratch {
     }
 }
 
-/// Which tangent coordinates an element's blocks are differenced in.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Differences {
-    /// Velocities too (else only poses; the damping blocks are left zero for the caller).
-    pub velocities: bool,
-    /// The loads depend on the two bodies' positions only through their difference, so
-    /// the first body's translation columns are minus the second's (not differenced).
-    pub relative_translation: bool,
-}
-
-impl Differences {
-    /// Every coordinate of both bodies.
-    pub const ALL: Self = Self {
-        velocities: true,
-        relative_translation: false,
-    };
-}
-
 /// The blocks of one element (bodies `bodies`, loads by `apply`) at `state`, appended to
-/// `out`, differenced in the coordinates `which`. With `skip_unloaded`, an element that
-/// exerts nothing at `state` adds nothing but zero blocks (a contact out of touch).
+/// `out`. With `skip_unloaded`, an element that exerts nothing at `state` adds nothing
+/// but zero blocks (a contact out of touch).
 pub fn element_blocks(
     bodies: [Option<BodyId>; 2],
     state: &mut State,
     scratch: &mut Wrenches,
     apply: &mut dyn FnMut(&State, &mut Wrenches),
     skip_unloaded: bool,
-    which: Differences,
     out: &mut Vec<BlockEntry>,
 ) {
     let ids: Vec<usize> = bodies.iter().flatten().map(|b| b.0).collect();
@@ -143,16 +126,11 @@ pub fn element_blocks(
             return;
         }
     }
-    let relative = which.relative_translation && ids.len() == 2;
-    let coordinates = if which.velocities { 12 } else { 6 };
     // d[r][s]: ∂Q_r / ∂(pose, velocity)_s, 6 × 12.
     let mut d = vec![[SMatrix::<f64, 6, 12>::zeros(); 2]; ids.len()];
     for (s, &col) in ids.iter().enumerate() {
         let nominal = state.bodies[col];
-        for k in 0..coordinates {
-            if relative && s == 0 && k < 3 {
-                continue;
-            }
+        for k in 0..12 {
             let h = step_of(k);
             let mut q = [[Vector6::zeros(); 2]; 2];
             for (side, sign) in [1.0, -1.0].into_iter().enumerate() {
@@ -167,12 +145,6 @@ pub fn element_blocks(
             for r in 0..ids.len() {
                 d[r][s].set_column(k, &((q[0][r] - q[1][r]) / (2.0 * h)));
             }
-        }
-    }
-    if relative {
-        for row in d.iter_mut() {
-            let second = row[1].fixed_columns::<3>(0).into_owned();
-            row[0].fixed_columns_mut::<3>(0).copy_from(&(-second));
         }
     }
     for (r, &row) in ids.iter().enumerate() {
@@ -227,7 +199,6 @@ fn elements_blocks<E: ForceElement>(
                 e.apply(s, w);
             },
             false,
-            Differences::ALL,
             out,
         );
     }
@@ -258,7 +229,6 @@ fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut
             &mut scratch.wrenches,
             &mut |s, w| model.apply_element(s, element, w),
             true,
-            Differences::ALL,
             out,
         );
     }
@@ -296,7 +266,6 @@ pub fn iteration_matrix(
     out: &mut Vec<faer::sparse::Triplet<usize, usize, f64>>,
 ) {
     use faer::sparse::Triplet;
-    let full = std::env::var("TD_LU").is_ok();
     out.clear();
     for (i, b) in mech.bodies.iter().enumerate() {
         for a in 0..3 {
@@ -316,7 +285,7 @@ pub fn iteration_matrix(
                 let v = s[(a, b)];
                 // Each entry gives half to (r, col) and half to (col, r); of the two only
                 // the lower one is stored.
-                if r == col || full {
+                if r == col {
                     out.push(Triplet::new(r, col, v));
                 } else {
                     out.push(Triplet::new(r.max(col), r.min(col), 0.5 * v));
