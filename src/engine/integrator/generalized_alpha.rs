@@ -46,7 +46,7 @@
 //!
 //! **Where it stands** (measured on this 2-core machine, half tank): settling to static
 //! equilibrium it takes 1–3 iterations a step and, with the settle's step growth
-//! (`scenario::settle`), reaches the explicit scheme's state in 1.1–1.2 s instead of
+//! (`scenario::settle`), reaches the explicit scheme's state in 1.0–1.1 s instead of
 //! 8.5 s; a step of the parked, settled tank costs 77 µs (one iteration, no refresh), the
 //! Jacobian blocks 0.43 ms (bushings analytic, the shoe–wheel pairs still differenced),
 //! the factorization 0.25 ms and a solve 13 µs (`benches/engine.rs`). On a ride it is
