@@ -163,14 +163,15 @@ pub fn element_blocks(
 /// [`element_blocks`].
 pub fn bushing_blocks(bushing: &Bushing, state: &State, out: &mut Vec<BlockEntry>) {
     let (k, c) = super::force::bushing_blocks::bushing_blocks(bushing, state);
-    let sides: Vec<(usize, usize)> = bushing
-        .bodies()
-        .iter()
-        .enumerate()
-        .filter_map(|(side, b)| b.map(|id| (side, id.0)))
-        .collect();
-    for &(r, row) in &sides {
-        for &(s, col) in &sides {
+    let bodies = bushing.bodies();
+    let sides = || {
+        bodies
+            .iter()
+            .enumerate()
+            .filter_map(|(side, b)| b.map(|id| (side, id.0)))
+    };
+    for (r, row) in sides() {
+        for (s, col) in sides() {
             out.push(BlockEntry {
                 row,
                 col,

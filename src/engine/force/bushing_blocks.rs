@@ -25,15 +25,10 @@
 //! [`relative_rotation`] alone (a few dozen flops). `tests/jacobian.rs` checks the blocks
 //! against central differences of the bushing's own loads.
 
-use super::ForceElement;
 use super::bushing::{Bushing, relative_rotation};
 use crate::engine::rotation::{self, skew};
 use crate::engine::{Mat3, Quat, State, Vec3};
-use nalgebra::{SMatrix, Vector6};
-
-/// `∂(d, c)/∂(δp₁, δθ₁, δp₂, δθ₂)`, 6 × 12 (see the module doc). Columns of a ground
-/// frame are zero.
-pub type RateMap = SMatrix<f64, 6, 12>;
+use nalgebra::SMatrix;
 
 /// Both bodies' 12 × 12 stiffness or damping, columns and rows ordered `(p₁, θ₁, p₂, θ₂)`.
 pub type Block12 = SMatrix<f64, 12, 12>;
@@ -70,9 +65,9 @@ pub fn bushing_blocks(bushing: &Bushing, state: &State) -> (Block12, Block12) {
     );
     let (r1, r2) = (fr1 * m1.transpose(), fr2 * m2.transpose());
     let q_rel = fr1.transpose() * fr2;
-    let present = bushing.bodies().map(|b| b.is_some());
 
-    // δ of the relative rotation (frame 2) per body rotation.
+    // The rate map G = (G_d; G_c) (module doc), and δ of the relative rotation (frame 2)
+    // per body rotation. A ground frame's columns are never read.
     let mut delta = Map3x12::zeros();
     delta
         .fixed_view_mut::<3, 3>(0, 3)
@@ -89,14 +84,6 @@ pub fn bushing_blocks(bushing: &Bushing, state: &State) -> (Block12, Block12) {
     gd.fixed_view_mut::<3, 3>(0, 9)
         .copy_from(&(-fr1.transpose() * skew(&f2.arm) * r2));
     let gc = jac * delta;
-    let mut g = RateMap::zeros();
-    g.fixed_rows_mut::<3>(0).copy_from(&gd);
-    g.fixed_rows_mut::<3>(3).copy_from(&gc);
-    for (side, &here) in present.iter().enumerate() {
-        if !here {
-            g.fixed_columns_mut::<6>(6 * side).fill(0.0);
-        }
-    }
 
     // The stresses: σ_d = K_d·d + C_d·ḋ, σ_c = K_r·(c − c₀) + C_r·ċ.
     let sigma_d = -r.force_n;
@@ -137,15 +124,14 @@ pub fn bushing_blocks(bushing: &Bushing, state: &State) -> (Block12, Block12) {
         .copy_from(&(-skew(&(fr2.transpose() * om1)) * m2.transpose()));
     let c_rate = h_rate * delta + jac * d_omega_rel;
 
+    // Gᵀ·∂σ/∂ξ: material stiffness and the dampers' dependence on the pose.
     let diag = |v: &Vec3| Mat3::from_diagonal(v);
-    let mut d_sigma = SMatrix::<f64, 6, 12>::zeros();
-    d_sigma
-        .fixed_rows_mut::<3>(0)
-        .copy_from(&(diag(&law.stiffness_n_per_m) * gd + diag(&law.damping_ns_per_m) * d_rate));
-    d_sigma.fixed_rows_mut::<3>(3).copy_from(
-        &(diag(&law.rot_stiffness_nm_per_rad) * gc + diag(&law.rot_damping_nms_per_rad) * c_rate),
+    let (damping_d, damping_c) = (
+        diag(&law.damping_ns_per_m),
+        diag(&law.rot_damping_nms_per_rad),
     );
-    let mut k = g.transpose() * d_sigma;
+    let mut k = gd.transpose() * (diag(&law.stiffness_n_per_m) * gd + damping_d * d_rate)
+        + gc.transpose() * (diag(&law.rot_stiffness_nm_per_rad) * gc + damping_c * c_rate);
 
     // Geometric stiffness: ∂(Gᵀσ)/∂ξ with σ held.
     let force_w = fr1 * sigma_d;
@@ -170,14 +156,6 @@ pub fn bushing_blocks(bushing: &Bushing, state: &State) -> (Block12, Block12) {
     }
     add(&mut k, 3, 0, &rot1);
 
-    let c_sigma = Vector6::new(
-        law.damping_ns_per_m.x,
-        law.damping_ns_per_m.y,
-        law.damping_ns_per_m.z,
-        law.rot_damping_nms_per_rad.x,
-        law.rot_damping_nms_per_rad.y,
-        law.rot_damping_nms_per_rad.z,
-    );
-    let c = g.transpose() * SMatrix::<f64, 6, 6>::from_diagonal(&c_sigma) * g;
+    let c = gd.transpose() * damping_d * gd + gc.transpose() * damping_c * gc;
     (k, c)
 }
