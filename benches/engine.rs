@@ -83,12 +83,13 @@ fn implicit(c: &mut Criterion) {
     g.bench_function("jacobian_blocks", |b| {
         b.iter(|| jacobian::assemble(mech, black_box(&state), &mut scratch, &mut blocks))
     });
-    let mut triplets = Vec::new();
-    jacobian::iteration_matrix(mech, &blocks, 2.5e-4, 6.4e-8, &mut triplets);
     let n = 6 * mech.n_bodies();
     let mut chol = SparseCholesky::default();
     g.bench_function("factor", |b| {
-        b.iter(|| chol.factor(n, black_box(&triplets)).unwrap())
+        b.iter(|| {
+            chol.factor(&mech.bodies, black_box(&blocks), 2.5e-4, 6.4e-8)
+                .unwrap()
+        })
     });
     let mut rhs = vec![1.0; n];
     g.bench_function("solve", |b| {

@@ -168,7 +168,6 @@ pub struct GeneralizedAlpha {
     fresh_matrix: bool,
     chol: SparseCholesky,
     blocks: Vec<BlockEntry>,
-    triplets: Vec<faer::sparse::Triplet<usize, usize, f64>>,
     jac_scratch: Option<JacobianScratch>,
     trial: State,
     residual: Flat,
@@ -193,7 +192,6 @@ impl GeneralizedAlpha {
             fresh_matrix: false,
             chol: SparseCholesky::default(),
             blocks: Vec::new(),
-            triplets: Vec::new(),
             jac_scratch: None,
             trial: State::new(0.0, Vec::new()),
             residual: Vec::new(),
@@ -226,15 +224,13 @@ impl GeneralizedAlpha {
             .jac_scratch
             .get_or_insert_with(|| JacobianScratch::new(mech));
         jacobian::assemble(mech, state, scratch, &mut self.blocks);
-        jacobian::iteration_matrix(
-            mech,
+        self.factored_for = None;
+        self.chol.factor(
+            &mech.bodies,
             &self.blocks,
             h * c.gamma * c.c_a(),
             h * h * c.beta * c.c_a(),
-            &mut self.triplets,
-        );
-        self.factored_for = None;
-        self.chol.factor(6 * mech.n_bodies(), &self.triplets)?;
+        )?;
         self.stats.jacobian_refreshes += 1;
         self.stats.symbolic_analyses = self.chol.symbolic_analyses;
         self.factored_for = Some(h);

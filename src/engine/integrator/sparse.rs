@@ -1,20 +1,32 @@
-//! The sparse symmetric solve of the Newton iteration: faer's Cholesky `LLᵀ` of the
-//! symmetrized iteration matrix, whose symbolic analysis (fill-reducing order,
-//! elimination tree) is kept while the block pattern holds — the chain's cyclic
-//! block-tridiagonal band, the wheels coupled to the shoes they touch, the hull arrow —
-//! and redone when contacts change it. Sequential (faer without rayon), so deterministic.
+//! The sparse symmetric solve of the Newton iteration: the symmetrized iteration matrix
+//! `S = M + c·C + k·K`, gathered from the element blocks into a fixed compressed-column
+//! pattern, and faer's Cholesky `LLᵀ` of it.
+//!
+//! The pattern — the chain's cyclic block-tridiagonal band, the wheels coupled to the
+//! shoes they touch, the hull arrow — is built, with its fill-reducing order and
+//! elimination tree, once per set of block positions (same elements, same contact pairs)
+//! and redone only when contacts change it. In between a refresh only sums blocks into
+//! their slots and factors into buffers it already holds: no triplets, no sorting, no
+//! allocation. Sequential (faer without rayon), so deterministic.
 //!
 //! Measured on the half tank (522 unknowns, 9324 stored entries of the lower triangle):
-//! the numeric factorization takes 0.08–0.12 ms, faer's sparse LU of the full matrix
-//! 0.65–1.4 ms and a dense LU 5–6 ms. The symmetrization costs Newton iterations where
-//! the Jacobian is strongly unsymmetric (sliding friction `μ·N`, whose tangential force
-//! follows the normal motion but not back): on a ride, LU with a fresh Jacobian per
-//! iterate converged quadratically where the symmetrized matrix contracted at 0.05–0.3.
+//! gathering and factoring 0.12 ms (the triplet route it replaced, sorted per refresh,
+//! took 0.25 ms), faer's sparse LU of the full matrix 0.65–1.4 ms and a dense LU 5–6 ms.
+//! The symmetrization drops the unsymmetric part of the Jacobian (sliding friction's
+//! `μ·N`, which follows the normal motion but not back); it changes the iteration count
+//! only, never the residual.
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
-use faer::sparse::{Argsort, Pair, SparseColMat, SymbolicSparseColMat, Triplet};
-use faer::{MatMut, Side};
+use crate::engine::Body;
+use crate::engine::jacobian::{Block6, BlockEntry};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, MatMut, Par, Side};
+use std::collections::BTreeMap;
 
 /// Why the iteration matrix could not be factored.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -25,108 +37,282 @@ pub enum FactorError {
     Faer(String),
 }
 
-/// A factored symmetric positive definite matrix and the symbolic analysis of its pattern.
-#[derive(Debug, Default)]
-pub struct SparseCholesky {
-    /// The entry positions the pattern was built from; while they repeat (same elements,
-    /// same contact pairs) the pattern, its value order and the symbolic analysis are
-    /// reused and only the values are gathered.
-    positions: Vec<(usize, usize)>,
-    pattern: Option<(SymbolicSparseColMat<usize>, Argsort<usize>)>,
-    symbolic: Option<SymbolicLlt<usize>>,
-    factor: Option<Llt<usize, f64>>,
-    values: Vec<f64>,
-    /// How often the symbolic analysis was redone.
-    pub symbolic_analyses: u64,
+/// Where a block entry `(row, col)` goes in the lower triangle.
+#[derive(Debug, Clone, Copy)]
+enum Placement {
+    Diagonal,
+    Below,
+    /// Above the diagonal: it enters its mirror slot transposed.
+    Above,
 }
 
-impl SparseCholesky {
-    /// Factors the `n × n` matrix whose lower triangle is given by `lower` (row ≥ col;
-    /// duplicates summed).
-    pub fn factor(
-        &mut self,
-        n: usize,
-        lower: &[Triplet<usize, usize, f64>],
-    ) -> Result<(), FactorError> {
-        self.factor = None;
+/// The compressed-column pattern of one set of block positions.
+#[derive(Debug)]
+struct Pattern {
+    /// `(row, col)` of every block entry it was built for, in order.
+    positions: Vec<(usize, usize)>,
+    /// Per block entry, its slot (one 6×6 block per body pair `i ≥ j`; slot `i` is body
+    /// `i`'s diagonal).
+    entry_slot: Vec<(usize, Placement)>,
+    n_slots: usize,
+    /// `(slot, row, col)` within the slot of every stored value, in column order.
+    gather: Vec<(u32, u8, u8)>,
+    csc: SymbolicSparseColMat<usize>,
+    symbolic: SymbolicCholesky<usize>,
+}
+
+impl Pattern {
+    fn build(n_bodies: usize, blocks: &[BlockEntry]) -> Result<Self, FactorError> {
         let faer_error = |e: &dyn std::fmt::Debug| FactorError::Faer(format!("{e:?}"));
-        let same = self.pattern.is_some()
-            && self.positions.len() == lower.len()
+        let mut below: BTreeMap<(usize, usize), usize> = BTreeMap::new();
+        let mut entry_slot = Vec::with_capacity(blocks.len());
+        for e in blocks {
+            let (i, j) = (e.row.max(e.col), e.row.min(e.col));
+            let placement = match e.row.cmp(&e.col) {
+                std::cmp::Ordering::Equal => Placement::Diagonal,
+                std::cmp::Ordering::Greater => Placement::Below,
+                std::cmp::Ordering::Less => Placement::Above,
+            };
+            let slot = if i == j {
+                i
+            } else {
+                let next = n_bodies + below.len();
+                *below.entry((i, j)).or_insert(next)
+            };
+            entry_slot.push((slot, placement));
+        }
+        // Body column j holds its diagonal slot, then the slots below it by increasing
+        // row (the map is ordered by (i, j)): the rows of each scalar column come sorted.
+        let mut columns: Vec<Vec<(usize, usize)>> = (0..n_bodies).map(|j| vec![(j, j)]).collect();
+        for (&(i, j), &slot) in &below {
+            columns[j].push((i, slot));
+        }
+        let n = 6 * n_bodies;
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        let mut gather = Vec::new();
+        col_ptr.push(0);
+        for (j, column) in columns.iter().enumerate() {
+            for b in 0..6 {
+                for &(i, slot) in column {
+                    let first = if i == j { b } else { 0 };
+                    for a in first..6 {
+                        row_idx.push(6 * i + a);
+                        gather.push((slot as u32, a as u8, b as u8));
+                    }
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        let csc = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let symbolic = factorize_symbolic_cholesky(
+            csc.as_ref(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| faer_error(&e))?;
+        Ok(Self {
+            positions: blocks.iter().map(|e| (e.row, e.col)).collect(),
+            entry_slot,
+            n_slots: n_bodies + below.len(),
+            gather,
+            csc,
+            symbolic,
+        })
+    }
+
+    fn holds(&self, blocks: &[BlockEntry]) -> bool {
+        self.positions.len() == blocks.len()
             && self
                 .positions
                 .iter()
-                .zip(lower)
-                .all(|(p, t)| *p == (t.row, t.col));
-        if !same {
-            self.positions = lower.iter().map(|t| (t.row, t.col)).collect();
-            let pairs: Vec<Pair<usize, usize>> =
-                lower.iter().map(|t| Pair::new(t.row, t.col)).collect();
-            let (sym, argsort) = SymbolicSparseColMat::try_new_from_indices(n, n, &pairs)
-                .map_err(|e| faer_error(&e))?;
-            self.symbolic =
-                Some(SymbolicLlt::try_new(sym.as_ref(), Side::Lower).map_err(|e| faer_error(&e))?);
-            self.pattern = Some((sym, argsort));
+                .zip(blocks)
+                .all(|(p, e)| *p == (e.row, e.col))
+    }
+}
+
+/// The factored iteration matrix, its pattern and the buffers a refresh reuses.
+#[derive(Default)]
+pub struct SparseCholesky {
+    pattern: Option<Pattern>,
+    slots: Vec<Block6>,
+    values: Vec<f64>,
+    factor: Vec<f64>,
+    stack: Option<MemBuffer>,
+    factored: bool,
+    /// How often the pattern and its symbolic analysis were built.
+    pub symbolic_analyses: u64,
+}
+
+impl std::fmt::Debug for SparseCholesky {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SparseCholesky")
+            .field("pattern", &self.pattern)
+            .field("factored", &self.factored)
+            .field("symbolic_analyses", &self.symbolic_analyses)
+            .finish_non_exhaustive()
+    }
+}
+
+impl SparseCholesky {
+    /// Factors `½(S + Sᵀ)`, `S = M + c·C + k·K`: the bodies' mass matrices on the
+    /// diagonal, each entry's `c·damping + k·stiffness` at body `(row, col)` (entries at
+    /// the same pair add up).
+    pub fn factor(
+        &mut self,
+        bodies: &[Body],
+        blocks: &[BlockEntry],
+        c: f64,
+        k: f64,
+    ) -> Result<(), FactorError> {
+        self.factored = false;
+        if !self.pattern.as_ref().is_some_and(|p| p.holds(blocks)) {
+            let pattern = Pattern::build(bodies.len(), blocks)?;
+            let sym = &pattern.symbolic;
+            let req = StackReq::or(
+                sym.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+                sym.solve_in_place_scratch::<f64>(1, Par::Seq),
+            );
+            self.stack = Some(MemBuffer::new(req));
+            self.factor.resize(sym.len_val(), 0.0);
+            self.values.resize(pattern.gather.len(), 0.0);
+            self.slots.resize(pattern.n_slots, Block6::zeros());
+            self.pattern = Some(pattern);
             self.symbolic_analyses += 1;
         }
-        let (sym, argsort) = self.pattern.as_ref().expect("built above");
-        self.values.clear();
-        self.values.extend(lower.iter().map(|t| t.val));
-        let a = SparseColMat::new_from_argsort(sym.clone(), argsort, &self.values)
-            .map_err(|e| faer_error(&e))?;
-        let symbolic = self.symbolic.clone().expect("analysed above");
-        let llt = Llt::try_new_with_symbolic(symbolic, a.as_ref(), Side::Lower)
+        let (Some(pattern), Some(stack)) = (&self.pattern, &mut self.stack) else {
+            unreachable!("built above")
+        };
+        self.slots.fill(Block6::zeros());
+        for (slot, body) in self.slots.iter_mut().zip(bodies) {
+            let i = body.inertia_kg_m2;
+            let diagonal = [body.mass_kg, body.mass_kg, body.mass_kg, i.x, i.y, i.z];
+            for (a, m) in diagonal.into_iter().enumerate() {
+                slot[(a, a)] = m;
+            }
+        }
+        for (e, &(slot, placement)) in blocks.iter().zip(&pattern.entry_slot) {
+            let s = c * e.damping + k * e.stiffness;
+            let target = &mut self.slots[slot];
+            match placement {
+                Placement::Diagonal => *target += 0.5 * (s + s.transpose()),
+                Placement::Below => *target += 0.5 * s,
+                Placement::Above => *target += 0.5 * s.transpose(),
+            }
+        }
+        for (v, &(slot, a, b)) in self.values.iter_mut().zip(&pattern.gather) {
+            *v = self.slots[slot as usize][(a as usize, b as usize)];
+        }
+        let matrix = SparseColMatRef::new(pattern.csc.as_ref(), &self.values);
+        pattern
+            .symbolic
+            .factorize_numeric_llt(
+                &mut self.factor,
+                matrix,
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(stack),
+                Default::default(),
+            )
             .map_err(|_| FactorError::NotPositiveDefinite)?;
-        self.factor = Some(llt);
+        self.factored = true;
         Ok(())
     }
 
-    /// Solves `A x = b` in place with the last factorization.
-    pub fn solve_in_place(&self, b: &mut [f64]) {
+    /// Solves `S x = b` in place with the last factorization.
+    pub fn solve_in_place(&mut self, b: &mut [f64]) {
+        assert!(self.factored, "factor before solving");
+        let (Some(pattern), Some(stack)) = (&self.pattern, &mut self.stack) else {
+            unreachable!("factored")
+        };
         let n = b.len();
-        let llt = self.factor.as_ref().expect("factor before solving");
-        llt.solve_in_place(MatMut::from_column_major_slice_mut(b, n, 1));
+        LltRef::new(&pattern.symbolic, &self.factor).solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(b, n, 1),
+            Par::Seq,
+            MemStack::new(stack),
+        );
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::Vec3;
+    use nalgebra::{DMatrix, DVector};
 
-    /// A cyclic tridiagonal SPD matrix (the shape of a closed chain) solved against a
-    /// known solution to 1e-12 relative; the same pattern with new values reuses the
-    /// symbolic analysis.
-    #[test]
-    fn solves_a_cyclic_chain_and_reuses_the_analysis() {
-        let n = 50;
-        let build = |d: f64| {
-            let mut t = Vec::new();
-            for i in 0..n {
-                t.push(Triplet::new(i, i, d));
-                let j = (i + 1) % n;
-                let (r, c) = if j > i { (j, i) } else { (i, j) };
-                t.push(Triplet::new(r, c, -1.0));
+    fn body() -> Body {
+        Body {
+            name: String::new(),
+            mass_kg: 2.0,
+            inertia_kg_m2: Vec3::new(0.5, 0.7, 0.9),
+        }
+    }
+
+    /// A deterministic, unsymmetric 6×6 block.
+    fn block(seed: usize, scale: f64) -> Block6 {
+        Block6::from_fn(|a, b| scale * (((seed * 31 + a * 7 + b * 13) % 17) as f64 - 8.0) / 8.0)
+    }
+
+    /// A closed chain of bodies (the shape of a track), each coupled to the next by
+    /// stiffness blocks either way round, and the dense symmetrized matrix it stands for.
+    fn chain(n: usize, k_scale: f64) -> (Vec<BlockEntry>, DMatrix<f64>) {
+        let mut blocks = Vec::new();
+        for i in 0..n {
+            let j = (i + 1) % n;
+            for (row, col, seed) in [(i, j, 3 * i), (j, i, 3 * i + 1), (i, i, 3 * i + 2)] {
+                blocks.push(BlockEntry {
+                    row,
+                    col,
+                    stiffness: block(seed, k_scale),
+                    damping: block(seed + 100, k_scale),
+                });
             }
-            t
-        };
+        }
+        let (c, k) = (0.3, 0.5);
+        let mut s = DMatrix::zeros(6 * n, 6 * n);
+        for i in 0..n {
+            let b = body();
+            let i3 = b.inertia_kg_m2;
+            for (a, m) in [b.mass_kg, b.mass_kg, b.mass_kg, i3.x, i3.y, i3.z].into_iter().enumerate() {
+                s[(6 * i + a, 6 * i + a)] = m;
+            }
+        }
+        for e in &blocks {
+            let v = c * e.damping + k * e.stiffness;
+            for a in 0..6 {
+                for b in 0..6 {
+                    s[(6 * e.row + a, 6 * e.col + b)] += v[(a, b)];
+                }
+            }
+        }
+        (blocks, 0.5 * (&s + s.transpose()))
+    }
+
+    /// The block-gathered factorization solves the dense symmetrized system (nalgebra's
+    /// Cholesky) to 1e-12 relative; new values on the same positions reuse the pattern;
+    /// an indefinite matrix is refused, not factored.
+    #[test]
+    fn solves_a_closed_chain_and_reuses_the_pattern() {
+        let n = 12;
+        let bodies: Vec<Body> = (0..n).map(|_| body()).collect();
         let mut chol = SparseCholesky::default();
-        for d in [4.0, 3.0] {
-            chol.factor(n, &build(d)).unwrap();
-            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
-            let mut b: Vec<f64> = (0..n)
-                .map(|i| d * x[i] - x[(i + 1) % n] - x[(i + n - 1) % n])
-                .collect();
-            chol.solve_in_place(&mut b);
-            let err = b
-                .iter()
-                .zip(&x)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            assert!(err < 1e-12, "d = {d}: {err}");
+        for scale in [0.05, 0.08] {
+            let (blocks, dense) = chain(n, scale);
+            chol.factor(&bodies, &blocks, 0.3, 0.5).unwrap();
+            let rhs = DVector::from_fn(6 * n, |i, _| (i as f64 * 0.37).sin());
+            let expect = dense.cholesky().expect("SPD").solve(&rhs);
+            let mut x: Vec<f64> = rhs.iter().copied().collect();
+            chol.solve_in_place(&mut x);
+            let err = (DVector::from_vec(x) - &expect).norm() / expect.norm();
+            assert!(err < 1e-12, "scale {scale}: {err}");
         }
         assert_eq!(chol.symbolic_analyses, 1);
-        // Indefinite: refused, not factored.
+        let (blocks, _) = chain(n, 20.0);
         assert_eq!(
-            chol.factor(n, &build(1.0)),
+            chol.factor(&bodies, &blocks, 0.3, 0.5),
             Err(FactorError::NotPositiveDefinite)
         );
     }
