@@ -12,7 +12,6 @@
 
 use crate::engine::rotation::{self, left_jacobian_inv};
 use crate::engine::{Mechanism, State, Vec3, Workspace, evaluate};
-use nalgebra::DMatrix;
 
 /// Tangent coordinates per body.
 pub const STATES_PER_BODY: usize = 12;
@@ -97,9 +96,9 @@ fn tangent_rates(
 }
 
 /// The state matrix `A` (12 states per body) at `x0`.
-pub fn state_matrix(mech: &Mechanism, x0: &State, steps: &DifferenceSteps) -> DMatrix<f64> {
+pub fn state_matrix(mech: &Mechanism, x0: &State, steps: &DifferenceSteps) -> faer::Mat<f64> {
     let n = STATES_PER_BODY * mech.n_bodies();
-    let mut a = DMatrix::zeros(n, n);
+    let mut a = faer::Mat::zeros(n, n);
     let mut ws = Workspace::new(mech);
     // The contact pairs of the nominal state (found now if it has none), frozen for the
     // perturbations; ground anchors released (the ground's friction adds damping, no

@@ -61,8 +61,10 @@ pub fn analyze(
 ) -> Result<ModalResult, eigen::EigenError> {
     let t0 = Instant::now();
     let a = state_matrix(mech, state, &opts.steps);
+    let n_states = a.nrows();
     let t1 = Instant::now();
     let sol = eigen::solve(&a)?;
+    drop(a);
     let t2 = Instant::now();
 
     let scale = sol.values.iter().fold(1.0_f64, |m, l| m.max(l.norm()));
@@ -70,13 +72,15 @@ pub fn analyze(
     let picked: Vec<usize> = (0..sol.values.len())
         .filter(|&j| sol.values[j].im > 0.0 || sol.values[j].im.abs() <= 1e-12 * scale)
         .collect();
-    let mut labels: Vec<Label> = picked
+    let shapes: Vec<Vec<Complex<f64>>> = picked.iter().map(|&j| sol.vector(j)).collect();
+    let values: Vec<Complex<f64>> = picked.iter().map(|&j| sol.values[j]).collect();
+    drop(sol);
+    let mut labels: Vec<Label> = values
         .iter()
-        .map(|&j| {
-            let l = sol.values[j];
-            let shape: Vec<Complex<f64>> = sol.vectors.column(j).iter().copied().collect();
+        .zip(&shapes)
+        .map(|(&l, shape)| {
             let label =
-                classify::classify(mech, state, layout, &opts.classify, l.norm() / TAU, &shape);
+                classify::classify(mech, state, layout, &opts.classify, l.norm() / TAU, shape);
             // A real eigenvalue is an overdamped motion, not a chain vibration.
             let oscillates = l.im.abs() > 1e-12 * scale;
             if oscillates || label.class == ModeClass::RigidBody {
@@ -92,12 +96,11 @@ pub fn analyze(
         })
         .collect();
     classify::resolve_duplicates(&mut labels);
-    let mut modes: Vec<Mode> = picked
-        .iter()
+    let mut modes: Vec<Mode> = values
+        .into_iter()
+        .zip(shapes)
         .zip(&labels)
-        .map(|(&j, label)| {
-            let l = sol.values[j];
-            let shape: Vec<Complex<f64>> = sol.vectors.column(j).iter().copied().collect();
+        .map(|((l, shape), label)| {
             // Vibrations in which the hull carries most of the motion are its own, whatever
             // the chain does with it (a moving track couples into the hull's bounce).
             let hull = layout
@@ -138,7 +141,7 @@ pub fn analyze(
         m.index = i;
     }
     Ok(ModalResult {
-        n_states: a.nrows(),
+        n_states,
         modes,
         linearize_time: t1 - t0,
         eigen_time: t2 - t1,
