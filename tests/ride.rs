@@ -11,6 +11,30 @@ use trackdyn::scenario::Scenario;
 use trackdyn::scenario::runner::{Status, run};
 use trackdyn::signal;
 
+/// The drive's work from `from` to the log's end and the drift of the energy balance
+/// over it: kinetic + elastic + gravity + loads + contact springs + dissipated − work.
+fn ledger(log: &Log, from: f64) -> (f64, f64) {
+    let term = |name: &str| {
+        log.series("/run", &format!("energy.{name}"))
+            .unwrap()
+            .from(from)
+            .values
+    };
+    let stored = [
+        "kinetic_j",
+        "elastic_j",
+        "gravity_j",
+        "load_j",
+        "contact_j",
+        "dissipated_j",
+    ]
+    .map(term);
+    let work = term("external_work_j");
+    let balance = |i: usize| stored.iter().map(|s| s[i]).sum::<f64>() - work[i];
+    let last = work.len() - 1;
+    (work[last] - work[0], balance(last) - balance(0))
+}
+
 #[test]
 fn smoke_ride_tracks_its_speed_and_reports() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/smoke_short.ron");
@@ -55,30 +79,7 @@ fn smoke_ride_tracks_its_speed_and_reports() {
     // dampers, friction and the sliding or lifted ground anchors dissipated. Measured
     // 36.8 J of 39 655 J of drive work (0.093 %); bound 0.5 %, the O(dt) error of the
     // ledger's power sampling and of the anchors' release at lift-off.
-    let ride_start = 2.0 + 0.5 * summary.dt;
-    let term = |name: &str| {
-        log.series("/run", &format!("energy.{name}"))
-            .unwrap()
-            .from(ride_start)
-            .values
-    };
-    let balance: Vec<f64> = {
-        let (k, e, g, l, c, d, w) = (
-            term("kinetic_j"),
-            term("elastic_j"),
-            term("gravity_j"),
-            term("load_j"),
-            term("contact_j"),
-            term("dissipated_j"),
-            term("external_work_j"),
-        );
-        (0..k.len())
-            .map(|i| k[i] + e[i] + g[i] + l[i] + c[i] + d[i] - w[i])
-            .collect()
-    };
-    let work = term("external_work_j");
-    let drive_work = work[work.len() - 1] - work[0];
-    let drift = balance[balance.len() - 1] - balance[0];
+    let (drive_work, drift) = ledger(&log, 2.0 + 0.5 * summary.dt);
     assert!(drive_work > 3.0e4, "drive work {drive_work} J");
     assert!(
         drift.abs() < 5e-3 * drive_work,
@@ -124,4 +125,32 @@ fn smoke_ride_tracks_its_speed_and_reports() {
         .from(r.from_s);
     let meshing = 11.0 * signal::mean(&spin.values).unwrap() / std::f64::consts::TAU;
     assert!((r.meshing_hz.unwrap() / meshing - 1.0).abs() < 1e-12);
+}
+
+/// The same ride on the implicit engine (generalized-α at 5e-4 s), its first 2 s (the ramp
+/// and 1 s at speed): the energy ledger closes as the explicit one does, within 0.5 % of
+/// the drive work (measured +95 J of 35 473 J, 0.27 %; before the step's start power was
+/// evaluated under the step's own torque and contact history, −5.9 % over 4 s).
+#[test]
+fn implicit_ride_closes_its_energy_ledger() {
+    use trackdyn::engine::integrator::{NewtonOptions, StepSection};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/smoke_short.ron");
+    let mut scenario = Scenario::load(&path).unwrap();
+    scenario.step = StepSection::Implicit {
+        dt_s: 5e-4,
+        rho_inf: 0.8,
+        newton: NewtonOptions::default(),
+    };
+    scenario.duration_s = 2.0;
+    scenario.modal.instants_s.clear();
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("ride_implicit");
+    let (summary, _) = run(&scenario, &dir, &AtomicBool::new(false)).unwrap();
+    assert_eq!(summary.status, Status::Completed, "{}", summary.message);
+    let log = Log::open(&summary.mcap).unwrap();
+    let (drive_work, drift) = ledger(&log, 2.0 + 0.5 * summary.dt);
+    assert!(drive_work > 2.0e4, "drive work {drive_work} J");
+    assert!(
+        drift.abs() < 5e-3 * drive_work,
+        "energy drift {drift} J of {drive_work} J"
+    );
 }

@@ -159,8 +159,9 @@ pub struct GeneralizedAlpha {
     /// `v̇_n` and `a_n`; empty before the first step.
     acc: Flat,
     aux: Flat,
-    /// Power at the start of the step (the previous step's end) [W].
+    /// Power at the start of the step [W], and the accelerations there (scratch).
     power_start: Power,
+    start_acc: Flat,
     /// The step the factored matrix is for; `None`: no valid factorization.
     factored_for: Option<f64>,
     refresh_next: bool,
@@ -187,6 +188,7 @@ impl GeneralizedAlpha {
             acc: Vec::new(),
             aux: Vec::new(),
             power_start: Power::default(),
+            start_acc: Vec::new(),
             factored_for: None,
             refresh_next: false,
             fresh_matrix: false,
@@ -471,12 +473,18 @@ impl Integrator for GeneralizedAlpha {
         ws: &mut Workspace,
     ) -> Result<Power, StepError> {
         dynamics::ensure_history(mech, state, ws);
-        if self.acc.len() != 6 * mech.n_bodies() {
-            let mut acc = Vec::new();
-            self.power_start = Self::accelerations(mech, state, ws, &mut acc);
-            self.aux = acc.clone();
-            self.acc = acc;
+        // The power at the step's start, under the step's own input (the controller's
+        // torque) and the contact history synced after the last step. Carried over from
+        // the last step's end it had neither, and a ride's energy ledger lost O(h) of the
+        // drive work (smoke_short: −5.9 / −3.1 / −1.7 % at 5e-4 / 2.5e-4 / 1.25e-4 s; with
+        // it +0.5 % at 5e-4 s, where the explicit scheme gives +0.4 %).
+        let mut acc = std::mem::take(&mut self.start_acc);
+        self.power_start = Self::accelerations(mech, state, ws, &mut acc);
+        if self.acc.len() != acc.len() {
+            self.aux.clone_from(&acc);
+            self.acc.clone_from(&acc);
         }
+        self.start_acc = acc;
         let h = self.dt_s;
         // A step that needed halving starts the next one at the substep that worked and
         // grows back one level per step (no failed attempts at the full step while a
