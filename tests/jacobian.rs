@@ -251,3 +251,146 @@ fn bushing_blocks_match_their_differences() {
     }
     assert!(checked > 500, "{checked} blocks compared");
 }
+
+/// The neglected terms of the pair blocks (the contact point sliding over the surfaces:
+/// moment arms, order N per unit translation; the rim normal turning with the face)
+/// measured at most 3.5e-3 of a block's largest entry; the differences' own error is
+/// below 1e-6 of it.
+const PAIR_TOL: f64 = 5e-3;
+
+/// The analytic blocks of every shoe–wheel pair (`contact::pair_blocks`) against central
+/// differences of the pair's own force (`jacobian::element_blocks` on `apply_element`)
+/// on the wrapped 15 kN tank: each pair as wrapped, with its shoe pressed onto the rim
+/// 0.3 mm deep (≈ 10 kN) and 0.05 mm deep (inside the damping ramp and the guide's
+/// engagement ramp), and a sprocket pair's shoe pressed 0.2 mm onto its nearer tooth; each
+/// at rest and with every body moving (so friction's slip terms, the dampers and the
+/// guide's rate count). Each 3×3 part (translation, rotation) within `PAIR_TOL` of the
+/// block's largest entry. Pairs with a point within 1 µm of touching are skipped: there
+/// the differences (steps up to 1e-7 m, and 1e-7 rad on 0.3 m arms) straddle the law's
+/// kink at zero depth (at the wrapped state four idler pairs touch at exactly 0 depth).
+#[test]
+fn pair_blocks_match_their_differences() {
+    use trackdyn::engine::contact::dispatch::ContactElement;
+    use trackdyn::engine::contact::pair_blocks::{pair_blocks, pair_points};
+    use trackdyn::engine::force::Wrenches;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
+    let p = Scenario::load(&path).unwrap().prepare().unwrap();
+    let mech = &p.mechanism;
+    let model = mech.contact.as_ref().unwrap();
+    let mut ws = Workspace::new(mech);
+    let mut rest = p.initial.clone();
+    dynamics::sync_history(mech, &mut rest, &mut ws, 0.0);
+    let mut moving = rest.clone();
+    for (i, b) in moving.bodies.iter_mut().enumerate() {
+        b.velocity_mps = Vec3::new(0.02 * (i % 3) as f64, -0.01, 0.005 * (i % 5) as f64);
+        b.angular_velocity_radps = Vec3::new(0.01, 0.1 * (i % 4) as f64 - 0.15, 0.02);
+    }
+    let mut scratch = Wrenches::zeros(mech.n_bodies());
+    let mut worst = (0.0_f64, String::new());
+    let mut compared = 0;
+    for (element, bodies) in model.elements(&rest) {
+        let ContactElement::Pair(ci, cj) = element else {
+            continue;
+        };
+        let shoe = bodies[1].unwrap().0;
+        // The shoe moved by `−n·s` presses `s` deeper along the normal `n`.
+        let pressed = |base: &State, n: Vec3, deeper_m: f64| {
+            let mut s = base.clone();
+            s.bodies[shoe].position_m -= n * deeper_m;
+            s
+        };
+        let mut cases = Vec::new();
+        for base in [&rest, &moving] {
+            let (rim, teeth) = pair_points(model, base, (ci, cj)).unwrap();
+            cases.push(("as wrapped", base.clone()));
+            for target in [3e-4, 5e-5] {
+                cases.push((
+                    "on the rim",
+                    pressed(base, rim.normal, target - rim.depth_m),
+                ));
+            }
+            if let Some(tooth) = teeth
+                .iter()
+                .flatten()
+                .max_by(|a, b| a.depth_m.total_cmp(&b.depth_m))
+            {
+                cases.push((
+                    "on a tooth",
+                    pressed(base, tooth.normal, 2e-4 - tooth.depth_m),
+                ));
+            }
+        }
+        for (case, state) in cases {
+            let (rim, teeth) = pair_points(model, &state, (ci, cj)).unwrap();
+            if std::iter::once(&rim)
+                .chain(teeth.iter().flatten())
+                .any(|cp| cp.depth_m.abs() < 1e-6)
+            {
+                continue;
+            }
+            let a = pair_blocks(model, &state, (ci, cj)).unwrap();
+            let mut fd = Vec::new();
+            let mut s = state.clone();
+            jacobian::element_blocks(
+                bodies,
+                &mut s,
+                &mut scratch,
+                &mut |st, w| model.apply_element(st, element, w),
+                true,
+                &mut fd,
+            );
+            let mut analytic = Vec::new();
+            jacobian::push_pair_blocks(&a, &mut analytic);
+            assert_eq!(analytic.len(), fd.len());
+            if fd.iter().all(|e| e.stiffness.abs().max() == 0.0) {
+                continue;
+            }
+            compared += 1;
+            for (x, y) in analytic.iter().zip(&fd) {
+                assert_eq!((x.row, x.col), (y.row, y.col));
+                for (name, u, v) in [
+                    ("K", &x.stiffness, &y.stiffness),
+                    ("C", &x.damping, &y.damping),
+                ] {
+                    let whole = u.abs().max().max(v.abs().max());
+                    if whole == 0.0 {
+                        continue;
+                    }
+                    for (r, c) in [(0, 0), (0, 3), (3, 0), (3, 3)] {
+                        let (us, vs) = (u.fixed_view::<3, 3>(r, c), v.fixed_view::<3, 3>(r, c));
+                        let rel = (us - vs).abs().max() / whole;
+                        if rel > worst.0 {
+                            worst = (
+                                rel,
+                                format!(
+                                    "pair ({ci}, {cj}) {case}, rim depth {:.2e}, ({}, {}) {name}[{r}, {c}]\nanalytic {u}\ndifferences {v}",
+                                    rim.depth_m, x.row, x.col
+                                ),
+                            );
+                        }
+                        if rel > worst.0 {
+                            worst = (
+                                rel,
+                                format!(
+                                    "pair ({ci}, {cj}) {case}, rim depth {:.2e}, ({}, {}) {name}[{r}, {c}]\nanalytic {u}\ndifferences {v}",
+                                    rim.depth_m, x.row, x.col
+                                ),
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+    eprintln!(
+        "{compared} loaded pair states; worst {:.3e} of the block at {}",
+        worst.0, worst.1
+    );
+    assert!(
+        worst.0 <= PAIR_TOL,
+        "{:.3e} > {PAIR_TOL:e} at {}",
+        worst.0,
+        worst.1
+    );
+    assert!(compared > 100, "{compared} loaded pair states compared");
+}

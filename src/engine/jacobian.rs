@@ -8,17 +8,19 @@
 //! world force and the body-frame torque about the centre of mass — so the body's mass
 //! matrix is the constant diagonal `diag(m, m, m, Ix, Iy, Iz)`.
 //!
-//! The bushings (every link and joint) and the ground points with stiction have analytic
-//! blocks (`force::bushing_blocks`, `contact::ground_blocks`); the rest — the shoe–wheel
-//! pairs, tensioner, loads and drives — are central differences of each element's own
-//! `apply` with every other body fixed and the contact history frozen (an element touches
-//! at most two bodies, so that costs 48 evaluations of one element, not of `f`), which
-//! is also what `tests/jacobian.rs` checks the analytic ones against. They shape the
+//! The bushings (every link and joint), the shoe–wheel pairs (rim, teeth and guide) and
+//! the ground points with stiction have analytic blocks (`force::bushing_blocks`,
+//! `contact::pair_blocks`, `contact::ground_blocks`); the rest — tensioner, loads, drives
+//! and ground points under the regularized friction — are central differences of each
+//! element's own `apply` with every other body fixed and the contact history frozen (an
+//! element touches at most two bodies, so that costs 48 evaluations of one element, not
+//! of `f`), which is also what `tests/jacobian.rs` checks the analytic ones against. They shape the
 //! Newton iteration only: the residual is always `f` itself. The gyroscopic term `ω × Iω` is left out of
 //! the blocks (for the spinning wheels it is < 1 % of `M/(γ'h)` at 5e-4 s).
 
 use super::contact::dispatch::{ContactElement, ContactModel};
 use super::contact::ground_blocks::ground_point_blocks;
+use super::contact::pair_blocks::{PairBlocks, pair_blocks};
 use super::force::{Bushing, ForceElement, Wrenches};
 use super::{BodyId, BodyState, Mechanism, State, Vec3, rotation};
 use nalgebra::{SMatrix, Vector6};
@@ -182,6 +184,26 @@ pub fn bushing_blocks(bushing: &Bushing, state: &State, out: &mut Vec<BlockEntry
     }
 }
 
+/// A pair's analytic blocks (`contact::pair_blocks`) as the four entries (wheel, wheel),
+/// (wheel, shoe), (shoe, wheel), (shoe, shoe) — the order of [`element_blocks`] for the
+/// bodies `[wheel, shoe]` — pushed also when zero (out of touch) so the pattern holds.
+pub fn push_pair_blocks(blocks: &PairBlocks, out: &mut Vec<BlockEntry>) {
+    let sides = [blocks.wheel.0, blocks.shoe.0];
+    for (r, &row) in sides.iter().enumerate() {
+        for (s, &col) in sides.iter().enumerate() {
+            out.push(BlockEntry {
+                row,
+                col,
+                stiffness: blocks
+                    .stiffness
+                    .fixed_view::<6, 6>(6 * r, 6 * s)
+                    .into_owned(),
+                damping: blocks.damping.fixed_view::<6, 6>(6 * r, 6 * s).into_owned(),
+            });
+        }
+    }
+}
+
 fn elements_blocks<E: ForceElement>(
     elements: &[E],
     scratch: &mut JacobianScratch,
@@ -207,6 +229,14 @@ fn elements_blocks<E: ForceElement>(
 
 fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut Vec<BlockEntry>) {
     for (element, bodies) in model.elements(&scratch.state) {
+        // Shoe–wheel pairs have analytic blocks, in the pattern of `element_blocks`.
+        if let ContactElement::Pair(ci, cj) = element
+            && let Some(blocks) = pair_blocks(model, &scratch.state, (ci, cj))
+        {
+            debug_assert_eq!(bodies, [Some(blocks.wheel), Some(blocks.shoe)]);
+            push_pair_blocks(&blocks, out);
+            continue;
+        }
         // Ground points with stiction have analytic blocks (one body each).
         if let ContactElement::GroundPoint {
             index,

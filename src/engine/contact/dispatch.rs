@@ -135,7 +135,7 @@ pub struct ContactTotals {
     pub energy_j: f64,
 }
 
-fn world_point(state: &State, body: BodyId, local: &Vec3) -> Vec3 {
+pub(super) fn world_point(state: &State, body: BodyId, local: &Vec3) -> Vec3 {
     let b = &state.bodies[body.0];
     b.position_m + b.orientation * local
 }
@@ -148,7 +148,7 @@ fn material_velocity(state: &State, body: Option<BodyId>, point: &Vec3) -> Vec3 
 }
 
 impl ContactModel {
-    fn law(&self, kind: WheelKind) -> &PairLaw {
+    pub(super) fn law(&self, kind: WheelKind) -> &PairLaw {
         match kind {
             WheelKind::RoadWheel => &self.road_wheel,
             WheelKind::Sprocket => &self.sprocket,
@@ -477,7 +477,7 @@ impl Sink<'_> {
 }
 
 /// Centres (sprocket body frame) of the two teeth either side of a point at `local`.
-fn nearest_teeth(teeth: &Teeth, local: &Vec3) -> [Vec3; 2] {
+pub(super) fn nearest_teeth(teeth: &Teeth, local: &Vec3) -> [Vec3; 2] {
     let spacing = TAU / teeth.count as f64;
     let angle = local.z.atan2(local.x) - teeth.seat_phase_rad;
     // Teeth sit half a spacing from the seats: k + ½.

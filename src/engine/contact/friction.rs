@@ -27,7 +27,7 @@
 //! enough that the creep is negligible over a run, at the cost of a stiffer damper.
 
 use super::law::step;
-use crate::engine::Vec3;
+use crate::engine::{Mat3, Vec3};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the friction of one contact pair kind (see the module docs for the
@@ -71,6 +71,48 @@ impl FrictionLaw {
             return Vec3::zeros();
         };
         slip_mps * (-normal_n.max(0.0) * gain)
+    }
+
+    /// Derivatives of [`force_n`](Self::force_n) at `(normal_n, slip_mps)`:
+    /// `(∂F/∂v_slip, ∂F/∂N)` [N·s/m, -]. With `F = −N·g(v)·v_slip`, `g = μ(v)/v`:
+    /// `∂F/∂v_slip = −N·(g·I + g'(v)/v·v_slip·v_slipᵀ)`, `∂F/∂N = −g·v_slip` (zero for
+    /// `N ≤ 0`, where the force is zero). Zero at exactly zero slip for `v_s = 0`
+    /// (Coulomb's jump has no derivative).
+    pub fn force_derivatives(&self, normal_n: f64, slip_mps: &Vec3) -> (Mat3, Vec3) {
+        let v = slip_mps.norm();
+        let v_s = self.stiction_velocity_mps;
+        // (g, g'(v)/v) on the branch `force_n` takes.
+        let (gain, slope_per_v) = if v < v_s {
+            // g = μs·(3 − v²/v_s²)/(2v_s): g'/v = −μs/v_s³, finite at zero slip.
+            (
+                self.stiction_gain(v),
+                -self.static_coefficient / (v_s * v_s * v_s),
+            )
+        } else if v > 0.0 {
+            let mu = self.sliding_coefficient(v);
+            (mu / v, (self.sliding_slope(v) / v - mu / (v * v)) / v)
+        } else {
+            return (Mat3::zeros(), Vec3::zeros());
+        };
+        let normal = normal_n.max(0.0);
+        let d_slip =
+            -normal * (Mat3::identity() * gain + slip_mps * slip_mps.transpose() * slope_per_v);
+        let d_normal = if normal_n > 0.0 {
+            -gain * slip_mps
+        } else {
+            Vec3::zeros()
+        };
+        (d_slip, d_normal)
+    }
+
+    /// `μ'(v)` on the sliding branch: the slope of `STEP(v; v_s, μs, v_t, μd)`.
+    fn sliding_slope(&self, v: f64) -> f64 {
+        let (v_s, v_t) = (self.stiction_velocity_mps, self.transition_velocity_mps);
+        if v <= v_s || v >= v_t {
+            return 0.0;
+        }
+        let s = (v - v_s) / (v_t - v_s);
+        (self.dynamic_coefficient - self.static_coefficient) * 6.0 * s * (1.0 - s) / (v_t - v_s)
     }
 
     /// `μ(v)/v` on the stiction branch `v < v_s`: `μs·(3 − (v/v_s)²)/(2v_s)`, finite at 0.
@@ -223,6 +265,38 @@ mod tests {
             - f.force_n(normal, &(dir * (0.1 - 1e-12))))
         .norm();
         assert!(jump < 1e-9, "jump {jump}");
+    }
+
+    /// `force_derivatives` against central differences of `force_n` in each slip
+    /// component and in N (h = 1e-8 m/s, 1e-3 N; tolerance 1e-6 of the largest entry), on
+    /// the stiction branch, the transition and beyond it.
+    #[test]
+    fn force_derivatives_are_the_force_slopes() {
+        let f = law();
+        let normal = 2500.0;
+        let dir = Vec3::new(0.6, 0.0, -0.8);
+        for &speed in &[0.0, 0.03, 0.099, 0.15, 0.25, 2.0] {
+            let slip = dir * speed + Vec3::new(0.0, 0.2 * speed, 0.0);
+            let (d_slip, d_normal) = f.force_derivatives(normal, &slip);
+            let h = 1e-8;
+            let mut fd = Mat3::zeros();
+            for k in 0..3 {
+                let mut e = Vec3::zeros();
+                e[k] = h;
+                fd.set_column(
+                    k,
+                    &((f.force_n(normal, &(slip + e)) - f.force_n(normal, &(slip - e)))
+                        / (2.0 * h)),
+                );
+            }
+            let scale = fd.abs().max();
+            assert!(
+                (d_slip - fd).abs().max() < 1e-6 * scale,
+                "{speed}: {d_slip} vs {fd}"
+            );
+            let fd_n = (f.force_n(normal + 1e-3, &slip) - f.force_n(normal - 1e-3, &slip)) / 2e-3;
+            assert!((d_normal - fd_n).norm() <= 1e-6 * fd_n.norm().max(1e-12));
+        }
     }
 
     /// Model files: the law reads from RON by field name and refuses unknown fields.

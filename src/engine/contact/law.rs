@@ -91,6 +91,30 @@ impl NormalLaw {
         }
         self.stiffness * self.exponent * depth_m.powf(self.exponent - 1.0)
     }
+
+    /// `(∂F/∂δ, ∂F/∂δ̇)` of [`force_n`](Self::force_n) at `(depth_m, depth_rate_mps)`
+    /// [N/m, N·s/m]: the elastic stiffness plus the damping ramp's slope times the damper's
+    /// force, and the ramped damping; zero out of contact and where the clamp holds the
+    /// force at zero.
+    pub fn force_derivatives(&self, depth_m: f64, depth_rate_mps: f64) -> (f64, f64) {
+        if self.force_n(depth_m, depth_rate_mps) <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let d_max = self.damping_ramp_m;
+        let ramp = step(depth_m, 0.0, 0.0, d_max, 1.0);
+        // STEP's cubic s²(3 − 2s) has the slope 6s(1 − s)/d_max inside the ramp.
+        let ramp_slope = if depth_m < d_max {
+            let s = depth_m / d_max;
+            6.0 * s * (1.0 - s) / d_max
+        } else {
+            0.0
+        };
+        let c = self.damping_ns_per_m;
+        (
+            self.stiffness_at(depth_m) + ramp_slope * c * depth_rate_mps,
+            ramp * c,
+        )
+    }
 }
 
 #[cfg(test)]
@@ -274,6 +298,27 @@ mod tests {
             }
             assert_eq!(law.stiffness_at(0.0), 0.0);
         }
+    }
+
+    /// `force_derivatives` against central differences of `force_n` (h = 1e-6·δ and
+    /// 1e-6 m/s; tolerance 1e-6 relative), inside and beyond the damping ramp, and zero
+    /// where the clamp holds the force at zero.
+    #[test]
+    fn force_derivatives_are_the_force_slopes() {
+        let law = NormalLaw {
+            exponent: 1.5,
+            ..linear()
+        };
+        for &(d, rate) in &[(2e-4, 0.3), (7e-4, -0.2), (3e-3, 1.2)] {
+            let (k, c) = law.force_derivatives(d, rate);
+            let h = 1e-6 * d;
+            let fd_k = (law.force_n(d + h, rate) - law.force_n(d - h, rate)) / (2.0 * h);
+            let fd_c = (law.force_n(d, rate + 1e-6) - law.force_n(d, rate - 1e-6)) / 2e-6;
+            assert!(rel_err(k, fd_k) < 1e-6, "δ = {d}: {k} vs {fd_k}");
+            assert!(rel_err(c, fd_c) < 1e-6, "δ = {d}: {c} vs {fd_c}");
+        }
+        assert_eq!(law.force_derivatives(1e-4, -100.0), (0.0, 0.0));
+        assert_eq!(law.force_derivatives(-1e-4, 1.0), (0.0, 0.0));
     }
 
     /// Model files: the law reads from RON by field name and refuses unknown fields.

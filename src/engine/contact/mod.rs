@@ -13,5 +13,6 @@ pub mod ground_blocks;
 pub mod guide;
 pub mod history;
 pub mod law;
+pub mod pair_blocks;
 pub mod pairs;
 pub mod stick;

@@ -276,7 +276,10 @@ mod tests {
         for i in 0..n {
             let b = body();
             let i3 = b.inertia_kg_m2;
-            for (a, m) in [b.mass_kg, b.mass_kg, b.mass_kg, i3.x, i3.y, i3.z].into_iter().enumerate() {
+            for (a, m) in [b.mass_kg, b.mass_kg, b.mass_kg, i3.x, i3.y, i3.z]
+                .into_iter()
+                .enumerate()
+            {
                 s[(6 * i + a, 6 * i + a)] = m;
             }
         }
