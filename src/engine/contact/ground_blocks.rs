@@ -11,11 +11,10 @@
 //! sliding (`μd`) and for a released point (`μs`).
 
 use super::dispatch::{ContactModel, anchor_of};
-use super::law::step;
 use crate::engine::jacobian::Block6;
 use crate::engine::rotation::skew;
 use crate::engine::{BodyId, Mat3, State, Vec3};
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::SMatrix;
 
 type Map3x6 = SMatrix<f64, 3, 6>;
 
@@ -43,28 +42,11 @@ pub fn ground_point_blocks(
     let v = b.velocity_mps + omega_w.cross(&arm_w);
     let approach = -n.dot(&v);
     let law = &ground.law;
-    let (k, e, c, ramp) = (
-        law.normal.stiffness,
-        law.normal.exponent,
-        law.normal.damping_ns_per_m,
-        law.normal.damping_ramp_m,
-    );
     let delta = cp.depth_m;
-    let s = step(delta, 0.0, 0.0, ramp, 1.0);
-    let normal = (k * delta.powf(e) + s * c * approach).max(0.0);
-    // ∂N/∂p and ∂N/∂v (row vectors), zero where the clamp holds N at 0.
-    let (dn_dp, dn_dv) = if normal > 0.0 {
-        let ds = if delta < ramp {
-            let u = delta / ramp;
-            6.0 * u * (1.0 - u) / ramp
-        } else {
-            0.0
-        };
-        let dn_ddelta = k * e * delta.powf(e - 1.0) + ds * c * approach;
-        (-dn_ddelta * n.transpose(), -(s * c) * n.transpose())
-    } else {
-        (Vector3::zeros().transpose(), Vector3::zeros().transpose())
-    };
+    let normal = law.normal.force_n(delta, approach);
+    // ∂N/∂p and ∂N/∂v (row vectors): δ = −n·(p − p₀), approach = −n·v.
+    let (dn_ddelta, dn_dapproach) = law.normal.force_derivatives(delta, approach);
+    let (dn_dp, dn_dv) = (-dn_ddelta * n.transpose(), -dn_dapproach * n.transpose());
     let p = Mat3::identity() - n * n.transpose();
     let foot = cp.point_m + n * (0.5 * delta);
     let slip = p * v;
