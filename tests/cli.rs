@@ -284,7 +284,11 @@ fn bench_json_lists_the_timed_work() {
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON only");
     let rows = v.as_array().expect("an array of rows");
-    assert_eq!(rows.len(), 4, "settle, linearize, eigen, ride");
+    assert_eq!(
+        rows.len(),
+        5,
+        "settle, linearize, eigen, explicit and implicit ride"
+    );
     for r in rows {
         for key in [
             "work",

@@ -1,6 +1,6 @@
 //! `trackdyn bench`: times the standard work of the project on this machine — the half
 //! tank's settle, its modal analysis at the settled state (linearization and
-//! eigen-solution), a short ride, and (without `--quick`) the full tank's settle and
+//! eigen-solution), a short ride on either integrator, and (without `--quick`) the full tank's settle and
 //! modal analysis — and reports wall times, steps per second and real-time factors, the
 //! median of `repeats` runs each. Speed is measured here and in `benches/`, never asserted
 //! in tests.
@@ -109,6 +109,25 @@ fn statics(
     Ok(())
 }
 
+/// `repeats` logged runs of the ride `ride`.
+fn timed_ride(ride: &Scenario, work: &str, repeats: usize) -> Result<BenchRow, BenchError> {
+    let out_dir: PathBuf =
+        std::env::temp_dir().join(format!("trackdyn-bench-{}", std::process::id()));
+    let stop = AtomicBool::new(false);
+    let (mut walls, mut steps, mut simulated) = (Vec::new(), 0, 0.0);
+    for _ in 0..repeats {
+        let (summary, _) = run(ride, &out_dir, &stop)?;
+        if summary.status != super::runner::Status::Completed {
+            return Err(BenchError::Ride(ride.name.clone(), summary.message));
+        }
+        walls.push(summary.wall_s);
+        steps = summary.steps;
+        simulated = summary.t_end;
+    }
+    let _ = std::fs::remove_dir_all(&out_dir);
+    Ok(row(work, &ride.name, walls, steps, simulated))
+}
+
 /// Runs the benchmark from the project folder `root` (its `scenarios/`); `quick`: one run
 /// each, the half tank only.
 pub fn bench(root: &Path, quick: bool) -> Result<Vec<BenchRow>, BenchError> {
@@ -125,27 +144,21 @@ pub fn bench(root: &Path, quick: bool) -> Result<Vec<BenchRow>, BenchError> {
         }
         statics(&full, "full tank", repeats, &mut rows)?;
     }
-    let ride = load("smoke_short.ron")?;
-    let out_dir: PathBuf =
-        std::env::temp_dir().join(format!("trackdyn-bench-{}", std::process::id()));
-    let stop = AtomicBool::new(false);
-    let (mut walls, mut steps, mut simulated) = (Vec::new(), 0, 0.0);
-    for _ in 0..repeats {
-        let (summary, _) = run(&ride, &out_dir, &stop)?;
-        if summary.status != super::runner::Status::Completed {
-            return Err(BenchError::Ride(ride.name.clone(), summary.message));
-        }
-        walls.push(summary.wall_s);
-        steps = summary.steps;
-        simulated = summary.t_end;
+    let explicit = load("smoke_short.ron")?;
+    let mut implicit = explicit.clone();
+    implicit.step = crate::engine::integrator::StepSection::Implicit {
+        dt_s: 5e-4,
+        rho_inf: crate::engine::integrator::generalized_alpha::default_rho_inf(),
+        newton: Default::default(),
+    };
+    for (ride, work) in [
+        (&explicit, "ride (settle + ride, logged), half tank"),
+        (
+            &implicit,
+            "ride, implicit 5e-4 s (settle + ride, logged), half tank",
+        ),
+    ] {
+        rows.push(timed_ride(ride, work, repeats)?);
     }
-    let _ = std::fs::remove_dir_all(&out_dir);
-    rows.push(row(
-        "ride (settle + ride, logged), half tank",
-        &ride.name,
-        walls,
-        steps,
-        simulated,
-    ));
     Ok(rows)
 }

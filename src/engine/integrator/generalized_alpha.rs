@@ -37,7 +37,6 @@
 //! of freedom against `atol + rtol·|ν|`, in the max norm, and the step is accepted when
 //! the estimated remaining error `θ/(1 − θ)·‖Δν‖` (θ the contraction rate) or the
 //! correction itself is within the tolerance.
-
 //!
 //! **Damping.** An iterate whose correction is larger than the last one has overshot a
 //! kink of `f` (a sliding point's cap, a contact closing or opening): half the last
@@ -46,21 +45,26 @@
 //!
 //! **Where it stands** (measured on this 2-core machine, half tank): settling to static
 //! equilibrium it takes 1–3 iterations a step and, with the settle's step growth
-//! (`scenario::settle`), reaches the explicit scheme's state in 1.0–1.1 s instead of
-//! 8.5 s; a step of the parked, settled tank costs 77 µs (one iteration, no refresh), the
-//! Jacobian blocks 0.43 ms (bushings analytic, the shoe–wheel pairs still differenced),
-//! the factorization 0.25 ms and a solve 13 µs (`benches/engine.rs`). On a ride it is
-//! not yet faster than the explicit reference (`smoke_short`: 16.9 s against 15.2 s; 6.9
-//! iterations and 1.7 refreshes a step). Measured causes: an LU of the exact,
-//! unsymmetric matrix refreshed at every iterate needs as many iterations as the
-//! symmetrized Cholesky (8.3 against 8.0), so the symmetrization is not it; Newton
-//! stalls on the ground points of lightly loaded shoes, whose friction flips between
-//! `±μ·N` across a stick band a few mm/s wide (`μN/c_s`) while the shoe's pitch (the
-//! 4.2 kHz link mode) moves 0.5 rad/s between iterates. A secant (Kačanov) tangent for
-//! the capped points converges, but linearly: 23–26 iterations a step. What would close
-//! it: a per-point active set (semi-smooth Newton on the stick/slide complementarity), or
-//! a tangential damper at the contact small enough that the band is wide against the
-//! shoes' motion within a step.
+//! (`scenario::settle`), reaches the explicit scheme's state in 0.8 s instead of 8.5 s;
+//! a step of the parked, settled tank costs 100 µs (the start's evaluation and one
+//! iteration), the Jacobian blocks 0.22 ms (all analytic but the tensioner, loads and
+//! drives), gathering and factoring 0.15 ms and a solve 11 µs (`benches/engine.rs`). On a
+//! ride it is 1.35× faster than the explicit reference (`smoke_short`: 11.3 s against
+//! 15.2 s; 6.9 iterations and 1.6 refreshes a step, 489 of 8000 steps retaken in halves)
+//! and matches it on `ride_iso_e` (RMS +0.85 %, Wk-weighted +0.59 %, mean speed −0.03 %,
+//! meshing peak 16.0 Hz in both), but rides still default to the explicit scheme: see
+//! the README. Measured causes of the iteration count: Newton refreshed at every
+//! iterate still takes 4.0 iterations a step (modified Newton 5.6 on the same ride), so
+//! the matrix is not what limits it; at most iterates no contact changes state between
+//! iterates (points touching or leaving, normal forces clamping, friction caps), and the
+//! correction contracts linearly (0.15–0.3 an iteration) on shoes whose ground points
+//! carry a few tens of N, where the Hertzian stiffness `∝ √δ` of a point at 2–7e-5 m
+//! depth changes by 30 % within a step. Making the stick damper `∝ N` (the band
+//! `μN/c_s` a constant velocity) cut the iterations from 5.1 to 4.4 and the halvings
+//! from 137 to 46, but it changes the lower run's damping in the modal analysis (not
+//! done); extrapolating the predictor (7.0–7.6), ρ∞ 0.5–1.0, Newton tolerances ×10, a
+//! refresh rate of 0.15 or 0.5, 15 iterations or a 1e-3 s step (12.8 iterations a step)
+//! do not help.
 
 use super::sparse::{FactorError, SparseCholesky};
 use super::{Integrator, IntegratorStats, StepError};

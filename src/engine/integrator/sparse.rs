@@ -9,9 +9,11 @@
 //! their slots and factors into buffers it already holds: no triplets, no sorting, no
 //! allocation. Sequential (faer without rayon), so deterministic.
 //!
-//! Measured on the half tank (522 unknowns, 9324 stored entries of the lower triangle):
-//! gathering and factoring 0.12 ms (the triplet route it replaced, sorted per refresh,
-//! took 0.25 ms), faer's sparse LU of the full matrix 0.65–1.4 ms and a dense LU 5–6 ms.
+//! Measured on the half tank (522 unknowns, 9324 stored entries of the lower triangle,
+//! `benches/engine.rs`): gathering and factoring 0.15 ms and a solve 11 µs (the triplet
+//! route it replaced, sorted per refresh: 0.25 ms and 13 µs; on `smoke_short`'s implicit
+//! ride 16.2 s → 12.5 s); faer's supernodal variant is slower here (13.1 s), its sparse
+//! LU of the full matrix takes 0.65–1.4 ms and a dense LU 5–6 ms.
 //! The symmetrization drops the unsymmetric part of the Jacobian (sliding friction's
 //! `μ·N`, which follows the normal motion but not back); it changes the iteration count
 //! only, never the residual.
