@@ -38,11 +38,10 @@ fn tumbling_drift(dt: f64) -> f64 {
         }],
         Vec3::zeros(),
     );
-    let mut s = State {
-        contact: Default::default(),
-        t_s: 0.0,
-        bodies: vec![BodyState::at_rest(Vec3::zeros(), Quat::identity())],
-    };
+    let mut s = State::new(
+        0.0,
+        vec![BodyState::at_rest(Vec3::zeros(), Quat::identity())],
+    );
     s.bodies[0].angular_velocity_radps = Vec3::new(0.1, 10.0, 0.2);
     let l0 = angular_momentum_world(&mech, &s);
     let mut worst = 0.0_f64;
@@ -95,10 +94,9 @@ fn bushing_wrenches_balance() {
             unload_angle_rad: 0.2,
         },
     });
-    let mut s = State {
-        contact: Default::default(),
-        t_s: 0.0,
-        bodies: vec![
+    let mut s = State::new(
+        0.0,
+        vec![
             BodyState::at_rest(
                 Vec3::new(1.0, 2.0, -0.5),
                 Quat::from_euler_angles(-0.3, 0.1, 0.7),
@@ -108,7 +106,7 @@ fn bushing_wrenches_balance() {
                 Quat::from_euler_angles(0.1, -0.2, 0.3),
             ),
         ],
-    };
+    );
     s.bodies[0].velocity_mps = Vec3::new(0.3, -1.0, 0.5);
     s.bodies[1].angular_velocity_radps = Vec3::new(2.0, 1.0, -3.0);
     let mut ws = Workspace::new(&mech);
@@ -157,11 +155,10 @@ fn compound_pendulum_period_and_energy() {
     });
     let theta0: f64 = 0.02;
     let q = Quat::from_axis_angle(&Vec3::y_axis(), theta0);
-    let mut s = State {
-        contact: Default::default(),
-        t_s: 0.0,
-        bodies: vec![BodyState::at_rest(-(q * Vec3::new(0.0, 0.0, d)), q)],
-    };
+    let mut s = State::new(
+        0.0,
+        vec![BodyState::at_rest(-(q * Vec3::new(0.0, 0.0, d)), q)],
+    );
     let dt = trackdyn::engine::default_step(&mech, &s).dt_s;
     let integ = SemiImplicitEuler::new(dt);
     let mut ws = Workspace::new(&mech);

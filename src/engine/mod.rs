@@ -25,7 +25,7 @@ pub use dynamics::{Workspace, derivative, evaluate};
 pub use energy::Energy;
 pub use integrator::{Integrator, SemiImplicitEuler};
 pub use mechanism::Mechanism;
-pub use state::{BodyState, State};
+pub use state::{BodyState, Control, ControllerState, State};
 pub use step_size::default_step;
 
 /// 3-vector of f64 (the engine's only vector type).

@@ -1,6 +1,8 @@
 //! The state: per body, world position, orientation, world linear velocity and
-//! body-frame angular velocity; and the contact history, so a `State` is a complete
-//! checkpoint of the mechanism (DESIGN.md "Equations of motion").
+//! body-frame angular velocity; the contact history; and the control — the drives'
+//! torques held over the next step (the input `u` of `f(t, x, u)`) and the state of the
+//! controllers that set them — so a `State` is a complete checkpoint of a run
+//! (DESIGN.md "Equations of motion").
 
 use super::contact::history::ContactHistory;
 use super::{Quat, Vec3};
@@ -58,6 +60,27 @@ pub struct State {
     /// Near contact pairs and ground anchors: history that `f` reads and never writes;
     /// updated at accepted step boundaries only ([`ContactHistory::sync`]).
     pub contact: ContactHistory,
+    /// Inputs and controller state: set between steps, read by `f`, never written by it.
+    pub control: Control,
+}
+
+/// What the controllers hold between steps.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Control {
+    /// Torque of each drive (`Mechanism::drives`, in order) over the next step [N·m];
+    /// a drive without an entry exerts none.
+    pub drive_torque_nm: Vec<f64>,
+    /// Each drive's speed controller (`scenario::drive`), in the same order.
+    pub controllers: Vec<ControllerState>,
+}
+
+/// A speed controller's memory: its filtered speed and the integral of its error.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ControllerState {
+    /// Low-pass filtered measured speed [m/s].
+    pub speed_mps: f64,
+    /// ∫(target − speed) dt [m].
+    pub distance_error_m: f64,
 }
 
 /// Numbers per body in the flat layout: position 3, quaternion 4 (w, i, j, k), velocity 3,
@@ -85,6 +108,7 @@ impl State {
             t_s,
             bodies,
             contact: ContactHistory::default(),
+            control: Control::default(),
         }
     }
 

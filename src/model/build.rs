@@ -662,11 +662,7 @@ impl VehicleSpec {
         );
         Ok(Vehicle {
             mechanism: b.mech,
-            initial: State {
-                contact: Default::default(),
-                t_s: 0.0,
-                bodies: b.bodies,
-            },
+            initial: State::new(0.0, b.bodies),
             parts: VehicleParts {
                 hull,
                 sides,

@@ -130,13 +130,12 @@ impl StraightChainSpec {
                 torque_world_nm: Vec3::zeros(),
             });
         }
-        let equilibrium = State {
-            contact: Default::default(),
-            t_s: 0.0,
-            bodies: (0..n)
+        let equilibrium = State::new(
+            0.0,
+            (0..n)
                 .map(|i| BodyState::at_rest(Vec3::new(x_of(i), 0.0, 0.0), Default::default()))
                 .collect(),
-        };
+        );
         let span = Span {
             index: 1,
             from: "shoe_1".into(),

@@ -8,6 +8,7 @@
 //! (zero-order hold), so `f(t, x)` stays a pure function of the state and the held torque:
 //! the linearization freezes it like the contact set.
 
+use crate::engine::ControllerState;
 use crate::input::Checker;
 use serde::{Deserialize, Serialize};
 
@@ -101,47 +102,49 @@ impl DriveSection {
     }
 }
 
-/// The controller's state: the filtered speed and the integral of the speed error.
+/// A drive's speed controller: its section; what it remembers between steps is in the
+/// state (`engine::ControllerState`), so a `State` checkpoints the run with it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeedController {
     pub section: DriveSection,
-    /// Filtered measured speed [m/s].
-    pub speed_mps: f64,
-    /// ∫(target − speed) dt [m].
-    pub distance_error_m: f64,
-    /// The torque of the last update [N·m].
-    pub torque_nm: f64,
 }
 
 impl SpeedController {
-    /// At rest, measuring `speed_mps`.
-    pub fn new(section: DriveSection, speed_mps: f64) -> Self {
-        Self {
-            section,
+    pub fn new(section: DriveSection) -> Self {
+        Self { section }
+    }
+
+    /// The memory of a controller at rest, measuring `speed_mps`.
+    pub fn at_rest(speed_mps: f64) -> ControllerState {
+        ControllerState {
             speed_mps,
             distance_error_m: 0.0,
-            torque_nm: 0.0,
         }
     }
 
     /// One sample of `dt_s` at ride time `t_s` with the sprocket spinning at `omega_radps`
-    /// (forward positive): filters the speed, integrates the error and returns the torque
-    /// to hold over the next step [N·m].
-    pub fn update(&mut self, t_s: f64, dt_s: f64, omega_radps: f64) -> f64 {
+    /// (forward positive): filters the speed, integrates the error (in `memory`) and
+    /// returns the torque to hold over the next step [N·m].
+    pub fn update(
+        &self,
+        memory: &mut ControllerState,
+        t_s: f64,
+        dt_s: f64,
+        omega_radps: f64,
+    ) -> f64 {
         let s = &self.section;
         let measured = omega_radps * s.effective_radius_m;
         // Exact discretization of the first-order low-pass over one step.
         let alpha = 1.0 - (-std::f64::consts::TAU * s.cutoff_hz * dt_s).exp();
-        self.speed_mps += alpha * (measured - self.speed_mps);
-        let error = s.target_at(t_s) - self.speed_mps;
-        let demand = s.p_gain_nms_per_m * error + s.i_gain_nm_per_m * self.distance_error_m;
+        memory.speed_mps += alpha * (measured - memory.speed_mps);
+        let error = s.target_at(t_s) - memory.speed_mps;
+        let demand = s.p_gain_nms_per_m * error + s.i_gain_nm_per_m * memory.distance_error_m;
         let torque = self.limit(demand, omega_radps);
         // Conditional integration: no wind-up while the limit holds the torque.
         let saturated = torque != demand && error.signum() == demand.signum();
         if !saturated {
-            self.distance_error_m += error * dt_s;
+            memory.distance_error_m += error * dt_s;
         }
-        self.torque_nm = torque;
         torque
     }
 
@@ -180,11 +183,12 @@ mod tests {
         let d = DriveSection::default();
         let (r, m, tau_r, dt) = (d.effective_radius_m, 12_000.0, 400.0, 1e-3);
         let j = m * r * r;
-        let mut c = SpeedController::new(d.clone(), 0.0);
+        let c = SpeedController::new(d.clone());
+        let mut memory = SpeedController::at_rest(0.0);
         let mut omega = 0.0_f64;
         for k in 0..20_000 {
             let t = k as f64 * dt;
-            let tau = c.update(t, dt, omega);
+            let tau = c.update(&mut memory, t, dt, omega);
             omega += dt * (tau - tau_r * omega.signum()) / j;
         }
         let speed = omega * r;
@@ -203,18 +207,20 @@ mod tests {
             target_mps: vec![(0.0, 30.0)],
             ..DriveSection::default()
         };
-        let mut c = SpeedController::new(d.clone(), 0.0);
-        assert_eq!(c.update(0.0, 1e-3, 0.1), d.max_torque_nm);
-        assert_eq!(c.distance_error_m, 0.0);
+        let c = SpeedController::new(d.clone());
+        let mut memory = SpeedController::at_rest(0.0);
+        assert_eq!(c.update(&mut memory, 0.0, 1e-3, 0.1), d.max_torque_nm);
+        assert_eq!(memory.distance_error_m, 0.0);
         let omega = 100.0;
-        let mut c = SpeedController::new(d.clone(), 0.0);
-        assert!((c.update(0.0, 1e-3, omega) - d.max_power_w / omega).abs() < 1e-9);
+        let mut memory = SpeedController::at_rest(0.0);
+        assert!((c.update(&mut memory, 0.0, 1e-3, omega) - d.max_power_w / omega).abs() < 1e-9);
         let brake = DriveSection {
             target_mps: vec![(0.0, 0.0)],
             max_brake_torque_nm: 500.0,
             ..d
         };
-        let mut c = SpeedController::new(brake, 10.0);
-        assert_eq!(c.update(0.0, 1e-3, 10.0 / 0.26633), -500.0);
+        let c = SpeedController::new(brake);
+        let mut memory = SpeedController::at_rest(10.0);
+        assert_eq!(c.update(&mut memory, 0.0, 1e-3, 10.0 / 0.26633), -500.0);
     }
 }

@@ -277,8 +277,13 @@ impl Scenario {
 }
 
 impl Scenario {
-    /// The ride from `state` (the settled vehicle), if the scenario drives.
-    pub fn ride(&self, p: &study::Prepared, state: &crate::engine::State) -> Option<ride::Ride> {
+    /// The ride from `state` (the settled vehicle; its control set for the ride), if the
+    /// scenario drives.
+    pub fn ride(
+        &self,
+        p: &study::Prepared,
+        state: &mut crate::engine::State,
+    ) -> Option<ride::Ride> {
         let (Rig::Vehicle(rig), Some(drive)) = (&self.rig, &self.drive) else {
             return None;
         };

@@ -9,7 +9,8 @@ use crate::engine::force::{DriveTorque, Power};
 use crate::engine::{Integrator, Mechanism, State, Vec3, Workspace};
 
 /// A vehicle driven by its controllers; `mechanism` is the prepared one with the holds
-/// released and the drives added.
+/// released and the drives added. What changes as it rides — the drives' torques and the
+/// controllers' memory — is in the state (`State::control`).
 #[derive(Debug, Clone)]
 pub struct Ride {
     pub mechanism: Mechanism,
@@ -19,7 +20,8 @@ pub struct Ride {
 }
 
 impl Ride {
-    /// The ride of a prepared vehicle starting from `state`. With `tensioner_lock`
+    /// The ride of a prepared vehicle starting from `state` (whose control it sets: the
+    /// controllers at rest, no torque yet). With `tensioner_lock`
     /// (stiffness [N/m], damping [N·s/m]) each idler is held at its settled stroke by a
     /// spring of that rate carrying the settled force: a grease-cylinder tensioner is set
     /// at rest and then holds its length. Without it the constant force yields to the
@@ -27,12 +29,13 @@ impl Ride {
     pub fn new(
         p: &Prepared,
         drive: &DriveSection,
-        state: &State,
+        state: &mut State,
         tensioner_lock: Option<(f64, f64)>,
     ) -> Self {
         let parts = p.vehicle.as_ref().expect("a ride needs a vehicle");
         let mut mechanism = p.mechanism.clone();
         let mut controllers = Vec::new();
+        state.control = Default::default();
         for side in &parts.sides {
             if let Some((k, c)) = tensioner_lock {
                 let t = &mut mechanism.tensioners[side.tensioner];
@@ -51,10 +54,15 @@ impl Ride {
                 wheel: side.sprocket,
                 // The wheels' body y is the world's +y (left); forward travel spins it positive.
                 axis_body: Vec3::y(),
-                torque_nm: 0.0,
+                input: mechanism.drives.len(),
             };
             let speed = d.relative_speed_radps(state) * drive.effective_radius_m;
-            controllers.push(SpeedController::new(drive.clone(), speed));
+            controllers.push(SpeedController::new(drive.clone()));
+            state.control.drive_torque_nm.push(0.0);
+            state
+                .control
+                .controllers
+                .push(SpeedController::at_rest(speed));
             mechanism.drives.push(d);
         }
         Self {
@@ -88,21 +96,24 @@ impl Ride {
 
     /// Samples the controllers at `state`, then advances it one step.
     pub fn step(
-        &mut self,
+        &self,
         integrator: &mut dyn Integrator,
         state: &mut State,
         ws: &mut Workspace,
     ) -> Result<Power, crate::engine::integrator::StepError> {
         let (t, dt) = (self.time_s(state), integrator.dt_s());
-        for (c, d) in self.controllers.iter_mut().zip(&mut self.mechanism.drives) {
-            d.torque_nm = c.update(t, dt, d.relative_speed_radps(state));
+        for (c, d) in self.controllers.iter().zip(&self.mechanism.drives) {
+            let omega = d.relative_speed_radps(state);
+            let mut memory = state.control.controllers[d.input];
+            state.control.drive_torque_nm[d.input] = c.update(&mut memory, t, dt, omega);
+            state.control.controllers[d.input] = memory;
         }
         integrator.step(&self.mechanism, state, ws)
     }
 
     /// Rides on to simulated time `t_end_s` (as [`super::run::advance`]).
     pub fn advance(
-        &mut self,
+        &self,
         integrator: &mut dyn Integrator,
         state: &mut State,
         ledger: &mut Ledger,

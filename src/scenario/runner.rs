@@ -224,7 +224,7 @@ impl Logger<'_> {
                 // The hold's pin torque while parked, the drive's on a ride (both about +y).
                 torque_nm: ride.map_or_else(
                     || mech.bushings[s.sprocket_joint].response(state).torque_nm.z,
-                    |r| r.mechanism.drives[k].torque_nm,
+                    |r| r.mechanism.drives[k].torque_nm(state),
                 ),
             })
             .collect();
@@ -394,7 +394,7 @@ pub fn run(
             };
             t_end = state.t_s;
             timings.settle_s = started.elapsed().as_secs_f64();
-            ride = scenario.ride(&p, &state);
+            ride = scenario.ride(&p, &mut state);
             if let Some(r) = &ride {
                 let teeth = p
                     .mechanism

@@ -273,7 +273,7 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
     let (mut reports, mut timings, mut analytic, mut states) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     // A ride drives to its instants; anything else stands (or swings) on its own.
-    let mut ride = scenario.ride(&p, &state);
+    let mut ride = scenario.ride(&p, &mut state);
     for t in instants {
         let mech = match &mut ride {
             Some(r) => {

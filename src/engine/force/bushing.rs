@@ -299,10 +299,9 @@ mod tests {
             },
         };
         mech.bushings.push(bushing.clone());
-        let state = State {
-            contact: Default::default(),
-            t_s: 0.0,
-            bodies: vec![
+        let state = State::new(
+            0.0,
+            vec![
                 BodyState::at_rest(
                     Vec3::new(0.0, 0.0, 0.0),
                     quat(Vec3::new(1.0, 2.0, 0.5), 0.3),
@@ -312,7 +311,7 @@ mod tests {
                     quat(Vec3::new(0.2, 1.0, 0.1), 0.7),
                 ),
             ],
-        };
+        );
         let mut ws = Workspace::new(&mech);
         evaluate(&mech, &state, &mut ws);
         let (force, torque_body) = (

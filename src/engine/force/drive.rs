@@ -1,6 +1,7 @@
 //! The drive: a torque about a wheel's axle between the wheel (the sprocket) and the body
-//! carrying it (the hull), set by a controller once per step and held over the step. The
-//! teeth pass it to the track; nothing here pushes the vehicle directly.
+//! carrying it (the hull), set by a controller once per step and held over the step — an
+//! input of the state (`State::control`), not of the element. The teeth pass it to the
+//! track; nothing here pushes the vehicle directly.
 
 use super::{ForceElement, Power, Wrenches};
 use crate::engine::{BodyId, State, Vec3};
@@ -13,11 +14,22 @@ pub struct DriveTorque {
     pub wheel: BodyId,
     /// The axle in the wheel's body frame (unit).
     pub axis_body: Vec3,
-    /// Torque on the wheel about its axle, right-handed [N·m]; the carrier gets −τ.
-    pub torque_nm: f64,
+    /// Its entry in `State::control.drive_torque_nm`: the torque on the wheel about its
+    /// axle, right-handed [N·m]; the carrier gets −τ.
+    pub input: usize,
 }
 
 impl DriveTorque {
+    /// The torque held over the step at `state` [N·m].
+    pub fn torque_nm(&self, state: &State) -> f64 {
+        state
+            .control
+            .drive_torque_nm
+            .get(self.input)
+            .copied()
+            .unwrap_or(0.0)
+    }
+
     /// The axle, world frame.
     pub fn axis(&self, state: &State) -> Vec3 {
         state.bodies[self.wheel.0].orientation * self.axis_body
@@ -32,12 +44,13 @@ impl DriveTorque {
 
 impl ForceElement for DriveTorque {
     fn apply(&self, state: &State, out: &mut Wrenches) -> Power {
-        let t = self.torque_nm * self.axis(state);
+        let torque = self.torque_nm(state);
+        let t = torque * self.axis(state);
         out.add_torque(self.wheel, t);
         out.add_torque(self.carrier, -t);
         Power {
             dissipated_w: 0.0,
-            external_w: self.torque_nm * self.relative_speed_radps(state),
+            external_w: torque * self.relative_speed_radps(state),
             ..Power::default()
         }
     }
@@ -70,20 +83,20 @@ mod tests {
     /// along the wheel's axle in the world, and its power is τ·(ω_wheel − ω_carrier)·axle.
     #[test]
     fn torque_pair_and_power() {
-        let state = State {
-            contact: Default::default(),
-            t_s: 0.0,
-            bodies: vec![
+        let mut state = State::new(
+            0.0,
+            vec![
                 spinning(Vec3::new(0.0, 0.5, 0.0)),
                 spinning(Vec3::new(0.1, 4.0, 0.2)),
             ],
-        };
+        );
+        state.control.drive_torque_nm = vec![0.0, 250.0];
         let d = DriveTorque {
             name: "drive".into(),
             carrier: BodyId(0),
             wheel: BodyId(1),
             axis_body: Vec3::y(),
-            torque_nm: 250.0,
+            input: 1,
         };
         let mut out = Wrenches::zeros(2);
         let p = d.apply(&state, &mut out);
