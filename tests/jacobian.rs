@@ -11,8 +11,9 @@ use trackdyn::engine::force::ForceElement;
 use trackdyn::engine::jacobian::{self, JacobianScratch};
 use trackdyn::engine::{State, Vec3, Workspace, dynamics, evaluate, rotation};
 use trackdyn::scenario::Scenario;
+use trackdyn::scenario::study::Prepared;
 
-fn generalized(p: &trackdyn::scenario::study::Prepared, s: &State, ws: &mut Workspace) -> Vec<f64> {
+fn generalized(p: &Prepared, s: &State, ws: &mut Workspace) -> Vec<f64> {
     evaluate(&p.mechanism, s, ws);
     let mut q = Vec::new();
     for (i, b) in p.mechanism.bodies.iter().enumerate() {
@@ -35,14 +36,25 @@ fn direction(n: usize, seed: u64) -> Vec<f64> {
         .collect()
 }
 
-#[test]
-fn blocks_match_a_difference_of_f_on_the_tank() {
+/// The 15 kN half tank at its wrapped design state, with its contact history found.
+fn wrapped_tank() -> (Prepared, State) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
     let p = Scenario::load(&path).unwrap().prepare().unwrap();
+    let mut state = p.initial.clone();
+    dynamics::sync_history(
+        &p.mechanism,
+        &mut state,
+        &mut Workspace::new(&p.mechanism),
+        0.0,
+    );
+    (p, state)
+}
+
+#[test]
+fn blocks_match_a_difference_of_f_on_the_tank() {
+    let (p, x0) = wrapped_tank();
     let mech = &p.mechanism;
     let mut ws = Workspace::new(mech);
-    let mut x0 = p.initial.clone();
-    dynamics::sync_history(mech, &mut x0, &mut ws, 0.0);
     let mut blocks = Vec::new();
     jacobian::assemble(mech, &x0, &mut JacobianScratch::new(mech), &mut blocks);
     let n = mech.n_bodies();
@@ -115,13 +127,9 @@ fn ground_point_blocks_match_their_differences() {
     use trackdyn::engine::contact::ground_blocks::ground_point_blocks;
     use trackdyn::engine::contact::stick::{Anchor, Anchoring};
     use trackdyn::engine::force::Wrenches;
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
-    let p = Scenario::load(&path).unwrap().prepare().unwrap();
+    let (p, mut base) = wrapped_tank();
     let mech = &p.mechanism;
     let model = mech.contact.as_ref().unwrap();
-    let mut ws = Workspace::new(mech);
-    let mut base = p.initial.clone();
-    dynamics::sync_history(mech, &mut base, &mut ws, 0.0);
     // Some motion, so the dampers and the sliding directions matter.
     for (i, b) in base.bodies.iter_mut().enumerate() {
         b.velocity_mps = Vec3::new(0.01 * (i % 3) as f64, -0.004, 0.002 * (i % 5) as f64);
@@ -273,13 +281,9 @@ fn pair_blocks_match_their_differences() {
     use trackdyn::engine::contact::dispatch::ContactElement;
     use trackdyn::engine::contact::pair_blocks::{pair_blocks, pair_points};
     use trackdyn::engine::force::Wrenches;
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
-    let p = Scenario::load(&path).unwrap().prepare().unwrap();
+    let (p, rest) = wrapped_tank();
     let mech = &p.mechanism;
     let model = mech.contact.as_ref().unwrap();
-    let mut ws = Workspace::new(mech);
-    let mut rest = p.initial.clone();
-    dynamics::sync_history(mech, &mut rest, &mut ws, 0.0);
     let mut moving = rest.clone();
     for (i, b) in moving.bodies.iter_mut().enumerate() {
         b.velocity_mps = Vec3::new(0.02 * (i % 3) as f64, -0.01, 0.005 * (i % 5) as f64);
