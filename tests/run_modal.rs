@@ -1,7 +1,7 @@
-//! One time loop serves `run` and `modal --at`: a parked half tank (settled 2 s, then
-//! 0.2 s on) linearized at t = 0.2 s by `run` (its summary's modal instant) and by the
-//! modal study gives the same modes — every eigenvalue equal to 1e-9 relative (the two
-//! reach the instant with the same integrator and steps; only the clock's origin differs).
+//! One time loop serves `run` and `modal --at`: linearized at the same instant by `run`
+//! (its summary's modal instant) and by the modal study, a parked half tank and a driven
+//! one give the same modes — every eigenvalue equal to 1e-9 relative (the two reach the
+//! instant with the same integrator, steps and clock; measured: equal to the last bit).
 
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -9,15 +9,14 @@ use trackdyn::scenario::Scenario;
 use trackdyn::scenario::runner::run;
 use trackdyn::scenario::study::modal_study;
 
-#[test]
-fn run_and_modal_at_give_the_same_modes() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/run_modal.ron");
-    let scenario = Scenario::load(&path).unwrap();
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("run_modal");
-    let (summary, _) = run(&scenario, &out, &AtomicBool::new(false)).unwrap();
+/// The modes `run` and the modal study find at the scenario's one modal instant agree.
+fn same_modes_from_run_and_modal(scenario: &Scenario, dir: &str) {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(dir);
+    let (summary, _) = run(scenario, &out, &AtomicBool::new(false)).unwrap();
     let from_run = &summary.modal[0];
-    let study = modal_study(&scenario, &[0.2]).unwrap();
+    let study = modal_study(scenario, &scenario.modal.instants_s).unwrap();
     let from_modal = &study.report.instants[0];
+    assert_eq!(from_run.t, from_modal.t);
     assert_eq!(from_run.modes.len(), from_modal.modes.len());
     assert!(from_run.modes.len() > 50);
     for (a, b) in from_run.modes.iter().zip(&from_modal.modes) {
@@ -32,4 +31,29 @@ fn run_and_modal_at_give_the_same_modes() {
         }
         assert_eq!(a.class, b.class, "mode {}", a.index);
     }
+}
+
+#[test]
+fn run_and_modal_at_give_the_same_modes() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/run_modal.ron");
+    same_modes_from_run_and_modal(&Scenario::load(&path).unwrap(), "run_modal");
+}
+
+/// On a ride, where the controllers' time and the contacts make any difference of the
+/// clock's rounding grow into another trajectory (with the clock reset to 0 after the
+/// settle, `modal` and `run` of `smoke_short` at 4 s shared not one of their lowest six
+/// modes). The smoke ride on the implicit engine, 0.3 s of it, linearized at its end.
+#[test]
+fn run_and_modal_at_give_the_same_modes_on_a_ride() {
+    use trackdyn::engine::integrator::{NewtonOptions, StepSection};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/smoke_short.ron");
+    let mut scenario = Scenario::load(&path).unwrap();
+    scenario.step = StepSection::Implicit {
+        dt_s: 5e-4,
+        rho_inf: 0.8,
+        newton: NewtonOptions::default(),
+    };
+    scenario.duration_s = 0.3;
+    scenario.modal.instants_s = vec![0.3];
+    same_modes_from_run_and_modal(&scenario, "run_modal_ride");
 }

@@ -121,8 +121,8 @@ impl Ride {
     ) -> Result<(), SimError> {
         let mut ws = Workspace::new(&self.mechanism);
         let dt = integrator.dt_s();
-        let steps = ((t_end_s - state.t_s) / dt - 1e-9).ceil().max(0.0) as u64;
-        for _ in 0..steps {
+        // The run's rule: on to the first step boundary within half a step of the end.
+        while state.t_s + 0.5 * dt < t_end_s {
             let p = self.step(integrator, state, &mut ws)?;
             ledger.record(p, dt);
             super::settle::check_finite(&self.mechanism, state)?;

@@ -18,8 +18,8 @@ pub enum SimError {
     Step(#[from] crate::engine::integrator::StepError),
 }
 
-/// Advances `state` to `t_end_s` (the last step may overshoot by less than one step),
-/// recording dissipated and external work in `ledger`.
+/// Advances `state` to the first step boundary within half a step of `t_end_s` (where
+/// `run` takes a modal instant), recording dissipated and external work in `ledger`.
 pub fn advance(
     mech: &Mechanism,
     state: &mut State,
@@ -29,8 +29,8 @@ pub fn advance(
 ) -> Result<(), SimError> {
     let mut ws = Workspace::new(mech);
     let dt = integrator.dt_s();
-    let steps = ((t_end_s - state.t_s) / dt - 1e-9).ceil().max(0.0) as u64;
-    for _ in 0..steps {
+    // The run's rule: on to the first step boundary within half a step of the end.
+    while state.t_s + 0.5 * dt < t_end_s {
         let p = integrator.step(mech, state, &mut ws)?;
         ledger.record(p, dt);
         super::settle::check_finite(mech, state)?;

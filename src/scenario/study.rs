@@ -196,7 +196,9 @@ pub fn model_analytic(spec: &VehicleSpec, tension_n: f64) -> AnalyticReport {
 }
 
 /// Where the studies start: the rig's equilibrium, or the vehicle settled (with its
-/// report), the clock reset to 0.
+/// report), its clock at the settle's end as in `run` (instants count from there: a
+/// clock reset to 0 rounds the ride's time differently, and a ride's contacts amplify
+/// that into another trajectory within a second).
 pub fn starting_state(
     scenario: &Scenario,
     p: &Prepared,
@@ -204,8 +206,7 @@ pub fn starting_state(
     if p.vehicle.is_none() {
         return Ok((p.initial.clone(), None));
     }
-    let (mut state, report) = settle(&scenario.name, p, &scenario.settle)?;
-    state.t_s = 0.0;
+    let (state, report) = settle(&scenario.name, p, &scenario.settle)?;
     Ok((state, Some(report)))
 }
 
@@ -273,11 +274,12 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
     let (mut reports, mut timings, mut analytic, mut states) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     // A ride drives to its instants; anything else stands (or swings) on its own.
-    let mut ride = scenario.ride(&p, &mut state);
+    let ride = scenario.ride(&p, &mut state);
+    let start = state.t_s;
     for t in instants {
-        let mech = match &mut ride {
+        let mech = match &ride {
             Some(r) => {
-                r.advance(integrator.as_mut(), &mut state, &mut ledger, t)?;
+                r.advance(integrator.as_mut(), &mut state, &mut ledger, start + t)?;
                 &r.mechanism
             }
             None => {
@@ -286,18 +288,19 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
                     &mut state,
                     integrator.as_mut(),
                     &mut ledger,
-                    t,
+                    start + t,
                 )?;
                 &p.mechanism
             }
         };
         let result = modal::analyze(mech, &state, &p.layout, &opts)?;
         timings.push(ModalTiming {
-            t_s: state.t_s,
+            t_s: t,
             linearize: result.linearize_time,
             eigen: result.eigen_time,
         });
-        let report = instant_report(mech, &state, &p, result);
+        let mut report = instant_report(mech, &state, &p, result);
+        report.t = t;
         analytic.push(match &scenario.rig {
             Rig::StraightChain(spec) => spec.analytic(report.spans[0].tension_n),
             Rig::Vehicle(rig) => {
