@@ -25,9 +25,29 @@ pub struct EigenError(faer::linalg::evd::EvdError);
 /// Solves `A v = λ v`, sequentially (faer is built without its rayon feature), so the
 /// result is bit-identical whatever the machine's thread count.
 pub fn solve(a: &faer::Mat<f64>) -> Result<EigenSolution, EigenError> {
-    let evd = a.eigen().map_err(EigenError)?;
+    let evd = a.eigen();
+    clear_upper_vector_state();
+    let evd = evd.map_err(EigenError)?;
     let values = evd.S().column_vector().iter().copied().collect();
     Ok(EigenSolution { values, evd })
+}
+
+/// faer's dense kernels return with the upper halves of the vector registers in use, and
+/// until a `vzeroupper` every legacy-SSE instruction after them pays the AVX–SSE
+/// transition: glibc's `sin`, `atan2` and `pow` (SSE code) ran about 5× slower, so a settle
+/// or a ride after a modal analysis took 1.55 s instead of 0.79 s (the 15 kN settle,
+/// measured in one process; a ride with a modal instant at ride time 0 ran all of its
+/// steps that way).
+fn clear_upper_vector_state() {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx") {
+        #[target_feature(enable = "avx")]
+        fn zero_upper() {
+            core::arch::x86_64::_mm256_zeroupper()
+        }
+        // SAFETY: AVX was detected just above.
+        unsafe { zero_upper() }
+    }
 }
 
 #[cfg(test)]
