@@ -8,9 +8,7 @@
 //! twice and nothing needs merging.
 
 use super::friction::FrictionLaw;
-use super::geometry::{
-    ContactPoint, circle_circle, circle_segment, normal_and_slip, point_surface,
-};
+use super::geometry::{ContactPoint, normal_and_slip, point_surface};
 use super::ground::Surface;
 use super::guide::GuideLaw;
 use super::law::{NormalLaw, step};
@@ -215,31 +213,23 @@ impl ContactModel {
 
     /// The near pair (shoe collider `ci`, wheel collider `cj`): the shoe's face on the
     /// wheel, its guide horn between the flanges and its pin on the teeth.
-    fn apply_pair(&self, state: &State, (ci, cj): (usize, usize), sink: &mut Sink<'_>) {
-        let (Owner::Shoe(s), Owner::Wheel(w)) = (self.owners[ci], self.owners[cj]) else {
+    fn apply_pair(&self, state: &State, pair: (usize, usize), sink: &mut Sink<'_>) {
+        let Some((rim, teeth)) = super::pair_blocks::pair_points(self, state, pair) else {
+            return;
+        };
+        let (Owner::Shoe(s), Owner::Wheel(w)) = (self.owners[pair.0], self.owners[pair.1]) else {
             return;
         };
         let (shoe, wheel) = (&self.shoes[s], &self.wheels[w]);
         let law = self.law(wheel.kind);
-        let wb = &state.bodies[wheel.body.0];
-        let axis = wb.orientation * Vec3::y();
-        let a = world_point(state, shoe.body, &shoe.wheel_face_m[0]);
-        let b = world_point(state, shoe.body, &shoe.wheel_face_m[1]);
-        let cp = circle_segment(&wb.position_m, wheel.radius_m, &axis, &a, &b);
-        sink.point(state, Some(wheel.body), shoe.body, &cp, law);
-        if cp.depth_m > 0.0 {
-            let engagement = step(cp.depth_m, 0.0, 0.0, law.normal.damping_ramp_m, 1.0);
+        sink.point(state, Some(wheel.body), shoe.body, &rim, law);
+        if rim.depth_m > 0.0 {
+            let axis = state.bodies[wheel.body.0].orientation * Vec3::y();
+            let engagement = step(rim.depth_m, 0.0, 0.0, law.normal.damping_ramp_m, 1.0);
             self.apply_guide(state, wheel, shoe, &axis, engagement, sink);
         }
-        if let Some(teeth) = &wheel.teeth {
-            let pin = world_point(state, shoe.body, &shoe.pin_m);
-            let local = wb.orientation.inverse() * (pin - wb.position_m);
-            for centre in nearest_teeth(teeth, &local) {
-                let tooth = wb.position_m + wb.orientation * centre;
-                let cp =
-                    circle_circle(&tooth, teeth.tooth_radius_m, &pin, shoe.pin_radius_m, &axis);
-                sink.point(state, Some(wheel.body), shoe.body, &cp, law);
-            }
+        for cp in teeth.iter().flatten() {
+            sink.point(state, Some(wheel.body), shoe.body, cp, law);
         }
     }
 
