@@ -7,9 +7,10 @@
 //! velocity blocks leave out only the gyroscopic term).
 
 use std::path::Path;
-use trackdyn::engine::force::ForceElement;
-use trackdyn::engine::jacobian::{self, JacobianScratch};
-use trackdyn::engine::{State, Vec3, Workspace, dynamics, evaluate, rotation};
+use trackdyn::engine::contact::dispatch::{ContactElement, ContactModel};
+use trackdyn::engine::force::{ForceElement, Wrenches};
+use trackdyn::engine::jacobian::{self, BlockEntry, JacobianScratch};
+use trackdyn::engine::{BodyId, State, Vec3, Workspace, dynamics, evaluate, rotation};
 use trackdyn::scenario::Scenario;
 use trackdyn::scenario::study::Prepared;
 
@@ -48,6 +49,27 @@ fn wrapped_tank() -> (Prepared, State) {
         0.0,
     );
     (p, state)
+}
+
+/// Central differences of one contact element's own force (`jacobian::element_blocks` on
+/// `apply_element`) at `state`.
+fn contact_differences(
+    model: &ContactModel,
+    state: &State,
+    element: ContactElement,
+    bodies: [Option<BodyId>; 2],
+    scratch: &mut Wrenches,
+) -> Vec<BlockEntry> {
+    let mut fd = Vec::new();
+    jacobian::element_blocks(
+        bodies,
+        &mut state.clone(),
+        scratch,
+        &mut |st, w| model.apply_element(st, element, w),
+        true,
+        &mut fd,
+    );
+    fd
 }
 
 #[test]
@@ -123,10 +145,8 @@ fn blocks_match_a_difference_of_f_on_the_tank() {
 /// analytic blocks leave out the 0.25 mm shift of the contact point with the depth).
 #[test]
 fn ground_point_blocks_match_their_differences() {
-    use trackdyn::engine::contact::dispatch::ContactElement;
     use trackdyn::engine::contact::ground_blocks::ground_point_blocks;
     use trackdyn::engine::contact::stick::{Anchor, Anchoring};
-    use trackdyn::engine::force::Wrenches;
     let (p, mut base) = wrapped_tank();
     let mech = &p.mechanism;
     let model = mech.contact.as_ref().unwrap();
@@ -163,16 +183,7 @@ fn ground_point_blocks_match_their_differences() {
                 continue;
             };
             let (k, c) = ground_point_blocks(model, &state, index, body, &local_m).unwrap();
-            let mut fd = Vec::new();
-            let mut s = state.clone();
-            jacobian::element_blocks(
-                bodies,
-                &mut s,
-                &mut scratch,
-                &mut |st, w| model.apply_element(st, element, w),
-                true,
-                &mut fd,
-            );
+            let fd = contact_differences(model, &state, element, bodies, &mut scratch);
             let e = &fd[0];
             for (name, a, b) in [("K", &k, &e.stiffness), ("C", &c, &e.damping)] {
                 let scale = b.abs().max().max(a.abs().max());
@@ -278,9 +289,7 @@ const PAIR_TOL: f64 = 5e-3;
 /// kink at zero depth (at the wrapped state four idler pairs touch at exactly 0 depth).
 #[test]
 fn pair_blocks_match_their_differences() {
-    use trackdyn::engine::contact::dispatch::ContactElement;
     use trackdyn::engine::contact::pair_blocks::{pair_blocks, pair_points};
-    use trackdyn::engine::force::Wrenches;
     let (p, rest) = wrapped_tank();
     let mech = &p.mechanism;
     let model = mech.contact.as_ref().unwrap();
@@ -333,16 +342,7 @@ fn pair_blocks_match_their_differences() {
                 continue;
             }
             let a = pair_blocks(model, &state, (ci, cj)).unwrap();
-            let mut fd = Vec::new();
-            let mut s = state.clone();
-            jacobian::element_blocks(
-                bodies,
-                &mut s,
-                &mut scratch,
-                &mut |st, w| model.apply_element(st, element, w),
-                true,
-                &mut fd,
-            );
+            let fd = contact_differences(model, &state, element, bodies, &mut scratch);
             let mut analytic = Vec::new();
             jacobian::push_pair_blocks(&a, &mut analytic);
             assert_eq!(analytic.len(), fd.len());
@@ -363,15 +363,6 @@ fn pair_blocks_match_their_differences() {
                     for (r, c) in [(0, 0), (0, 3), (3, 0), (3, 3)] {
                         let (us, vs) = (u.fixed_view::<3, 3>(r, c), v.fixed_view::<3, 3>(r, c));
                         let rel = (us - vs).abs().max() / whole;
-                        if rel > worst.0 {
-                            worst = (
-                                rel,
-                                format!(
-                                    "pair ({ci}, {cj}) {case}, rim depth {:.2e}, ({}, {}) {name}[{r}, {c}]\nanalytic {u}\ndifferences {v}",
-                                    rim.depth_m, x.row, x.col
-                                ),
-                            );
-                        }
                         if rel > worst.0 {
                             worst = (
                                 rel,

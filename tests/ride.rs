@@ -3,6 +3,8 @@
 //! by the ride report. The long studies (40 s on class E, meshing on a flat road) are in
 //! `tests/ride_studies.rs`, behind `--ignored`.
 
+mod common;
+
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use trackdyn::output::log_read::Log;
@@ -133,16 +135,7 @@ fn smoke_ride_tracks_its_speed_and_reports() {
 /// evaluated under the step's own torque and contact history, −5.9 % over 4 s).
 #[test]
 fn implicit_ride_closes_its_energy_ledger() {
-    use trackdyn::engine::integrator::{NewtonOptions, StepSection};
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/smoke_short.ron");
-    let mut scenario = Scenario::load(&path).unwrap();
-    scenario.step = StepSection::Implicit {
-        dt_s: 5e-4,
-        rho_inf: 0.8,
-        newton: NewtonOptions::default(),
-    };
-    scenario.duration_s = 2.0;
-    scenario.modal.instants_s.clear();
+    let scenario = common::implicit_smoke(2.0, Vec::new());
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("ride_implicit");
     let (summary, _) = run(&scenario, &dir, &AtomicBool::new(false)).unwrap();
     assert_eq!(summary.status, Status::Completed, "{}", summary.message);

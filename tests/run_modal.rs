@@ -3,6 +3,8 @@
 //! one give the same modes — every eigenvalue equal to 1e-9 relative (the two reach the
 //! instant with the same integrator, steps and clock; measured: equal to the last bit).
 
+mod common;
+
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use trackdyn::scenario::Scenario;
@@ -45,15 +47,6 @@ fn run_and_modal_at_give_the_same_modes() {
 /// modes). The smoke ride on the implicit engine, 0.3 s of it, linearized at its end.
 #[test]
 fn run_and_modal_at_give_the_same_modes_on_a_ride() {
-    use trackdyn::engine::integrator::{NewtonOptions, StepSection};
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/smoke_short.ron");
-    let mut scenario = Scenario::load(&path).unwrap();
-    scenario.step = StepSection::Implicit {
-        dt_s: 5e-4,
-        rho_inf: 0.8,
-        newton: NewtonOptions::default(),
-    };
-    scenario.duration_s = 0.3;
-    scenario.modal.instants_s = vec![0.3];
+    let scenario = common::implicit_smoke(0.3, vec![0.3]);
     same_modes_from_run_and_modal(&scenario, "run_modal_ride");
 }
