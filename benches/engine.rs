@@ -1,9 +1,9 @@
 //! Engine benchmarks: the straight-chain rig (chain_span1: 18 shoes, 19 bushings) and
 //! the half tank (87 bodies, 73 shoes, contacts, at its wrapped design position) — one
 //! integration step, the state matrix and its eigen-solution; and one evaluation of
-//! f(t, x) for the chain; and the implicit engine's parts on the half tank settled at
-//! 15 kN: one generalized-α step, the Jacobian's element blocks, the factorization of the
-//! iteration matrix and one solve. `cargo bench --bench engine`.
+//! f(t, x) for the chain; and the implicit engine's parts on the tank settled at 15 kN
+//! (half and full vehicle): one generalized-α step, the Jacobian's element blocks,
+//! the factorization of the iteration matrix and one solve. `cargo bench --bench engine`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -62,16 +62,20 @@ fn tank(c: &mut Criterion) {
     step_and_modes(c, "half_tank", &prepared("atv_default_static_15kN.ron"), 10);
 }
 
-/// The implicit engine on the settled half tank (5e-4 s).
-fn implicit(c: &mut Criterion) {
+/// The implicit engine's parts (5e-4 s) on the settled 15 kN tank, as `name/...`: the
+/// half vehicle, or both tracks with `full`.
+fn implicit_parts(c: &mut Criterion, name: &str, full: bool) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
-    let scenario = Scenario::load(&path).unwrap();
+    let mut scenario = Scenario::load(&path).unwrap();
+    if let trackdyn::scenario::Rig::Vehicle(rig) = &mut scenario.rig {
+        rig.half_vehicle = !full;
+    }
     let p = scenario.prepare().unwrap();
     let (mut state, _) = trackdyn::scenario::settle::settle("bench", &p, &scenario.settle).unwrap();
     let mech = &p.mechanism;
     let mut ws = Workspace::new(mech);
     dynamics::sync_history(mech, &mut state, &mut ws, 0.0);
-    let mut g = c.benchmark_group("half_tank_implicit");
+    let mut g = c.benchmark_group(name);
     g.sample_size(20);
     let mut integ = GeneralizedAlpha::new(5e-4, 0.8, NewtonOptions::default());
     let mut s = state.clone();
@@ -96,6 +100,11 @@ fn implicit(c: &mut Criterion) {
         b.iter(|| chol.solve_in_place(black_box(&mut rhs)))
     });
     g.finish();
+}
+
+fn implicit(c: &mut Criterion) {
+    implicit_parts(c, "half_tank_implicit", false);
+    implicit_parts(c, "full_tank_implicit", true);
 }
 
 criterion_group!(benches, chain, tank, implicit);
