@@ -26,7 +26,7 @@
 //! small loads. This is intended (the Adams model behaves the same); choose `v_s` small
 //! enough that the creep is negligible over a run, at the cost of a stiffer damper.
 
-use super::law::step;
+use super::law::{step, step_slope};
 use crate::engine::{Mat3, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -107,12 +107,13 @@ impl FrictionLaw {
 
     /// `μ'(v)` on the sliding branch: the slope of `STEP(v; v_s, μs, v_t, μd)`.
     fn sliding_slope(&self, v: f64) -> f64 {
-        let (v_s, v_t) = (self.stiction_velocity_mps, self.transition_velocity_mps);
-        if v <= v_s || v >= v_t {
-            return 0.0;
-        }
-        let s = (v - v_s) / (v_t - v_s);
-        (self.dynamic_coefficient - self.static_coefficient) * 6.0 * s * (1.0 - s) / (v_t - v_s)
+        step_slope(
+            v,
+            self.stiction_velocity_mps,
+            self.static_coefficient,
+            self.transition_velocity_mps,
+            self.dynamic_coefficient,
+        )
     }
 
     /// `μ(v)/v` on the stiction branch `v < v_s`: `μs·(3 − (v/v_s)²)/(2v_s)`, finite at 0.

@@ -43,6 +43,16 @@ pub fn step(x: f64, x0: f64, h0: f64, x1: f64, h1: f64) -> f64 {
     }
 }
 
+/// `d STEP/dx`: `(h1 − h0)·6s(1 − s)/(x1 − x0)` inside the ramp, zero outside.
+pub fn step_slope(x: f64, x0: f64, h0: f64, x1: f64, h1: f64) -> f64 {
+    if x <= x0 || x >= x1 {
+        0.0
+    } else {
+        let s = (x - x0) / (x1 - x0);
+        (h1 - h0) * 6.0 * s * (1.0 - s) / (x1 - x0)
+    }
+}
+
 /// Parameters of the compliant normal force of one contact pair kind (see the module
 /// docs for the formula). Meant for `k ≥ 0`, `e ≥ 1` (`e > 0` at least, or the stiffness
 /// is infinite at first touch), `c ≥ 0`, `d_max ≥ 0`; a zero ramp applies the full damping
@@ -102,13 +112,7 @@ impl NormalLaw {
         }
         let d_max = self.damping_ramp_m;
         let ramp = step(depth_m, 0.0, 0.0, d_max, 1.0);
-        // STEP's cubic s²(3 − 2s) has the slope 6s(1 − s)/d_max inside the ramp.
-        let ramp_slope = if depth_m < d_max {
-            let s = depth_m / d_max;
-            6.0 * s * (1.0 - s) / d_max
-        } else {
-            0.0
-        };
+        let ramp_slope = step_slope(depth_m, 0.0, 0.0, d_max, 1.0);
         let c = self.damping_ns_per_m;
         (
             self.stiffness_at(depth_m) + ramp_slope * c * depth_rate_mps,

@@ -33,7 +33,7 @@
 
 use super::dispatch::{ContactModel, Owner, PairLaw, nearest_teeth, world_point};
 use super::geometry::{ContactPoint, circle_circle, circle_segment};
-use super::law::step;
+use super::law::{step, step_slope};
 use crate::engine::rotation::skew;
 use crate::engine::{BodyId, BodyState, Mat3, State, Vec3};
 use nalgebra::SMatrix;
@@ -115,13 +115,7 @@ pub fn pair_blocks(
     if let Some(depth_row) = add_point(wb, sb, &rim, law, None, &mut out) {
         let ramp = law.normal.damping_ramp_m;
         let engagement = step(rim.depth_m, 0.0, 0.0, ramp, 1.0);
-        // The engagement's STEP slope, 6s(1 − s)/ramp inside the ramp.
-        let engagement_slope = if rim.depth_m < ramp {
-            let u = rim.depth_m / ramp;
-            6.0 * u * (1.0 - u) / ramp
-        } else {
-            0.0
-        };
+        let engagement_slope = step_slope(rim.depth_m, 0.0, 0.0, ramp, 1.0);
         let d_engagement = engagement_slope * depth_row;
         add_guide(model, wb, sb, engagement, &d_engagement, &mut out);
     }
