@@ -1,20 +1,23 @@
 //! Engine benchmarks: the straight-chain rig (chain_span1: 18 shoes, 19 bushings) and
 //! the half tank (87 bodies, 73 shoes, contacts, at its wrapped design position) — one
-//! integration step, the state matrix and its eigen-solution; and one evaluation of
-//! f(t, x) for the chain; and the implicit engine's parts on the tank settled at 15 kN
-//! (half and full vehicle): one generalized-α step, the Jacobian's element blocks,
-//! the factorization of the iteration matrix and one solve. `cargo bench --bench engine`.
+//! evaluation of f(t, x), one explicit integration step, the state matrix and its
+//! eigen-solution; the implicit engine's parts on the tank settled at 15 kN (half and
+//! full vehicle): the settle itself, one generalized-α step, the Jacobian's element
+//! blocks, the factorization of the iteration matrix and one solve; and a 2 s implicit
+//! ride (`smoke_short`, class-D road, from its settled state). `cargo bench --bench
+//! engine` (about 10 minutes; `cargo bench --bench engine -- ride_2s` for one).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
+use trackdyn::engine::energy::Ledger;
 use trackdyn::engine::integrator::sparse::SparseCholesky;
-use trackdyn::engine::integrator::{GeneralizedAlpha, NewtonOptions};
+use trackdyn::engine::integrator::{GeneralizedAlpha, NewtonOptions, StepSection};
 use trackdyn::engine::jacobian::{self, JacobianScratch};
 use trackdyn::engine::{Integrator, SemiImplicitEuler, Workspace, dynamics, evaluate};
 use trackdyn::modal::{DifferenceSteps, eigen, state_matrix};
 use trackdyn::scenario::Scenario;
-use trackdyn::scenario::study::Prepared;
+use trackdyn::scenario::study::{Prepared, starting_state};
 
 fn prepared(scenario: &str) -> Prepared {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -59,7 +62,14 @@ fn chain(c: &mut Criterion) {
 }
 
 fn tank(c: &mut Criterion) {
-    step_and_modes(c, "half_tank", &prepared("atv_default_static_15kN.ron"), 10);
+    let p = prepared("atv_default_static_15kN.ron");
+    let mut ws = Workspace::new(&p.mechanism);
+    let mut state = p.initial.clone();
+    dynamics::ensure_history(&p.mechanism, &mut state, &mut ws);
+    c.bench_function("half_tank/evaluate", |b| {
+        b.iter(|| evaluate(&p.mechanism, black_box(&state), &mut ws))
+    });
+    step_and_modes(c, "half_tank", &p, 10);
 }
 
 /// The implicit engine's parts (5e-4 s) on the settled 15 kN tank, as `name/...`: the
@@ -71,11 +81,14 @@ fn implicit_parts(c: &mut Criterion, name: &str, full: bool) {
         rig.half_vehicle = !full;
     }
     let p = scenario.prepare().unwrap();
-    let (mut state, _) = trackdyn::scenario::settle::settle("bench", &p, &scenario.settle).unwrap();
+    let settle = || trackdyn::scenario::settle::settle("bench", &p, &scenario.settle).unwrap();
+    let (mut state, _) = settle();
     let mech = &p.mechanism;
     let mut ws = Workspace::new(mech);
     dynamics::sync_history(mech, &mut state, &mut ws, 0.0);
     let mut g = c.benchmark_group(name);
+    g.sample_size(10);
+    g.bench_function("settle", |b| b.iter(settle));
     g.sample_size(20);
     let mut integ = GeneralizedAlpha::new(5e-4, 0.8, NewtonOptions::default());
     let mut s = state.clone();
@@ -107,5 +120,35 @@ fn implicit(c: &mut Criterion) {
     implicit_parts(c, "full_tank_implicit", true);
 }
 
-criterion_group!(benches, chain, tank, implicit);
+/// 2 s of `smoke_short`'s ride on the implicit engine (5e-4 s), from its settled state
+/// (settled once, outside the timing): 4000 steps with the speed controller, pair
+/// finding, stiction and the class-D road.
+fn ride(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/smoke_short.ron");
+    let mut scenario = Scenario::load(&path).unwrap();
+    scenario.step = StepSection::Implicit {
+        dt_s: 5e-4,
+        rho_inf: 0.8,
+        newton: NewtonOptions::default(),
+    };
+    let p = scenario.prepare().unwrap();
+    let (settled, _) = starting_state(&scenario, &p).unwrap();
+    let mut g = c.benchmark_group("smoke_short_implicit");
+    g.sample_size(10);
+    g.measurement_time(std::time::Duration::from_secs(60));
+    g.bench_function("ride_2s", |b| {
+        b.iter(|| {
+            let mut state = settled.clone();
+            let ride = scenario.ride(&p, &mut state).unwrap();
+            let mut integ = p.integrator();
+            let t_end = state.t_s + 2.0;
+            ride.advance(integ.as_mut(), &mut state, &mut Ledger::default(), t_end)
+                .unwrap();
+            state
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, chain, tank, implicit, ride);
 criterion_main!(benches);

@@ -73,11 +73,12 @@ fn generalized(state: &State, w: &Wrenches, i: usize) -> Vector6<f64> {
     Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
 }
 
-/// Scratch for the element differences.
+/// Scratch for the element differences and the contact elements' list.
 #[derive(Debug, Clone)]
 pub struct JacobianScratch {
     state: State,
     wrenches: Wrenches,
+    contacts: Vec<(ContactElement, [Option<BodyId>; 2])>,
 }
 
 impl JacobianScratch {
@@ -85,6 +86,7 @@ impl JacobianScratch {
         Self {
             state: State::new(0.0, Vec::new()),
             wrenches: Wrenches::zeros(mech.n_bodies()),
+            contacts: Vec::new(),
         }
     }
 }
@@ -100,9 +102,16 @@ pub fn element_blocks(
     skip_unloaded: bool,
     out: &mut Vec<BlockEntry>,
 ) {
-    let ids: Vec<usize> = bodies.iter().flatten().map(|b| b.0).collect();
+    // The element's bodies, in order (one or two).
+    let mut id_buf = [0; 2];
+    let mut len = 0;
+    for b in bodies.iter().flatten() {
+        id_buf[len] = b.0;
+        len += 1;
+    }
+    let ids = &id_buf[..len];
     let clear = |w: &mut Wrenches| {
-        for &i in &ids {
+        for &i in ids {
             w.force_n[i] = Vec3::zeros();
             w.torque_nm[i] = Vec3::zeros();
         }
@@ -115,8 +124,8 @@ pub fn element_blocks(
             .any(|&i| scratch.force_n[i] != Vec3::zeros() || scratch.torque_nm[i] != Vec3::zeros());
         if !loaded {
             // Zero blocks keep the pattern (and its symbolic analysis) while pairs hold.
-            for &row in &ids {
-                for &col in &ids {
+            for &row in ids {
+                for &col in ids {
                     out.push(BlockEntry {
                         row,
                         col,
@@ -129,7 +138,7 @@ pub fn element_blocks(
         }
     }
     // d[r][s]: ∂Q_r / ∂(pose, velocity)_s, 6 × 12.
-    let mut d = vec![[SMatrix::<f64, 6, 12>::zeros(); 2]; ids.len()];
+    let mut d = [[SMatrix::<f64, 6, 12>::zeros(); 2]; 2];
     for (s, &col) in ids.iter().enumerate() {
         let nominal = state.bodies[col];
         for k in 0..12 {
@@ -228,10 +237,16 @@ fn elements_blocks<E: ForceElement>(
 }
 
 fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut Vec<BlockEntry>) {
-    for (element, bodies) in model.elements(&scratch.state) {
+    let JacobianScratch {
+        state,
+        wrenches,
+        contacts,
+    } = scratch;
+    model.elements_into(state, contacts);
+    for &(element, bodies) in contacts.iter() {
         // Shoe–wheel pairs have analytic blocks, in the pattern of `element_blocks`.
         if let ContactElement::Pair(ci, cj) = element
-            && let Some(blocks) = pair_blocks(model, &scratch.state, (ci, cj))
+            && let Some(blocks) = pair_blocks(model, state, (ci, cj))
         {
             debug_assert_eq!(bodies, [Some(blocks.wheel), Some(blocks.shoe)]);
             push_pair_blocks(&blocks, out);
@@ -244,7 +259,7 @@ fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut
             local_m,
         } = element
             && let Some((stiffness, damping)) =
-                ground_point_blocks(model, &scratch.state, index, body, &local_m)
+                ground_point_blocks(model, state, index, body, &local_m)
         {
             out.push(BlockEntry {
                 row: body.0,
@@ -256,8 +271,8 @@ fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut
         }
         element_blocks(
             bodies,
-            &mut scratch.state,
-            &mut scratch.wrenches,
+            state,
+            wrenches,
             &mut |s, w| model.apply_element(s, element, w),
             true,
             out,

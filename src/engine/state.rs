@@ -53,7 +53,7 @@ impl BodyState {
 }
 
 /// The state of a whole mechanism at time `t_s`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct State {
     pub t_s: f64,
     pub bodies: Vec<BodyState>,
@@ -64,14 +64,48 @@ pub struct State {
     pub control: Control,
 }
 
+/// Cloning into an existing state reuses its buffers (`clone_from`): the implicit step
+/// copies its start into a trial state at every Newton iterate.
+impl Clone for State {
+    fn clone(&self) -> Self {
+        Self {
+            t_s: self.t_s,
+            bodies: self.bodies.clone(),
+            contact: self.contact.clone(),
+            control: self.control.clone(),
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.t_s = source.t_s;
+        self.bodies.clone_from(&source.bodies);
+        self.contact.clone_from(&source.contact);
+        self.control.clone_from(&source.control);
+    }
+}
+
 /// What the controllers hold between steps.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Default, PartialEq)]
 pub struct Control {
     /// Torque of each drive (`Mechanism::drives`, in order) over the next step [N·m];
     /// a drive without an entry exerts none.
     pub drive_torque_nm: Vec<f64>,
     /// Each drive's speed controller (`scenario::drive`), in the same order.
     pub controllers: Vec<ControllerState>,
+}
+
+impl Clone for Control {
+    fn clone(&self) -> Self {
+        Self {
+            drive_torque_nm: self.drive_torque_nm.clone(),
+            controllers: self.controllers.clone(),
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.drive_torque_nm.clone_from(&source.drive_torque_nm);
+        self.controllers.clone_from(&source.controllers);
+    }
 }
 
 /// A speed controller's memory: its filtered speed and the integral of its error.

@@ -298,18 +298,27 @@ impl ContactModel {
     /// The contact elements of `state`'s history with the bodies each touches (the wheel
     /// or `None` for the ground, then the shoe).
     pub fn elements(&self, state: &State) -> Vec<(ContactElement, [Option<BodyId>; 2])> {
-        let mut out: Vec<_> = state
-            .contact
-            .pairs
-            .iter()
-            .filter_map(|&(ci, cj)| match (self.owners[ci], self.owners[cj]) {
+        let mut out = Vec::new();
+        self.elements_into(state, &mut out);
+        out
+    }
+
+    /// [`Self::elements`] into `out` (cleared first), reusing its buffer.
+    pub fn elements_into(
+        &self,
+        state: &State,
+        out: &mut Vec<(ContactElement, [Option<BodyId>; 2])>,
+    ) {
+        out.clear();
+        out.extend(state.contact.pairs.iter().filter_map(|&(ci, cj)| {
+            match (self.owners[ci], self.owners[cj]) {
                 (Owner::Shoe(s), Owner::Wheel(w)) => Some((
                     ContactElement::Pair(ci, cj),
                     [Some(self.wheels[w].body), Some(self.shoes[s].body)],
                 )),
                 _ => None,
-            })
-            .collect();
+            }
+        }));
         if self.ground.is_some() {
             out.extend(
                 self.ground_point_list()
@@ -326,7 +335,6 @@ impl ContactModel {
                     }),
             );
         }
-        out
     }
 
     /// Moves the `anchors` (one per ground point) to `state`: set where a point touched

@@ -11,7 +11,7 @@ use super::pairs::PairFinder;
 use super::stick::{Anchor, Anchoring};
 use crate::engine::State;
 
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Default, PartialEq)]
 pub struct ContactHistory {
     /// Near (shoe collider, wheel collider) pairs of the last pair finding, sorted.
     pub pairs: Vec<(usize, usize)>,
@@ -22,6 +22,25 @@ pub struct ContactHistory {
     pub anchoring: Anchoring,
     /// Time since the pairs were last found [s]; `None`: never found for these poses.
     pub since_pairs_s: Option<f64>,
+}
+
+/// `clone_from` reuses the buffers (as `State`'s).
+impl Clone for ContactHistory {
+    fn clone(&self) -> Self {
+        Self {
+            pairs: self.pairs.clone(),
+            anchors: self.anchors.clone(),
+            anchoring: self.anchoring,
+            since_pairs_s: self.since_pairs_s,
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.pairs.clone_from(&source.pairs);
+        self.anchors.clone_from(&source.anchors);
+        self.anchoring = source.anchoring;
+        self.since_pairs_s = source.since_pairs_s;
+    }
 }
 
 impl ContactHistory {

@@ -149,6 +149,35 @@ impl AlphaCoefficients {
 /// Per-body 6-vectors (linear world, angular body), flat.
 type Flat = Vec<f64>;
 
+/// The Newton iteration's vectors, kept across steps so a step allocates nothing.
+#[derive(Debug, Default)]
+struct NewtonScratch {
+    /// The iterate `v̇_{n+1}` and its `a_{n+1}`.
+    acc_new: Flat,
+    aux_new: Flat,
+    /// `f` at the iterate.
+    trial_acc: Flat,
+    last_correction: Flat,
+}
+
+/// What a step retaken in halves goes back to on failure: `v̇_n`, `a_n` and the state.
+#[derive(Debug)]
+struct Checkpoint {
+    acc: Flat,
+    aux: Flat,
+    state: State,
+}
+
+impl Default for Checkpoint {
+    fn default() -> Self {
+        Self {
+            acc: Flat::new(),
+            aux: Flat::new(),
+            state: State::new(0.0, Vec::new()),
+        }
+    }
+}
+
 /// Why one attempt at a step failed.
 enum Attempt {
     Diverged { error: f64 },
@@ -176,6 +205,9 @@ pub struct GeneralizedAlpha {
     jac_scratch: Option<JacobianScratch>,
     trial: State,
     residual: Flat,
+    newton_scratch: NewtonScratch,
+    /// One per halving level in use (the retaken step recurses).
+    checkpoints: Vec<Checkpoint>,
     stats: IntegratorStats,
     iterations: u64,
     /// Halvings the current step starts at, and the deepest one the last step needed.
@@ -201,6 +233,8 @@ impl GeneralizedAlpha {
             jac_scratch: None,
             trial: State::new(0.0, Vec::new()),
             residual: Vec::new(),
+            newton_scratch: NewtonScratch::default(),
+            checkpoints: Vec::new(),
             stats: IntegratorStats {
                 kind: "generalized_alpha",
                 dt: dt_s,
@@ -284,6 +318,21 @@ impl GeneralizedAlpha {
         h: f64,
         ws: &mut Workspace,
     ) -> Result<Power, Attempt> {
+        let mut scratch = std::mem::take(&mut self.newton_scratch);
+        let result = self.iterate(mech, start, h, ws, &mut scratch);
+        self.newton_scratch = scratch;
+        result
+    }
+
+    /// [`Self::attempt`]'s Newton iteration, in `scratch`'s vectors.
+    fn iterate(
+        &mut self,
+        mech: &Mechanism,
+        start: &State,
+        h: f64,
+        ws: &mut Workspace,
+        scratch: &mut NewtonScratch,
+    ) -> Result<Power, Attempt> {
         self.fresh_matrix = false;
         if self.factored_for != Some(h) || self.refresh_next {
             self.refresh_next = false;
@@ -291,19 +340,21 @@ impl GeneralizedAlpha {
             self.refresh(mech, start, h)
                 .map_err(|_: FactorError| Attempt::Factor)?;
         }
-        let n = self.acc.len();
-        let mut acc_new = self.acc.clone();
-        let mut aux_new = Vec::with_capacity(n);
+        let NewtonScratch {
+            acc_new,
+            aux_new,
+            trial_acc,
+            last_correction,
+        } = scratch;
+        acc_new.clone_from(&self.acc);
         let gamma_h = h * self.coefficients.gamma * self.coefficients.c_a();
         let opts = self.newton;
         let mut previous: Option<f64> = None;
         let mut refreshed_at_iterate = 0;
-        let mut trial_acc = Vec::with_capacity(n);
-        let mut last_correction = Vec::with_capacity(n);
         let mut backtracks = 0;
         for iteration in 1..=opts.max_iterations {
-            self.configure(start, h, &acc_new, &mut aux_new);
-            Self::accelerations(mech, &self.trial, ws, &mut trial_acc);
+            self.configure(start, h, acc_new, aux_new);
+            Self::accelerations(mech, &self.trial, ws, trial_acc);
             // r = M (v̇ − f(x)); the Newton correction solves S Δ = −r.
             self.residual.clear();
             for (i, body) in mech.bodies.iter().enumerate() {
@@ -368,7 +419,7 @@ impl GeneralizedAlpha {
             if !converged && rate.is_some_and(|t| t > opts.refresh_rate) && refreshed_at_iterate < 2
             {
                 refreshed_at_iterate += 1;
-                self.configure(start, h, &acc_new, &mut aux_new);
+                self.configure(start, h, acc_new, aux_new);
                 let trial = std::mem::replace(&mut self.trial, State::new(0.0, Vec::new()));
                 let r = self.refresh(mech, &trial, h);
                 self.trial = trial;
@@ -383,7 +434,7 @@ impl GeneralizedAlpha {
                     self.refresh_next = true;
                 }
                 // The accepted state takes the last correction (velocities and poses).
-                self.configure(start, h, &acc_new, &mut aux_new);
+                self.configure(start, h, acc_new, aux_new);
                 let power_end = ws.power;
                 for (i, _) in mech.bodies.iter().enumerate() {
                     ws.linear_acc[i] =
@@ -391,8 +442,8 @@ impl GeneralizedAlpha {
                     ws.angular_acc[i] =
                         Vec3::new(acc_new[6 * i + 3], acc_new[6 * i + 4], acc_new[6 * i + 5]);
                 }
-                self.acc = acc_new;
-                self.aux = aux_new;
+                std::mem::swap(&mut self.acc, acc_new);
+                std::mem::swap(&mut self.aux, aux_new);
                 return Ok(power_end);
             }
             previous = Some(error);
@@ -412,7 +463,29 @@ impl GeneralizedAlpha {
         h: f64,
         depth: u32,
     ) -> Result<Power, StepError> {
-        let (acc0, aux0) = (self.acc.clone(), self.aux.clone());
+        let depth_index = depth as usize;
+        if self.checkpoints.len() <= depth_index {
+            self.checkpoints
+                .resize_with(depth_index + 1, Checkpoint::default);
+        }
+        let mut saved = std::mem::take(&mut self.checkpoints[depth_index]);
+        saved.acc.clone_from(&self.acc);
+        saved.aux.clone_from(&self.aux);
+        let result = self.step_from(mech, state, ws, h, depth, &mut saved);
+        self.checkpoints[depth_index] = saved;
+        result
+    }
+
+    /// [`Self::step_h`] with its checkpoint `saved` (`v̇_n` and `a_n` in it).
+    fn step_from(
+        &mut self,
+        mech: &Mechanism,
+        state: &mut State,
+        ws: &mut Workspace,
+        h: f64,
+        depth: u32,
+        saved: &mut Checkpoint,
+    ) -> Result<Power, StepError> {
         let mut last_error = f64::INFINITY;
         // A stale matrix first, then a fresh one.
         for fresh in [false, true] {
@@ -437,8 +510,8 @@ impl GeneralizedAlpha {
                 Err(Attempt::Diverged { error }) => last_error = error,
                 Err(Attempt::Factor) => last_error = f64::INFINITY,
             }
-            self.acc.clone_from(&acc0);
-            self.aux.clone_from(&aux0);
+            self.acc.clone_from(&saved.acc);
+            self.aux.clone_from(&saved.aux);
         }
         if depth >= MAX_HALVINGS {
             return Err(StepError::NotConverged {
@@ -448,15 +521,15 @@ impl GeneralizedAlpha {
             });
         }
         self.stats.rejected_steps += 1;
-        let saved = state.clone();
+        saved.state.clone_from(state);
         let mut total = Power::default();
         for _ in 0..2 {
             match self.step_h(mech, state, ws, 0.5 * h, depth + 1) {
                 Ok(p) => total += p,
                 Err(e) => {
-                    *state = saved;
-                    self.acc = acc0;
-                    self.aux = aux0;
+                    state.clone_from(&saved.state);
+                    self.acc.clone_from(&saved.acc);
+                    self.aux.clone_from(&saved.aux);
                     return Err(e);
                 }
             }
