@@ -557,8 +557,16 @@ fn settle_summary(r: &SettleReport) -> String {
     } else {
         format!("{} steps of {:.3e} s", r.steps, r.dt)
     };
+    let newton = r.newton.map_or(String::new(), |n| {
+        format!(
+            ", then {} Newton corrections ({:.2e} → {:.2e} of the weight)",
+            n.iterations,
+            n.residual_start_n / r.total_weight_n,
+            n.residual_end_n / r.total_weight_n
+        )
+    });
     format!(
-        "settled in {:.2} s ({steps}): residual {:.2e} of the weight (on {}), ground force {:.1} N of {:.1} N weight",
+        "settled in {:.2} s ({steps}{newton}): residual {:.2e} of the weight (on {}), ground force {:.1} N of {:.1} N weight",
         r.t_settle, r.residual, r.residual_body, r.ground_force_n, r.total_weight_n
     )
 }

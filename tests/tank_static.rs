@@ -2,8 +2,9 @@
 //! under gravity and the tensioner force with the sprocket held, linearize at the settled
 //! state, classify the upper run's modes.
 //!
-//! Statics invariants: the ground carries the weight (0.5 %); the settled residual is
-//! small (largest net force on a body below 1e-3 of the weight); the tension is uniform
+//! Statics invariants: the ground carries the weight (0.5 %; after the static Newton
+//! iteration to the bound its residual sets); the settled residual is small (largest net
+//! force on a body below 1e-3 of the weight, 1e-6 after Newton); the tension is uniform
 //! along each free span (±3 % of its mean); the idler is in balance along its slide
 //! between the tensioner and the pulls of the two runs leaving it (1 %).
 //! Modes: every required (family, span, harmonic) is found by the classification alone,
@@ -56,6 +57,28 @@ fn default_tank_at_15_kn() {
         "residual {} on {}",
         settle.residual,
         settle.residual_body
+    );
+    // Newton's static iteration after the relaxation reaches its 1e-6 of the weight, and
+    // the ground then carries the weight to what that allows: the bodies' net forces add
+    // up to the ground's and gravity's (the internal ones cancel in pairs), so
+    // |ground − weight| ≤ n·max|F| for the n bodies.
+    let newton = settle.newton.expect("the settle runs Newton by default");
+    assert!(newton.converged, "{newton:?}");
+    assert!(settle.residual <= 1e-6, "residual {}", settle.residual);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
+    let bodies = Scenario::load(&path)
+        .unwrap()
+        .prepare()
+        .unwrap()
+        .mechanism
+        .n_bodies();
+    assert!(
+        (settle.ground_force_n - settle.total_weight_n).abs()
+            <= bodies as f64 * settle.residual_force_n,
+        "ground {} N, weight {} N, {bodies} bodies at most {} N off",
+        settle.ground_force_n,
+        settle.total_weight_n,
+        settle.residual_force_n
     );
     assert_eq!(settle.spans.len(), 2);
     for sp in &settle.spans {

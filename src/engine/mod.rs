@@ -18,6 +18,7 @@ pub mod jacobian;
 pub mod mechanism;
 pub mod rotation;
 pub mod state;
+pub mod statics;
 pub mod step_size;
 
 pub use body::{Body, BodyId, Marker};

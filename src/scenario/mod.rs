@@ -114,7 +114,8 @@ impl Default for OutputSection {
     }
 }
 
-/// Static equilibrium by damped dynamic relaxation.
+/// Static equilibrium: damped dynamic relaxation for `duration_s`, then Newton's
+/// iteration on the forces at rest.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SettleSection {
@@ -127,6 +128,11 @@ pub struct SettleSection {
     /// this fraction of the total weight (`trackdyn settle` exits 1 otherwise; `run` and
     /// `modal` go on and log a warning).
     pub residual_tolerance: f64,
+    /// Newton corrections after the relaxation, at most (0: the relaxation alone).
+    pub newton_iterations: u32,
+    /// Newton stops when the largest net force on a body is below this fraction of the
+    /// total weight.
+    pub newton_tolerance: f64,
 }
 
 impl Default for SettleSection {
@@ -135,6 +141,8 @@ impl Default for SettleSection {
             duration_s: 3.0,
             damping_per_s: 20.0,
             residual_tolerance: 1e-3,
+            newton_iterations: 40,
+            newton_tolerance: 1e-6,
         }
     }
 }
@@ -231,6 +239,7 @@ impl Scenario {
         }
         c.non_negative("settle.damping_per_s", self.settle.damping_per_s);
         c.positive("settle.residual_tolerance", self.settle.residual_tolerance);
+        c.positive("settle.newton_tolerance", self.settle.newton_tolerance);
         c.non_negative("gravity_mps2", self.gravity_mps2);
         use crate::engine::integrator::StepSection;
         match self.step {

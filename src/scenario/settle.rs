@@ -1,6 +1,7 @@
 //! Static equilibrium of a vehicle: damped dynamic relaxation from the wrapped design
-//! position under gravity and the tensioner force, and the settled state's report
-//! (CLI.md `settle`).
+//! position under gravity and the tensioner force, to get close, then Newton's iteration
+//! on the forces at rest (`engine::statics`), and the settled state's report (CLI.md
+//! `settle`).
 //!
 //! Relaxation: the integrator runs with every body's velocity scaled by `1 − c·dt` after
 //! each step — mass-proportional damping at rate `c`, which damps the slow modes (hull
@@ -15,6 +16,7 @@ use crate::engine::contact::geometry::circle_segment;
 use crate::engine::contact::stick::Anchoring;
 use crate::engine::force::Power;
 use crate::engine::integrator::IntegratorStats;
+use crate::engine::statics::{self, StaticSolve};
 use crate::engine::{BodyId, Mechanism, State, Vec3, Workspace, evaluate};
 use crate::model::build::TrackSide;
 use crate::output::{SpanReport, WheelReport};
@@ -71,6 +73,8 @@ pub struct SettleReport {
     /// The residual is within the scenario's `settle.residual_tolerance`.
     pub converged: bool,
     pub residual_tolerance: f64,
+    /// The static Newton iteration after the relaxation (`None`: not asked for).
+    pub newton: Option<StaticSolve>,
     pub integrator: crate::engine::integrator::IntegratorStats,
 }
 
@@ -229,15 +233,24 @@ pub fn settle_observed(
         b.velocity_mps = Vec3::zeros();
         b.angular_velocity_radps = Vec3::zeros();
     }
-    evaluate(mech, &state, &mut ws);
-    // What follows the settle (a ride, a parked run) has the ground points stick where
-    // they stand from its first step on.
-    state.contact.anchoring = Anchoring::Evolve;
     let total_weight_n: f64 = mech
         .bodies
         .iter()
         .map(|b| b.mass_kg * -mech.gravity.acceleration_mps2.z)
         .sum();
+    let newton = (section.newton_iterations > 0).then(|| {
+        statics::solve(
+            mech,
+            &mut state,
+            &mut ws,
+            section.newton_tolerance * total_weight_n,
+            section.newton_iterations,
+        )
+    });
+    evaluate(mech, &state, &mut ws);
+    // What follows the settle (a ride, a parked run) has the ground points stick where
+    // they stand from its first step on.
+    state.contact.anchoring = Anchoring::Evolve;
     let (residual_force_n, worst) = ws
         .total
         .force_n
@@ -279,6 +292,7 @@ pub fn settle_observed(
         dt_max: dt,
         converged: residual_force_n / total_weight_n <= section.residual_tolerance,
         residual_tolerance: section.residual_tolerance,
+        newton,
         integrator: integ.stats(),
     };
     Ok((state, report))
