@@ -7,12 +7,15 @@
 //! ride (`smoke_short`, class-D road, from its settled state). `cargo bench --bench
 //! engine` (about 10 minutes; `cargo bench --bench engine -- ride_2s` for one).
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
 use trackdyn::engine::energy::Ledger;
 use trackdyn::engine::integrator::sparse::SparseCholesky;
-use trackdyn::engine::integrator::{GeneralizedAlpha, NewtonOptions, StepSection};
+use trackdyn::engine::integrator::{GeneralizedAlpha, NewtonOptions};
 use trackdyn::engine::jacobian::{self, JacobianScratch};
 use trackdyn::engine::{Integrator, SemiImplicitEuler, Workspace, dynamics, evaluate};
 use trackdyn::modal::{DifferenceSteps, eigen, state_matrix};
@@ -124,13 +127,7 @@ fn implicit(c: &mut Criterion) {
 /// (settled once, outside the timing): 4000 steps with the speed controller, pair
 /// finding, stiction and the class-D road.
 fn ride(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/smoke_short.ron");
-    let mut scenario = Scenario::load(&path).unwrap();
-    scenario.step = StepSection::Implicit {
-        dt_s: 5e-4,
-        rho_inf: 0.8,
-        newton: NewtonOptions::default(),
-    };
+    let scenario = common::implicit_smoke(2.0, Vec::new());
     let p = scenario.prepare().unwrap();
     let (settled, _) = starting_state(&scenario, &p).unwrap();
     let mut g = c.benchmark_group("smoke_short_implicit");

@@ -1,5 +1,5 @@
 //! Static equilibrium by Newton's method on the generalized forces at rest, `Q(x) = 0`,
-//! with the implicit step's Jacobian ([`crate::engine::jacobian`]) and sparse Cholesky.
+//! with the implicit step's Jacobian blocks ([`crate::engine::jacobian`]) and faer's sparse LU.
 //!
 //! At rest (`ν = 0`) the residual is `Q = (F, τ)` per body, the world force and the
 //! body-frame torque, and a correction `Δξ` of the poses (world translation, body
