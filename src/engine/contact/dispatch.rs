@@ -269,7 +269,16 @@ impl ContactModel {
         match &ground.stick {
             None => sink.point(state, None, body, &cp, &ground.law),
             Some(stick) => {
-                sink.stuck_point(state, body, &cp, &ground.law, stick, anchor_of(state, k))
+                let sample = world_point(state, body, local);
+                sink.stuck_point(
+                    state,
+                    body,
+                    &sample,
+                    &cp,
+                    &ground.law,
+                    stick,
+                    anchor_of(state, k),
+                )
             }
         }
     }
@@ -357,7 +366,7 @@ impl ContactModel {
                 }
                 continue;
             }
-            let v = material_velocity(state, Some(body), &cp.point_m);
+            let v = material_velocity(state, Some(body), &world_point(state, body, p));
             let (approach, slip) = normal_and_slip(&cp.normal, &v);
             let normal = ground.law.normal.force_n(cp.depth_m, approach);
             let fresh = Anchor {
@@ -430,10 +439,16 @@ impl Sink<'_> {
     /// Forces of the ground point `cp` on the shoe `body` with elastic–plastic stiction
     /// to `anchor` (`None`: anchored where it is, the spring carrying nothing); returns
     /// the force on the shoe.
+    ///
+    /// The force acts at the shoe's `sample` point itself (world), whose motion stretches
+    /// the spring: at the contact point (δ/2 below it, not a point of the shoe) the
+    /// spring's work would differ from its energy's change by `spring·(ω × n)·δ/2`, which
+    /// on `smoke_short`'s ride was 0.3 % of the drive work in the energy ledger.
     fn stuck_point(
         &mut self,
         state: &State,
         body: BodyId,
+        sample: &Vec3,
         cp: &ContactPoint,
         law: &PairLaw,
         stick: &StickLaw,
@@ -443,7 +458,7 @@ impl Sink<'_> {
             return Vec3::zeros();
         }
         let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
-        let v_rel = material_velocity(state, Some(body), &cp.point_m);
+        let v_rel = material_velocity(state, Some(body), sample);
         let (approach, slip) = normal_and_slip(&cp.normal, &v_rel);
         let normal = law.normal.force_n(cp.depth_m, approach);
         // Released (no anchor): anchored where it is, held to μs·N.
@@ -463,7 +478,7 @@ impl Sink<'_> {
         let energy = stick.energy_j(&a, &foot, &cp.normal);
         let f = normal * cp.normal + friction;
         self.out
-            .add_force_at(body, f, cp.point_m - state.bodies[body.0].position_m);
+            .add_force_at(body, f, sample - state.bodies[body.0].position_m);
         let elastic = law.normal.force_n(cp.depth_m, 0.0);
         self.totals.points += 1;
         self.totals.energy_j += law.normal.energy_j(cp.depth_m) + energy;

@@ -36,8 +36,9 @@ pub fn ground_point_blocks(
     let b = &state.bodies[body.0];
     let rot = b.orientation.to_rotation_matrix().into_inner();
     let n = cp.normal;
-    let arm_w = cp.point_m - b.position_m;
-    let arm_b = rot.transpose() * arm_w;
+    // The force acts at the sample point itself (`dispatch`'s `stuck_point`).
+    let arm_b = *local;
+    let arm_w = rot * arm_b;
     let omega_w = b.angular_velocity_world();
     let v = b.velocity_mps + omega_w.cross(&arm_w);
     let approach = -n.dot(&v);
