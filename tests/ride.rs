@@ -79,10 +79,12 @@ fn smoke_ride_tracks_its_speed_and_reports() {
     // Energy over the ride: the drive's work equals the change of kinetic, elastic
     // (bushings, torsion bars, tensioner), gravity and contact-spring energy plus what the
     // dampers, friction and the sliding or lifted ground anchors dissipated. Measured
-    // 36.8 J of 39 655 J of drive work (0.093 %); bound 0.5 %, the O(dt) error of the
-    // ledger's power sampling and of the anchors' release at lift-off.
+    // +15.6 J of 41 066 J of drive work (0.038 %; +0.33 % while the stick springs' power
+    // was integrated instead of their energy taken back exactly); bound 0.5 %, the
+    // issue's acceptance for a ride's ledger.
     let (drive_work, drift) = ledger(&log, 2.0 + 0.5 * summary.dt);
     assert!(drive_work > 3.0e4, "drive work {drive_work} J");
+    eprintln!("ledger: {drift:+.1} J of {drive_work:.1} J");
     assert!(
         drift.abs() < 5e-3 * drive_work,
         "energy drift {drift} J of {drive_work} J"
@@ -131,8 +133,10 @@ fn smoke_ride_tracks_its_speed_and_reports() {
 
 /// The same ride on the implicit engine (generalized-α at 5e-4 s), its first 2 s (the ramp
 /// and 1 s at speed): the energy ledger closes as the explicit one does, within 0.5 % of
-/// the drive work (measured +95 J of 35 473 J, 0.27 %; before the step's start power was
-/// evaluated under the step's own torque and contact history, −5.9 % over 4 s).
+/// the drive work (measured +108 J of 35 819 J, 0.30 %; before the step's start power was
+/// evaluated under the step's own torque and contact history, −5.9 % over 4 s). Over the
+/// whole 4 s it is +0.65 / +0.29 / +0.10 % at 5e-4 / 2.5e-4 / 1.25e-4 s: the scheme's
+/// own error, converging.
 #[test]
 fn implicit_ride_closes_its_energy_ledger() {
     let scenario = common::implicit_smoke(2.0, Vec::new());
@@ -142,6 +146,7 @@ fn implicit_ride_closes_its_energy_ledger() {
     let log = Log::open(&summary.mcap).unwrap();
     let (drive_work, drift) = ledger(&log, 2.0 + 0.5 * summary.dt);
     assert!(drive_work > 2.0e4, "drive work {drive_work} J");
+    eprintln!("ledger: {drift:+.1} J of {drive_work:.1} J");
     assert!(
         drift.abs() < 5e-3 * drive_work,
         "energy drift {drift} J of {drive_work} J"

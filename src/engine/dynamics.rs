@@ -111,7 +111,7 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
 }
 
 /// Brings `state`'s contact history up to its poses, `dt_s` after the last sync (see
-/// [`ContactHistory::sync`]); returns the ground anchors' released spring energy [J].
+/// [`ContactHistory::sync`]); returns the stick springs' energy at the synced state [J].
 pub fn sync_history(mech: &Mechanism, state: &mut State, ws: &mut Workspace, dt_s: f64) -> f64 {
     match (&mech.contact, &mut ws.pair_finder) {
         (Some(model), Some(finder)) => ContactHistory::sync(state, model, finder, dt_s),

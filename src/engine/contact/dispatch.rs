@@ -131,6 +131,8 @@ pub struct ContactTotals {
     pub points: usize,
     /// Elastic energy in the contact springs [J].
     pub energy_j: f64,
+    /// The ground's stick springs' part of `energy_j` [J].
+    pub stick_energy_j: f64,
 }
 
 pub(super) fn world_point(state: &State, body: BodyId, local: &Vec3) -> Vec3 {
@@ -348,7 +350,8 @@ impl ContactModel {
 
     /// Moves the `anchors` (one per ground point) to `state`: set where a point touched
     /// down, dragged along a stretch past the static limit, cleared where it lifted off.
-    /// Returns the spring energy given up on the way [J] (sliding's shortfall, lift-off).
+    /// Returns the stick springs' energy at `state` with the moved anchors [J] (what an
+    /// evaluation there counts in [`ContactTotals::stick_energy_j`]).
     pub fn evolve_anchors(&self, state: &State, anchors: &mut [Option<Anchor>]) -> f64 {
         let Some(ground) = &self.ground else {
             return 0.0;
@@ -356,14 +359,12 @@ impl ContactModel {
         let Some(stick) = &ground.stick else {
             return 0.0;
         };
-        let mut released = 0.0;
+        let mut stored = 0.0;
         for ((body, p), anchor) in self.ground_point_list().zip(anchors.iter_mut()) {
             let cp = Self::ground_contact(ground, state, body, p);
             let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
             if cp.depth_m <= 0.0 {
-                if let Some(a) = anchor.take() {
-                    released += stick.energy_j(&a.point_m, &foot, &cp.normal);
-                }
+                *anchor = None;
                 continue;
             }
             let v = material_velocity(state, Some(body), &world_point(state, body, p));
@@ -373,15 +374,13 @@ impl ContactModel {
                 point_m: foot,
                 sliding: false,
             };
-            *anchor = Some(anchor.map_or(fresh, |a| {
-                let dragged =
-                    stick.drag(&ground.law.friction, normal, &a, &foot, &cp.normal, &slip);
-                released += stick.energy_j(&a.point_m, &foot, &cp.normal)
-                    - stick.energy_j(&dragged.point_m, &foot, &cp.normal);
-                dragged
-            }));
+            let moved = anchor.map_or(fresh, |a| {
+                stick.drag(&ground.law.friction, normal, &a, &foot, &cp.normal, &slip)
+            });
+            stored += stick.energy_j(&moved.point_m, &foot, &cp.normal);
+            *anchor = Some(moved);
         }
-        released
+        stored
     }
 }
 
@@ -443,7 +442,7 @@ impl Sink<'_> {
     /// The force acts at the shoe's `sample` point itself (world), whose motion stretches
     /// the spring: at the contact point (δ/2 below it, not a point of the shoe) the
     /// spring's work would differ from its energy's change by `spring·(ω × n)·δ/2`, which
-    /// on `smoke_short`'s ride was 0.3 % of the drive work in the energy ledger.
+    /// on `smoke_short`'s ride was 0.07 % of the drive work in the energy ledger.
     fn stuck_point(
         &mut self,
         state: &State,
@@ -474,7 +473,6 @@ impl Sink<'_> {
             sliding,
             cap,
         );
-        let spring = stick.spring_n(&a, &foot, &cp.normal);
         let energy = stick.energy_j(&a, &foot, &cp.normal);
         let f = normal * cp.normal + friction;
         self.out
@@ -482,9 +480,14 @@ impl Sink<'_> {
         let elastic = law.normal.force_n(cp.depth_m, 0.0);
         self.totals.points += 1;
         self.totals.energy_j += law.normal.energy_j(cp.depth_m) + energy;
-        // What the spring (whose energy is counted) does not account for is dissipated:
-        // the damper while sticking, the sliding limit's shortfall while sliding.
-        self.power.dissipated_w += (normal - elastic) * approach - (friction - spring).dot(&slip);
+        self.totals.stick_energy_j += energy;
+        // The tangential force's whole power counts here, the spring's included: the
+        // integrator takes the springs' stored energy back exactly, as the change of
+        // `stick_energy_j` between synced states (`Power::released_j`). Integrated
+        // over a step, the spring's power `k·d·ḋ` misses `½k·|Δd|²` at each step of
+        // a sliding point (1e7 N/m per point): smoke_short's ledger was +0.32 % of the
+        // drive work at 2e-5 s and +0.15 % at 1e-5 s from it.
+        self.power.dissipated_w += (normal - elastic) * approach - friction.dot(&slip);
         f
     }
 }

@@ -51,7 +51,8 @@ impl ContactHistory {
 
     /// Brings the history up to `state` (whose history this is), `dt_s` after the last
     /// sync: pairs again when `model.pair_period_s` has passed (or never found), anchors
-    /// evolved when they follow the motion. Returns the anchors' released spring energy [J].
+    /// evolved when they follow the motion. Returns the stick springs' energy at the
+    /// synced state [J] (0 with released anchors).
     pub fn sync(
         state: &mut State,
         model: &ContactModel,

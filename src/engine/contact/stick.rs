@@ -134,12 +134,6 @@ impl StickLaw {
         }
     }
 
-    /// The spring's force alone, `−k·d` for the tangential stretch `d` from `anchor` to
-    /// `foot` [N]: the conservative part of [`Self::force_n`] (the rest is dissipated).
-    pub fn spring_n(&self, anchor: &Vec3, foot: &Vec3, normal: &Vec3) -> Vec3 {
-        -self.stiffness_n_per_m * tangential(&(foot - anchor), normal)
-    }
-
     /// Elastic energy of the spring at the stretch from `anchor` to `foot` [J].
     pub fn energy_j(&self, anchor: &Vec3, foot: &Vec3, normal: &Vec3) -> f64 {
         0.5 * self.stiffness_n_per_m * tangential(&(foot - anchor), normal).norm_squared()

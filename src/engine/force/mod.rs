@@ -65,8 +65,10 @@ pub struct Power {
     pub dissipated_w: f64,
     /// Power of non-conservative applied loads put into the mechanism [W].
     pub external_w: f64,
-    /// Energy lost at once at this evaluation [J]: a stuck contact point that slides or
-    /// lifts off gives up the stretch of its spring (`contact::stick`).
+    /// Energy given up by the ground's stick springs over a step [J]: their energy at
+    /// the step's start less that at its synced end (negative while they load). Their
+    /// force's power is in `dissipated_w` whole, so the pair closes the ledger exactly
+    /// whatever the step (`contact::stick`; an evaluation reports 0).
     pub released_j: f64,
 }
 

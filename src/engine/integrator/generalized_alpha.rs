@@ -162,11 +162,13 @@ struct NewtonScratch {
     last_correction: Flat,
 }
 
-/// What a step retaken in halves goes back to on failure: `v̇_n`, `a_n` and the state.
+/// What a step retaken in halves goes back to on failure: `v̇_n`, `a_n`, the stick
+/// springs' energy and the state.
 #[derive(Debug)]
 struct Checkpoint {
     acc: Flat,
     aux: Flat,
+    stick_j: f64,
     state: State,
 }
 
@@ -175,6 +177,7 @@ impl Default for Checkpoint {
         Self {
             acc: Flat::new(),
             aux: Flat::new(),
+            stick_j: 0.0,
             state: State::new(0.0, Vec::new()),
         }
     }
@@ -197,6 +200,8 @@ pub struct GeneralizedAlpha {
     /// Power at the start of the step [W], and the accelerations there (scratch).
     power_start: Power,
     start_acc: Flat,
+    /// The stick springs' energy at the start of the (sub)step [J].
+    stick_start_j: f64,
     /// The step the factored matrix is for; `None`: no valid factorization.
     factored_for: Option<f64>,
     refresh_next: bool,
@@ -227,6 +232,7 @@ impl GeneralizedAlpha {
             aux: Vec::new(),
             power_start: Power::default(),
             start_acc: Vec::new(),
+            stick_start_j: 0.0,
             factored_for: None,
             refresh_next: false,
             fresh_matrix: false,
@@ -473,6 +479,7 @@ impl GeneralizedAlpha {
         let mut saved = std::mem::take(&mut self.checkpoints[depth_index]);
         saved.acc.clone_from(&self.acc);
         saved.aux.clone_from(&self.aux);
+        saved.stick_j = self.stick_start_j;
         let result = self.step_from(mech, state, ws, h, depth, &mut saved);
         self.checkpoints[depth_index] = saved;
         result
@@ -503,10 +510,13 @@ impl GeneralizedAlpha {
                     let start = std::mem::replace(&mut self.power_start, end);
                     std::mem::swap(state, &mut self.trial);
                     self.deepest = self.deepest.max(depth);
+                    let stick_end_j = dynamics::sync_history(mech, state, ws, h);
+                    let released_j = self.stick_start_j - stick_end_j;
+                    self.stick_start_j = stick_end_j;
                     return Ok(Power {
                         dissipated_w: 0.5 * (start.dissipated_w + end.dissipated_w) * h,
                         external_w: 0.5 * (start.external_w + end.external_w) * h,
-                        released_j: dynamics::sync_history(mech, state, ws, h),
+                        released_j,
                     });
                 }
                 Err(Attempt::Diverged { error }) => last_error = error,
@@ -532,6 +542,7 @@ impl GeneralizedAlpha {
                     state.clone_from(&saved.state);
                     self.acc.clone_from(&saved.acc);
                     self.aux.clone_from(&saved.aux);
+                    self.stick_start_j = saved.stick_j;
                     return Err(e);
                 }
             }
@@ -559,6 +570,7 @@ impl Integrator for GeneralizedAlpha {
         // it +0.5 % at 5e-4 s, where the explicit scheme gives +0.4 %).
         let mut acc = std::mem::take(&mut self.start_acc);
         self.power_start = Self::accelerations(mech, state, ws, &mut acc);
+        self.stick_start_j = ws.contact_totals.stick_energy_j;
         if self.acc.len() != acc.len() {
             self.aux.clone_from(&acc);
             self.acc.clone_from(&acc);

@@ -135,6 +135,7 @@ impl Integrator for SemiImplicitEuler {
         let dt = self.dt_s;
         dynamics::ensure_history(mech, state, ws);
         dynamics::evaluate(mech, state, ws);
+        let stick_start_j = ws.contact_totals.stick_energy_j;
         for (i, b) in state.bodies.iter_mut().enumerate() {
             b.velocity_mps += dt * ws.linear_acc[i];
             b.angular_velocity_radps += dt * ws.angular_acc[i];
@@ -145,7 +146,7 @@ impl Integrator for SemiImplicitEuler {
         state.t_s += dt;
         self.steps += 1;
         let mut power = ws.power;
-        power.released_j += dynamics::sync_history(mech, state, ws, dt);
+        power.released_j += stick_start_j - dynamics::sync_history(mech, state, ws, dt);
         Ok(power)
     }
 
