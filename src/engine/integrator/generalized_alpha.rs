@@ -51,10 +51,11 @@
 //! drives), gathering and factoring 0.15 ms and a solve 11 µs (`benches/engine.rs`). On a
 //! ride it is 1.35× faster than the explicit reference (`smoke_short`: 11.3 s against
 //! 15.2 s; 6.9 iterations and 1.6 refreshes a step, 489 of 8000 steps retaken in halves)
-//! and matches it on `ride_iso_e` (RMS +0.21 %, Wk-weighted −1.18 %, mean speed −0.18 %,
-//! meshing peak 16.04 Hz in both; at 1e-3 and 1.25e-4 s within 0.9 / 1.8 / 0.01 %), but
-//! rides still default to the explicit scheme (the long ride's energy ledger: see the
-//! README). Once running, a step allocates nothing outside rapier's pair finding
+//! and follows it on `ride_iso_e` within the ride's own sensitivity to its start (RMS
+//! +2.5 and +0.2 %, Wk-weighted +3.0 and −1.2 % from two settles 4e-4 of the weight apart;
+//! mean speed −0.2 %, meshing peak 16.04 Hz), but rides still default to the explicit
+//! scheme: its energy ledger is off by +2.0 % of the drive work over the 40 s at 5e-4 s
+//! (explicit +0.12 %), the scheme's error, which falls with the step (see the README). Once running, a step allocates nothing outside rapier's pair finding
 //! (`tests/allocation.rs`). Measured causes of the iteration count: Newton refreshed at every
 //! iterate still takes 4.0 iterations a step (modified Newton 5.6 on the same ride), so
 //! the matrix is not what limits it; at most iterates no contact changes state between
