@@ -61,7 +61,8 @@ impl Wrenches {
 /// Power an element exchanges with the mechanism besides its potential energy.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Power {
-    /// Power dissipated by dampers [W], never negative.
+    /// Power dissipated by dampers and friction [W], never negative but for the ground's
+    /// stick springs, whose whole power counts here (see `released_j`).
     pub dissipated_w: f64,
     /// Power of non-conservative applied loads put into the mechanism [W].
     pub external_w: f64,
