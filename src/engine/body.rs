@@ -16,6 +16,15 @@ pub struct Body {
     pub inertia_kg_m2: Vec3,
 }
 
+impl Body {
+    /// The diagonal of the body's mass matrix in the engine's coordinates (world
+    /// translation, body rotation): `(m, m, m, Ix, Iy, Iz)`.
+    pub fn mass_diagonal(&self) -> [f64; 6] {
+        let (m, i) = (self.mass_kg, self.inertia_kg_m2);
+        [m, m, m, i.x, i.y, i.z]
+    }
+}
+
 /// A frame fixed to a body, or to the ground when `body` is `None`.
 ///
 /// `pose` is the frame's pose in the body frame (for the ground: in the world frame).

@@ -65,13 +65,7 @@ fn tangent_lu(
     use faer::sparse::{SparseColMat, Triplet};
     let mut triplets = Vec::with_capacity(36 * blocks.len() + 6 * mech.n_bodies());
     for (i, b) in mech.bodies.iter().enumerate() {
-        let inertia = b.inertia_kg_m2;
-        for (a, m) in [
-            b.mass_kg, b.mass_kg, b.mass_kg, inertia.x, inertia.y, inertia.z,
-        ]
-        .into_iter()
-        .enumerate()
-        {
+        for (a, m) in b.mass_diagonal().into_iter().enumerate() {
             triplets.push(Triplet::new(6 * i + a, 6 * i + a, epsilon * m));
         }
     }
@@ -105,7 +99,8 @@ fn moved(state: &State, delta: &[f64], scale: f64) -> State {
 
 /// Newton's iteration from `state` (its velocities are zeroed) until the largest net force
 /// on a body is at most `target_n`, for at most `max_iterations` corrections. `state`
-/// ends at the best iterate found; its contact history is synced for it.
+/// ends at the best iterate found; its contact history is synced for it (`ws` holds the
+/// last trial's evaluation, not necessarily that state's).
 pub fn solve(
     mech: &Mechanism,
     state: &mut State,
@@ -171,6 +166,5 @@ pub fn solve(
             None => epsilon *= 10.0,
         }
     }
-    dynamics::evaluate(mech, state, ws);
     report
 }

@@ -443,6 +443,7 @@ impl Sink<'_> {
     /// the spring: at the contact point (δ/2 below it, not a point of the shoe) the
     /// spring's work would differ from its energy's change by `spring·(ω × n)·δ/2`, which
     /// on `smoke_short`'s ride was 0.07 % of the drive work in the energy ledger.
+    #[allow(clippy::too_many_arguments)]
     fn stuck_point(
         &mut self,
         state: &State,

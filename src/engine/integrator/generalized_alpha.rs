@@ -55,7 +55,8 @@
 //! +2.5 and +0.2 %, Wk-weighted +3.0 and −1.2 % from two settles 4e-4 of the weight apart;
 //! mean speed −0.2 %, meshing peak 16.04 Hz), but rides still default to the explicit
 //! scheme: its energy ledger is off by +2.0 % of the drive work over the 40 s at 5e-4 s
-//! (explicit +0.12 %), the scheme's error, which falls with the step (see the README). Once running, a step allocates nothing outside rapier's pair finding
+//! (explicit +0.12 %), the scheme's error, which falls with the step (see the README).
+//! Once running, a step allocates nothing outside rapier's pair finding
 //! (`tests/allocation.rs`). Measured causes of the iteration count: Newton refreshed at every
 //! iterate still takes 4.0 iterations a step (modified Newton 5.6 on the same ride), so
 //! the matrix is not what limits it; at most iterates no contact changes state between
@@ -367,12 +368,7 @@ impl GeneralizedAlpha {
             // r = M (v̇ − f(x)); the Newton correction solves S Δ = −r.
             self.residual.clear();
             for (i, body) in mech.bodies.iter().enumerate() {
-                for k in 0..6 {
-                    let m = if k < 3 {
-                        body.mass_kg
-                    } else {
-                        body.inertia_kg_m2[k - 3]
-                    };
+                for (k, m) in body.mass_diagonal().into_iter().enumerate() {
                     let j = 6 * i + k;
                     self.residual.push(-m * (acc_new[j] - trial_acc[j]));
                 }

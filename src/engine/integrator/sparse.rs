@@ -188,9 +188,7 @@ impl SparseCholesky {
         };
         self.slots.fill(Block6::zeros());
         for (slot, body) in self.slots.iter_mut().zip(bodies) {
-            let i = body.inertia_kg_m2;
-            let diagonal = [body.mass_kg, body.mass_kg, body.mass_kg, i.x, i.y, i.z];
-            for (a, m) in diagonal.into_iter().enumerate() {
+            for (a, m) in body.mass_diagonal().into_iter().enumerate() {
                 slot[(a, a)] = m;
             }
         }
