@@ -65,7 +65,7 @@ fn chain(c: &mut Criterion) {
 }
 
 fn tank(c: &mut Criterion) {
-    let p = prepared("atv_default_static_15kN.ron");
+    let p = prepared("atv_default_constant_15kN.ron");
     let mut ws = Workspace::new(&p.mechanism);
     let mut state = p.initial.clone();
     dynamics::ensure_history(&p.mechanism, &mut state, &mut ws);
@@ -78,7 +78,8 @@ fn tank(c: &mut Criterion) {
 /// The implicit engine's parts (5e-4 s) on the settled 15 kN tank, as `name/...`: the
 /// half vehicle, or both tracks with `full`.
 fn implicit_parts(c: &mut Criterion, name: &str, full: bool) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
     let mut scenario = Scenario::load(&path).unwrap();
     if let trackdyn::scenario::Rig::Vehicle(rig) = &mut scenario.rig {
         rig.half_vehicle = !full;

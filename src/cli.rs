@@ -40,6 +40,9 @@ enum Command {
         at: Vec<f64>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Solve the tensioner force (or preload) so that span 1 carries this tension at the end of the settle [N].
+        #[arg(long = "target-tension-n")]
+        target_tension_n: Option<f64>,
         /// Mode indices (of the first instant) to animate into `--out`.
         #[arg(long, value_delimiter = ',', requires = "out")]
         animate: Vec<usize>,
@@ -65,12 +68,18 @@ enum Command {
         /// No progress on stderr.
         #[arg(long)]
         quiet: bool,
+        /// Solve the tensioner force (or preload) so that span 1 carries this tension at the end of the settle [N].
+        #[arg(long = "target-tension-n")]
+        target_tension_n: Option<f64>,
     },
     /// List an MCAP log's channels, schemas, message counts and time range.
     Inspect { log: PathBuf },
     /// Wrap the track and settle the vehicle to static equilibrium.
     Settle {
         scenario: PathBuf,
+        /// Solve the tensioner force (or preload) so that span 1 carries this tension at the end of the settle [N].
+        #[arg(long = "target-tension-n")]
+        target_tension_n: Option<f64>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
@@ -139,21 +148,34 @@ pub fn run() -> Result<()> {
         Command::Modal {
             scenario,
             at,
+            target_tension_n,
             format,
             animate,
             out,
-        } => modal(&scenario, &at, format, &animate, out.as_deref()),
+        } => modal(
+            &scenario,
+            &at,
+            target_tension_n,
+            format,
+            &animate,
+            out.as_deref(),
+        ),
         Command::Analytic {
             file,
             tension_n,
             format,
         } => analytic(&file, tension_n, format),
-        Command::Settle { scenario, format } => settle(&scenario, format),
+        Command::Settle {
+            scenario,
+            target_tension_n,
+            format,
+        } => settle(&scenario, target_tension_n, format),
         Command::Run {
             scenario,
             out,
             quiet,
-        } => run_scenario(&scenario, &out, quiet),
+            target_tension_n,
+        } => run_scenario(&scenario, &out, quiet, target_tension_n),
         Command::Inspect { log } => inspect(&log),
         Command::Road {
             road,
@@ -179,6 +201,35 @@ pub fn run() -> Result<()> {
             format,
         } => ride_report(&log, plot.as_deref(), window, overlap, format),
     }
+}
+
+/// Loads a scenario, with `--target-tension-n` in place of its `rig.Vehicle.target_tension_n`.
+fn load_scenario(path: &Path, target_tension_n: Option<f64>) -> Result<Scenario> {
+    let mut scenario = Scenario::load(path)?;
+    if let Some(t) = target_tension_n {
+        let refuse = |rule: &str| usage("--target-tension-n", rule.to_string());
+        if !(t.is_finite() && t > 0.0) {
+            return Err(refuse(&format!("must be a tension > 0 N, got {t}")).into());
+        }
+        match &mut scenario.rig {
+            trackdyn::scenario::Rig::Vehicle(rig) => {
+                if matches!(
+                    rig.tensioner.unwrap_or(rig.model().1.idler.tensioner.kind),
+                    trackdyn::model::vehicle::TensionerKind::DesignLength { .. }
+                ) {
+                    return Err(refuse(
+                        "needs a tensioner set by its force (ConstantForce or Spring), not DesignLength",
+                    )
+                    .into());
+                }
+                rig.target_tension_n = Some(t);
+            }
+            trackdyn::scenario::Rig::StraightChain(_) => {
+                return Err(refuse("a straight chain carries its own tension_n").into());
+            }
+        }
+    }
+    Ok(scenario)
 }
 
 /// Validates a scenario, vehicle model or road file, told apart by their top-level name.
@@ -209,8 +260,8 @@ fn check(path: &Path) -> Result<()> {
 /// Set by SIGINT/SIGTERM; the run loop stops at the next step and finishes its log.
 static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
-fn run_scenario(path: &Path, out: &Path, quiet: bool) -> Result<()> {
-    let scenario = Scenario::load(path)?;
+fn run_scenario(path: &Path, out: &Path, quiet: bool, target_tension_n: Option<f64>) -> Result<()> {
+    let scenario = load_scenario(path, target_tension_n)?;
     ctrlc::set_handler(|| STOP.store(true, std::sync::atomic::Ordering::Relaxed))?;
     if !quiet {
         eprintln!(
@@ -311,11 +362,12 @@ fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
 fn modal(
     path: &Path,
     at: &[f64],
+    target_tension_n: Option<f64>,
     format: Format,
     animate: &[usize],
     out: Option<&Path>,
 ) -> Result<()> {
-    let scenario = Scenario::load(path)?;
+    let scenario = load_scenario(path, target_tension_n)?;
     if let Some(t) = at.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
         return Err(InputError::Invalid {
             path: path.to_owned(),
@@ -439,6 +491,7 @@ fn modal_table(study: &ModalStudy) -> String {
             "model [Hz]",
             "diff [%]",
             "string [Hz]",
+            "f/string",
         ]);
         for m in &inst.modes {
             let opt = |v: Option<usize>| v.map_or("-".to_string(), |v| v.to_string());
@@ -472,9 +525,28 @@ fn modal_table(study: &ModalStudy) -> String {
                 model_hz,
                 diff,
                 string_hz,
+                m.string_ratio.map_or("-".into(), |r| format!("{r:.4}")),
             ]);
         }
         out += &format!("{t}\n");
+        let unstable: Vec<String> = inst
+            .modes
+            .iter()
+            .filter(|m| m.unstable)
+            .map(|m| {
+                format!(
+                    "#{} (Re λ = {:+.3e} 1/s, {:.3} Hz)",
+                    m.index, m.eig_re, m.freq_hz
+                )
+            })
+            .collect();
+        if !unstable.is_empty() {
+            out += &format!(
+                "{} eigenvalues with a positive real part (growing from this state): {}\n\n",
+                unstable.len(),
+                unstable.join(", ")
+            );
+        }
     }
     out
 }
@@ -565,14 +637,28 @@ fn settle_summary(r: &SettleReport) -> String {
             n.residual_end_n / r.total_weight_n
         )
     });
+    let dynamics = r.dynamics.as_ref().map_or(String::new(), |d| {
+        format!(
+            ", then {:.2} s of free dynamics ({} steps; fastest at the end {} at {:.2e} m/s)",
+            d.duration_s, d.steps, d.max_speed_body, d.max_speed_mps
+        )
+    });
+    let target = r.target_tension.map_or(String::new(), |m| {
+        format!(
+            "; tensioner force {:.1} N for span 1 at {:.1} N (target {:.1} N, {} settles)",
+            m.force_n, m.tension_n, m.target_n, m.settles
+        )
+    });
     format!(
-        "settled in {:.2} s ({steps}{newton}): residual {:.2e} of the weight (on {}), ground force {:.1} N of {:.1} N weight",
+        "settled in {:.2} s ({steps}{newton}{dynamics}{target}): residual {:.2e} of the weight (on {}), ground force {:.1} N of {:.1} N weight",
         r.t_settle, r.residual, r.residual_body, r.ground_force_n, r.total_weight_n
     )
 }
 
-fn settle(path: &Path, format: Format) -> Result<()> {
-    let scenario = Scenario::load(path)?;
+fn settle(path: &Path, target_tension_n: Option<f64>, format: Format) -> Result<()> {
+    let scenario = load_scenario(path, target_tension_n)?;
+    let started = std::time::Instant::now();
+    let scenario = trackdyn::scenario::target::resolve(&scenario)?;
     let p = scenario.prepare()?;
     if p.vehicle.is_none() {
         return Err(InputError::Invalid {
@@ -586,7 +672,6 @@ fn settle(path: &Path, format: Format) -> Result<()> {
         }
         .into());
     }
-    let started = std::time::Instant::now();
     let (_, report) = starting_state(&scenario, &p)?;
     let report = report.expect("a vehicle settles");
     eprintln!(
@@ -656,8 +741,16 @@ fn settle(path: &Path, format: Format) -> Result<()> {
         ]);
     }
     println!("{t}");
+    let l = &report.lower_run;
+    println!(
+        "lower run ({} links below the sprocket–idler line): tension {:.1} N mean, {:.1} … {:.1} N\n",
+        l.links, l.tension_mean_n, l.tension_min_n, l.tension_max_n
+    );
     let mut i = Table::new([
         "side",
+        "tensioner",
+        "travel [mm]",
+        "from wrap [mm]",
         "tensioner [N]",
         "upper run [N]",
         "lower run [N]",
@@ -667,6 +760,9 @@ fn settle(path: &Path, format: Format) -> Result<()> {
     for b in &report.idlers {
         i.row([
             b.side.clone(),
+            b.tensioner_kind.to_string(),
+            format!("{:.2}", 1e3 * b.travel_m),
+            format!("{:+.2}", 1e3 * (b.travel_m - b.wrap_travel_m)),
             format!("{:.1}", b.tensioner_force_n),
             format!("{:.1}", b.upper_run_tension_n),
             format!("{:.1}", b.lower_run_tension_n),

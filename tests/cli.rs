@@ -162,7 +162,7 @@ fn missing_files_and_bad_flags_exit_2() {
 fn settle_json_has_the_documented_shape() {
     let out = trackdyn(&[
         "settle",
-        "scenarios/atv_default_static_15kN.ron",
+        "scenarios/atv_default_constant_15kN.ron",
         "--format",
         "json",
     ]);

@@ -1,5 +1,5 @@
 //! The implicit settle against the explicit baseline on the study's default tank at
-//! 15 kN (`atv_default_static_15kN`): the same static state — span tensions within
+//! 15 kN (`atv_default_constant_15kN`): the same static state — span tensions within
 //! 0.05 % — and every classified upper-run mode within 0.5 % (the acceptance)
 //! of the explicit scheme's (semi-implicit Euler at its stability step, 2e-5 s).
 //! Measured, both settles ending with the static Newton iteration: tensions 8243.34 /
@@ -15,7 +15,8 @@ use trackdyn::scenario::study::modal_study;
 
 #[test]
 fn implicit_settle_gives_the_explicit_statics_and_modes() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
     let implicit = Scenario::load(&path).unwrap();
     assert!(matches!(implicit.step, StepSection::Implicit { .. }));
     let mut explicit = implicit.clone();

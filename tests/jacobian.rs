@@ -39,7 +39,8 @@ fn direction(n: usize, seed: u64) -> Vec<f64> {
 
 /// The 15 kN half tank at its wrapped design state, with its contact history found.
 fn wrapped_tank() -> (Prepared, State) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
     let p = Scenario::load(&path).unwrap().prepare().unwrap();
     let mut state = p.initial.clone();
     dynamics::sync_history(
@@ -212,7 +213,8 @@ fn ground_point_blocks_match_their_differences() {
 /// ≈ 1e-16·|Q|/h.
 #[test]
 fn bushing_blocks_match_their_differences() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
     let p = Scenario::load(&path).unwrap().prepare().unwrap();
     let mech = &p.mechanism;
     let mut state = p.initial.clone();

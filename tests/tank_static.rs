@@ -40,7 +40,7 @@ fn find(modes: &[Mode], class: ModeClass, span: Option<usize>, harmonic: usize) 
 
 #[test]
 fn default_tank_at_15_kn() {
-    let s = study("atv_default_static_15kN.ron");
+    let s = study("atv_default_constant_15kN.ron");
     let settle = s.settle.as_ref().unwrap();
     eprintln!(
         "weight {:.1} N, ground {:.1} N, residual {:.2e}",
@@ -65,7 +65,8 @@ fn default_tank_at_15_kn() {
     let newton = settle.newton.expect("the settle runs Newton by default");
     assert!(newton.converged, "{newton:?}");
     assert!(settle.residual <= 1e-6, "residual {}", settle.residual);
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_static_15kN.ron");
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
     let bodies = Scenario::load(&path)
         .unwrap()
         .prepare()
@@ -154,7 +155,7 @@ fn default_tank_at_15_kn() {
 fn default_tank_tensioner_sweep() {
     let runs: Vec<ModalStudy> = ["15", "30", "45", "60"]
         .iter()
-        .map(|f| study(&format!("atv_default_static_{f}kN.ron")))
+        .map(|f| study(&format!("atv_default_constant_{f}kN.ron")))
         .collect();
     let pick =
         |s: &ModalStudy, class, span, h| find(&s.report.instants[0].modes, class, span, h).freq_hz;
@@ -197,7 +198,7 @@ fn default_tank_tensioner_sweep() {
 /// the same way.
 #[test]
 fn modified_tank_three_spans() {
-    let s = study("atv_modified_static_15kN.ron");
+    let s = study("atv_modified_constant_15kN.ron");
     let inst = &s.report.instants[0];
     assert_eq!(inst.spans.len(), 3);
     for span in 1..=3 {

@@ -10,6 +10,8 @@
 //!   2.10) and lateral bending (Table 2.15).
 //! * [`torsion`]: the study's continuous shaft, `f_i = (i/2)·sqrt(k_t/(n²·I))`
 //!   (Table 2.11), and the exact discrete fixed–fixed torsion chain.
+//! * [`irvine`]: the sagging span whose ends hold its length (a spring tensioner): the
+//!   first symmetric mode of Irvine's cable theory.
 //! * [`beam`]: a pinned–pinned Euler–Bernoulli beam under tension (Tables 2.13, 2.15) and
 //!   the continuum rigidity `EJ = k_t·l` of a hinged chain.
 //!
@@ -17,6 +19,7 @@
 
 pub mod beam;
 pub mod discrete;
+pub mod irvine;
 pub mod string;
 pub mod torsion;
 

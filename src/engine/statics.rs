@@ -14,7 +14,7 @@
 //! contact pairs are found again at every trial.
 //!
 //! The residual norm is the one the settle reports: the largest net force on a body [N].
-//! Measured on `atv_default_static_15kN` after its relaxation: 47 N → 0.10 N (4.0e-4 →
+//! Measured on `atv_default_constant_15kN` after its relaxation: 47 N → 0.10 N (4.0e-4 →
 //! 8.7e-7 of the weight) in 30 corrections and 0.15 s; full corrections overshoot at the
 //! ground's Hertzian points (`δ^e`, stiffness → 0 as a point touches), so most are
 //! halved 2–4 times: the convergence is linear, not quadratic.

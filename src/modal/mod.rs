@@ -26,6 +26,12 @@ pub struct Mode {
     pub class: ModeClass,
     pub span: Option<usize>,
     pub harmonic: Option<usize>,
+    /// The eigenvalue's real part is positive beyond the linearization's noise
+    /// ([`UNSTABLE_RE_FRACTION`]): a motion that grows from this state.
+    pub unstable: bool,
+    /// A vertical-bending mode's frequency over the string model's at its span's own
+    /// tension (set by the study that knows the spans' models).
+    pub string_ratio: Option<f64>,
     /// A hull mode's dominant motion (bounce, pitch, ...).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hull_motion: Option<classify::HullMotion>,
@@ -51,6 +57,11 @@ pub struct ModalResult {
     pub linearize_time: Duration,
     pub eigen_time: Duration,
 }
+
+/// A real part above this fraction of the largest |λ| counts as growth: the central
+/// differences leave the rigid-body eigenvalues (double zeros) scattered by about the
+/// square root of their error.
+pub const UNSTABLE_RE_FRACTION: f64 = 1e-8;
 
 /// Linearizes `mech` at `state`, solves and classifies.
 pub fn analyze(
@@ -119,6 +130,8 @@ pub fn analyze(
                 },
                 eig_re: l.re,
                 eig_im: l.im.abs(),
+                unstable: l.re > UNSTABLE_RE_FRACTION * scale,
+                string_ratio: None,
                 class: if hull.is_some() {
                     ModeClass::Hull
                 } else {

@@ -6,7 +6,9 @@
 //! i.e. model −x, so a model point `(x, y, z)` sits at world `(−x, −y, z)`; the left track
 //! (model y = −1.27 m) is at world y = +1.27 m. Joint frames have z along world +y.
 
-use super::vehicle::{PointXz, ShoeCount, VehicleSpec, WheelSpec};
+use super::vehicle::{
+    JointLockSpec, PointXz, ShoeCount, TensionerKind, TensionerSpec, VehicleSpec, WheelSpec,
+};
 use crate::engine::contact::dispatch::{
     ContactModel, Ground, Owner, PairLaw, ShoeContact, Teeth, WheelContact, WheelKind,
 };
@@ -23,7 +25,9 @@ use nalgebra::{Rotation3, Vector2};
 pub struct BuildOptions {
     /// One side with the hull (of half mass) held to the symmetry plane, or both sides.
     pub half: bool,
-    /// Tensioner force per side [N].
+    /// How the tensioner holds the idler.
+    pub tensioner: TensionerKind,
+    /// Tensioner force (constant, or the spring's preload) per side [N].
     pub tensioner_force_n: f64,
     /// The drive holds the sprocket still (a parked vehicle), else it turns freely.
     pub sprocket_held: bool,
@@ -39,6 +43,7 @@ impl BuildOptions {
     pub fn design(spec: &VehicleSpec) -> Self {
         Self {
             half: true,
+            tensioner: spec.idler.tensioner.kind,
             tensioner_force_n: spec.idler.tensioner.force_n,
             sprocket_held: true,
             ground_z_m: None,
@@ -84,6 +89,8 @@ pub struct VehicleParts {
     pub hull: BodyId,
     pub sides: Vec<TrackSide>,
     pub half: bool,
+    /// How the tensioners were built.
+    pub tensioner: TensionerKind,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -93,6 +100,47 @@ pub enum BuildError {
         side: &'static str,
         source: WrapError,
     },
+}
+
+/// The tensioner element of `kind`, the wrap having put the idler at `wrap_stroke_m`.
+fn tensioner(
+    name: String,
+    slide: Marker,
+    idler: Marker,
+    opts: &BuildOptions,
+    spec: &TensionerSpec,
+    lock: &JointLockSpec,
+    wrap_stroke_m: f64,
+) -> Tensioner {
+    let (force_n, stiffness_n_per_m, free_stroke_m, damping_ns_per_m) = match opts.tensioner {
+        TensionerKind::ConstantForce => (
+            opts.tensioner_force_n,
+            0.0,
+            wrap_stroke_m,
+            spec.damping_ns_per_m,
+        ),
+        TensionerKind::Spring { preload_stroke_m } => (
+            opts.tensioner_force_n,
+            spec.stiffness_n_per_m,
+            preload_stroke_m.unwrap_or(wrap_stroke_m),
+            spec.damping_ns_per_m,
+        ),
+        TensionerKind::DesignLength { stroke_m } => (
+            0.0,
+            lock.stiffness_n_per_m,
+            stroke_m.unwrap_or(wrap_stroke_m),
+            lock.damping_ns_per_m,
+        ),
+    };
+    Tensioner {
+        name,
+        frame1: slide,
+        frame2: idler,
+        force_n,
+        stiffness_n_per_m,
+        free_stroke_m,
+        damping_ns_per_m,
+    }
 }
 
 fn to_world(x: f64, y: f64, z: f64) -> Vec3 {
@@ -376,15 +424,15 @@ impl Builder<'_> {
             frame2: idler_frame.clone(),
             law: lock.slide_pin(),
         });
-        self.mech.tensioners.push(Tensioner {
-            name: format!("{name}_tensioner"),
-            frame1: slide_frame,
-            frame2: idler_frame,
-            force_n: self.opts.tensioner_force_n,
-            stiffness_n_per_m: id.tensioner.stiffness_n_per_m,
-            free_stroke_m: wrapped.idler_offset_m,
-            damping_ns_per_m: id.tensioner.damping_ns_per_m,
-        });
+        self.mech.tensioners.push(tensioner(
+            format!("{name}_tensioner"),
+            slide_frame,
+            idler_frame,
+            self.opts,
+            &id.tensioner,
+            lock,
+            wrapped.idler_offset_m,
+        ));
         let tensioner = self.mech.tensioners.len() - 1;
 
         // Shoes: x along the loop, y = −world y (the pin), z outward.
@@ -667,6 +715,7 @@ impl VehicleSpec {
                 hull,
                 sides,
                 half: opts.half,
+                tensioner: opts.tensioner,
             },
         })
     }

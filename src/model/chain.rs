@@ -10,7 +10,7 @@
 
 use super::chain_models::{ChainModels, ChainSpan};
 use super::track::{LinkSpec, ShoeSpec};
-use crate::engine::force::{Bushing, BushingLaw, ConstantLoad};
+use crate::engine::force::{Bushing, BushingLaw, ConstantLoad, Tensioner};
 use crate::engine::{Body, BodyId, BodyState, Marker, Mat3, Mechanism, Pose, State, Vec3};
 use crate::input::Checker;
 use crate::modal::{ChainLayout, Span};
@@ -37,6 +37,12 @@ pub struct StraightChainSpec {
     /// Chain tension, applied as the end dead loads [N].
     pub tension_n: f64,
     pub anchor: AnchorSpec,
+    /// A spring tensioner at the last shoe instead of its dead load: rate [N/m], carrying
+    /// the tension at the built state; the first shoe's centre is then held along the chain
+    /// too, so the span's length is held by the spring and the links in series (Irvine's
+    /// cable, `analytic::irvine`). Default: dead loads at both ends.
+    #[serde(default)]
+    pub end_spring_n_per_m: Option<f64>,
 }
 
 /// The built rig: mechanism, its static equilibrium and the chain layout for modes.
@@ -69,6 +75,9 @@ impl StraightChainSpec {
             &format!("{field}.anchor.rot_stiffness_nm_per_rad"),
             self.anchor.rot_stiffness_nm_per_rad,
         );
+        if let Some(k) = self.end_spring_n_per_m {
+            c.positive(&format!("{field}.end_spring_n_per_m"), k);
+        }
     }
 
     /// Pin-to-pin distance at equilibrium: the pitch plus the axial link stretch `T/k_x` [m].
@@ -108,20 +117,34 @@ impl StraightChainSpec {
             self.anchor.stiffness_n_per_m,
             self.anchor.rot_stiffness_nm_per_rad,
         );
-        let hold = BushingLaw {
-            stiffness_n_per_m: Vec3::new(0.0, k, k),
+        let hold = |axial: f64| BushingLaw {
+            stiffness_n_per_m: Vec3::new(axial, k, k),
             damping_ns_per_m: Vec3::zeros(),
             rot_stiffness_nm_per_rad: Vec3::new(kr, 0.0, 0.0),
             rot_damping_nms_per_rad: Vec3::zeros(),
             unload_angle_rad: 0.0,
         };
         for (i, end, name) in [(0, -1.0, "first"), (n - 1, 1.0, "last")] {
+            let spring = self.end_spring_n_per_m;
             mech.bushings.push(Bushing {
                 name: format!("hold_{name}"),
                 frame1: Marker::ground(Pose::translation(x_of(i), 0.0, 0.0)),
                 frame2: Marker::on(BodyId(i), Pose::identity()),
-                law: hold.clone(),
+                law: hold(if spring.is_some() && i == 0 { k } else { 0.0 }),
             });
+            if let (Some(rate), true) = (spring, i == n - 1) {
+                let pin = Pose::translation(x_of(i) + 0.5 * self.shoe.pitch_m, 0.0, 0.0);
+                mech.tensioners.push(Tensioner {
+                    name: "tensioner".into(),
+                    frame1: Marker::ground(pin),
+                    frame2: Marker::on(BodyId(i), self.shoe.pin_frame(1.0)),
+                    force_n: self.tension_n,
+                    stiffness_n_per_m: rate,
+                    free_stroke_m: 0.0,
+                    damping_ns_per_m: 0.0,
+                });
+                continue;
+            }
             mech.loads.push(ConstantLoad {
                 name: format!("tension_{name}"),
                 body: BodyId(i),

@@ -65,11 +65,53 @@ pub struct SprocketSpec {
     pub tooth_radius_m: f64,
 }
 
-/// The idler's tensioner: a constant force along the slide, an optional spring, a damper.
+/// How the tensioner holds the idler on its slide while the vehicle settles (ATV's
+/// "tensioner setup").
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum TensionerKind {
+    /// A constant force along the slide, the idler free: the study's force balance
+    /// `T = F/(1 + cos α)`.
+    #[default]
+    ConstantForce,
+    /// ATV's "Tensioner Force": a spring-damper of rate `stiffness_n_per_m` carrying the
+    /// force as its preload with the idler at `preload_stroke_m` from its nominal centre
+    /// (default: where the wrap put it); the idler then moves as the track settles, and
+    /// the force with it.
+    Spring {
+        #[serde(default)]
+        preload_stroke_m: Option<f64>,
+    },
+    /// ATV's "Tensioner Design Length": the idler held on its slide by the joint-lock
+    /// stiffness at `stroke_m` from its nominal centre (default: where the wrap put it);
+    /// the force is whatever the track pulls.
+    DesignLength {
+        #[serde(default)]
+        stroke_m: Option<f64>,
+    },
+}
+
+impl TensionerKind {
+    /// The name the settle report uses (`constant_force`, `spring`, `design_length`).
+    pub fn label(&self) -> &'static str {
+        match self {
+            Self::ConstantForce => "constant_force",
+            Self::Spring { .. } => "spring",
+            Self::DesignLength { .. } => "design_length",
+        }
+    }
+}
+
+/// The idler's tensioner: a force along the slide, a spring rate for the `Spring` kind, a
+/// damper.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TensionerSpec {
+    #[serde(default)]
+    pub kind: TensionerKind,
+    /// The constant force, or the spring's preload [N].
     pub force_n: f64,
+    /// Rate of the `Spring` kind [N/m] (the others ignore it).
     pub stiffness_n_per_m: f64,
     pub damping_ns_per_m: f64,
 }
@@ -225,6 +267,21 @@ impl WheelSpec {
     }
 }
 
+impl IdlerSpec {
+    /// A slide position must lie within the idler's travel.
+    pub fn check_stroke(&self, c: &mut Checker, f: &str, stroke_m: f64) {
+        if !(self.travel_min_m..=self.travel_max_m).contains(&stroke_m) {
+            c.fail(
+                f,
+                format!(
+                    "must lie within the idler's travel [{}, {}] m (idler.travel_min_m, travel_max_m), got {stroke_m}",
+                    self.travel_min_m, self.travel_max_m
+                ),
+            );
+        }
+    }
+}
+
 fn check_point(c: &mut Checker, f: &str, p: &PointXz) {
     c.finite(&format!("{f}.x"), p.x);
     c.finite(&format!("{f}.z"), p.z);
@@ -342,10 +399,26 @@ impl VehicleSpec {
             ));
         }
         c.non_negative("idler.tensioner.force_n", id.tensioner.force_n);
-        c.non_negative(
-            "idler.tensioner.stiffness_n_per_m",
-            id.tensioner.stiffness_n_per_m,
-        );
+        if let TensionerKind::Spring {
+            preload_stroke_m: Some(s),
+        } = id.tensioner.kind
+        {
+            id.check_stroke(c, "idler.tensioner.kind.Spring.preload_stroke_m", s);
+        }
+        if matches!(id.tensioner.kind, TensionerKind::Spring { .. }) {
+            c.positive(
+                "idler.tensioner.stiffness_n_per_m",
+                id.tensioner.stiffness_n_per_m,
+            );
+        } else {
+            c.non_negative(
+                "idler.tensioner.stiffness_n_per_m",
+                id.tensioner.stiffness_n_per_m,
+            );
+        }
+        if let TensionerKind::DesignLength { stroke_m: Some(s) } = id.tensioner.kind {
+            id.check_stroke(c, "idler.tensioner.kind.DesignLength.stroke_m", s);
+        }
         c.non_negative(
             "idler.tensioner.damping_ns_per_m",
             id.tensioner.damping_ns_per_m,

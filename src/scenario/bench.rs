@@ -134,11 +134,11 @@ pub fn bench(root: &Path, quick: bool) -> Result<Vec<BenchRow>, BenchError> {
     let repeats = if quick { 1 } else { 3 };
     let load = |name: &str| Scenario::load(&root.join("scenarios").join(name));
     let mut rows = Vec::new();
-    let half = load("atv_default_static_15kN.ron")?;
+    let half = load("atv_default_constant_15kN.ron")?;
     statics(&half, "half tank", repeats, &mut rows)?;
     if !quick {
         let mut full = half.clone();
-        full.name = "atv_default_static_15kN (full vehicle)".into();
+        full.name = "atv_default_constant_15kN (full vehicle)".into();
         if let super::Rig::Vehicle(rig) = &mut full.rig {
             rig.half_vehicle = false;
         }

@@ -8,12 +8,13 @@ pub mod run;
 pub mod runner;
 pub mod settle;
 pub mod study;
+pub mod target;
 
 use crate::engine::Vec3;
 use crate::input::{Checker, InputError, parse_ron};
 use crate::modal::{ClassifyOptions, DifferenceSteps, ModalOptions};
 use crate::model::chain::StraightChainSpec;
-use crate::model::vehicle::VehicleSpec;
+use crate::model::vehicle::{TensionerKind, VehicleSpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -52,10 +53,12 @@ pub enum TensionerOnRide {
     /// settled force: a grease-cylinder tensioner, set at rest, then rigid.
     #[default]
     Locked,
-    /// The constant force of the settle: the idler yields to the drive's pull on the
-    /// upper run (measured: at 3.7 kN·m of drive torque the hull lagged its chain by
-    /// 0.46 m/s, then surged ahead to 1.83 m/s at 1.48 m/s commanded).
-    Constant,
+    /// The tensioner of the settle, as it was (a constant force, a spring, a design
+    /// length). A constant force yields to the drive's pull on the upper run (measured: at
+    /// 3.7 kN·m of drive torque the hull lagged its chain by 0.46 m/s, then surged ahead to
+    /// 1.83 m/s at 1.48 m/s commanded).
+    #[serde(alias = "Constant")]
+    AsSettled,
 }
 
 /// A vehicle scenario's choices about its model.
@@ -67,9 +70,18 @@ pub struct VehicleRig {
     /// One side, the hull (of half mass) held to the symmetry plane; else both sides.
     #[serde(default = "yes")]
     pub half_vehicle: bool,
-    /// Tensioner force per side [N]; default: the model's.
+    /// How the tensioner holds the idler while settling; default: the model's kind.
+    #[serde(default)]
+    pub tensioner: Option<TensionerKind>,
+    /// Tensioner force (constant, or the spring's preload) per side [N]; default: the
+    /// model's.
     #[serde(default)]
     pub tensioner_force_n: Option<f64>,
+    /// Span 1's tension to settle at [N]: the tensioner's force (or preload) is solved for
+    /// it, replacing `tensioner_force_n`, so that modes compare with another tool's at the
+    /// same span tension.
+    #[serde(default)]
+    pub target_tension_n: Option<f64>,
     #[serde(default)]
     pub sprocket: SprocketHold,
     /// Ground level, model z [m]: the flat ground, or the datum of `road`.
@@ -84,6 +96,9 @@ pub struct VehicleRig {
     /// The model and its path, read by [`Scenario::load`].
     #[serde(skip)]
     pub spec: Option<(PathBuf, VehicleSpec)>,
+    /// How [`target::resolve`] met `target_tension_n` (for the settle report).
+    #[serde(skip)]
+    pub tension_match: Option<target::TensionMatch>,
     /// The road built from `road`, by [`Scenario::load`].
     #[serde(skip)]
     pub road_built: Option<std::sync::Arc<crate::road::Road>>,
@@ -133,6 +148,10 @@ pub struct SettleSection {
     /// Newton stops when the largest net force on a body is below this fraction of the
     /// total weight.
     pub newton_tolerance: f64,
+    /// Then this much free dynamics (no relaxation damping, the ground's stiction on), as
+    /// ATV settles (`simulate/dynamics, end=20.0` after its static solve, REFERENCE.md §3):
+    /// the studies start from the state at its end, which is not quite at rest [s].
+    pub dynamics_s: f64,
 }
 
 impl Default for SettleSection {
@@ -143,6 +162,7 @@ impl Default for SettleSection {
             residual_tolerance: 1e-3,
             newton_iterations: 40,
             newton_tolerance: 1e-6,
+            dynamics_s: 0.0,
         }
     }
 }
@@ -206,6 +226,9 @@ impl Scenario {
         if let Rig::Vehicle(rig) = &mut s.rig {
             let model_path = path.parent().unwrap_or(Path::new(".")).join(&rig.model);
             let spec = VehicleSpec::load(&model_path)?;
+            let mut c = Checker::default();
+            rig.check_against(&spec, &mut c);
+            c.finish(path)?;
             rig.spec = Some((model_path, spec));
             if let Some(road) = &rig.road {
                 let road_path = path.parent().unwrap_or(Path::new(".")).join(road);
@@ -226,6 +249,9 @@ impl Scenario {
                 if let Some(f) = v.tensioner_force_n {
                     c.non_negative("rig.Vehicle.tensioner_force_n", f);
                 }
+                if let Some(t) = v.target_tension_n {
+                    c.positive("rig.Vehicle.target_tension_n", t);
+                }
                 c.finite("rig.Vehicle.ground_z_m", v.ground_z_m);
             }
         }
@@ -240,6 +266,7 @@ impl Scenario {
         c.non_negative("settle.damping_per_s", self.settle.damping_per_s);
         c.positive("settle.residual_tolerance", self.settle.residual_tolerance);
         c.positive("settle.newton_tolerance", self.settle.newton_tolerance);
+        c.non_negative("settle.dynamics_s", self.settle.dynamics_s);
         c.non_negative("gravity_mps2", self.gravity_mps2);
         use crate::engine::integrator::StepSection;
         match self.step {
@@ -304,6 +331,37 @@ impl Scenario {
 }
 
 impl VehicleRig {
+    /// The rig's choices that depend on its model.
+    fn check_against(&self, spec: &VehicleSpec, c: &mut Checker) {
+        let kind = self.tensioner.unwrap_or(spec.idler.tensioner.kind);
+        match self.tensioner {
+            Some(TensionerKind::DesignLength { stroke_m: Some(s) }) => {
+                spec.idler
+                    .check_stroke(c, "rig.Vehicle.tensioner.DesignLength.stroke_m", s)
+            }
+            Some(TensionerKind::Spring {
+                preload_stroke_m: Some(s),
+            }) => spec
+                .idler
+                .check_stroke(c, "rig.Vehicle.tensioner.Spring.preload_stroke_m", s),
+            _ => {}
+        }
+        if self.target_tension_n.is_some() && matches!(kind, TensionerKind::DesignLength { .. }) {
+            c.fail(
+                "rig.Vehicle.target_tension_n",
+                "needs a tensioner set by its force (ConstantForce or Spring), not DesignLength",
+            );
+        }
+        if matches!(kind, TensionerKind::Spring { .. })
+            && spec.idler.tensioner.stiffness_n_per_m <= 0.0
+        {
+            c.fail(
+                "rig.Vehicle.tensioner",
+                "Spring needs the model's idler.tensioner.stiffness_n_per_m > 0",
+            );
+        }
+    }
+
     /// The model file's path and content (present once loaded).
     pub fn model(&self) -> &(PathBuf, VehicleSpec) {
         self.spec.as_ref().expect("Scenario::load reads the model")
@@ -313,6 +371,7 @@ impl VehicleRig {
         let (_, spec) = self.model();
         crate::model::build::BuildOptions {
             half: self.half_vehicle,
+            tensioner: self.tensioner.unwrap_or(spec.idler.tensioner.kind),
             tensioner_force_n: self
                 .tensioner_force_n
                 .unwrap_or(spec.idler.tensioner.force_n),

@@ -16,6 +16,15 @@ pub enum SimError {
     Log(String),
     #[error(transparent)]
     Step(#[from] crate::engine::integrator::StepError),
+    #[error(
+        "span 1 did not reach the target tension {target_n:.1} N (rig.Vehicle.target_tension_n): {tension_n:.1} N with a tensioner force of {force_n:.1} N after {settles} settles"
+    )]
+    TensionTarget {
+        target_n: f64,
+        force_n: f64,
+        tension_n: f64,
+        settles: u32,
+    },
 }
 
 /// Advances `state` to the first step boundary within half a step of `t_end_s` (where

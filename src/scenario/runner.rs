@@ -86,6 +86,9 @@ pub enum RunError {
     Input(#[from] InputError),
     #[error(transparent)]
     Log(#[from] LogError),
+    /// The tensioner force for the target tension could not be found.
+    #[error(transparent)]
+    Target(#[from] SimError),
     #[error("cannot write {path}: {source}")]
     Summary {
         path: PathBuf,
@@ -293,6 +296,7 @@ pub fn run(
             rule: "`trackdyn run` needs an output section, e.g. `output: (rate_hz: 100.0)`".into(),
         }],
     })?;
+    let scenario = &super::target::resolve(scenario)?;
     let p = scenario.prepare()?;
     std::fs::create_dir_all(out_dir).map_err(|source| RunError::Summary {
         path: out_dir.to_owned(),
@@ -428,7 +432,7 @@ pub fn run(
                     {
                         let mech = ride.as_ref().map_or(&p.mechanism, |r| &r.mechanism);
                         let modal_started = Instant::now();
-                        let result = modal_instant(mech, &state, &p, &scenario.modal);
+                        let result = modal_instant(scenario, mech, &state, &p);
                         timings.modal_s.push(modal_started.elapsed().as_secs_f64());
                         match result {
                             Ok(mut report) => {

@@ -19,6 +19,7 @@ use crate::engine::integrator::IntegratorStats;
 use crate::engine::statics::{self, StaticSolve};
 use crate::engine::{BodyId, Mechanism, State, Vec3, Workspace, evaluate};
 use crate::model::build::TrackSide;
+use crate::model::vehicle::TensionerKind;
 use crate::output::{SpanReport, WheelReport};
 use serde::Serialize;
 
@@ -37,11 +38,35 @@ pub struct SettledSpan {
     pub tension_max_n: f64,
 }
 
+/// Tension statistics of a stretch of links.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunTension {
+    pub links: usize,
+    pub tension_mean_n: f64,
+    pub tension_min_n: f64,
+    pub tension_max_n: f64,
+}
+
+/// One link's place on the loop (its shoes' midpoint, model x and z) and tension.
+#[derive(Debug, Clone, Serialize)]
+pub struct LinkTension {
+    pub link: usize,
+    pub x_m: f64,
+    pub z_m: f64,
+    pub tension_n: f64,
+}
+
 /// The tensioner against the track on one idler.
 #[derive(Debug, Clone, Serialize)]
 pub struct IdlerBalance {
     pub side: String,
+    /// How the tensioner held the idler (`constant_force`, `spring`, `design_length`).
+    pub tensioner_kind: &'static str,
     pub tensioner_force_n: f64,
+    /// The idler's position along its slide from the nominal centre [m].
+    pub travel_m: f64,
+    /// Where the wrap put it (the spring's preloaded stroke) [m].
+    pub wrap_travel_m: f64,
     /// The two runs' link forces leaving the idler, projected on the slide [N].
     pub track_pull_n: f64,
     pub upper_run_tension_n: f64,
@@ -65,6 +90,11 @@ pub struct SettleReport {
     pub spans: Vec<SettledSpan>,
     pub tensioner_force_n: f64,
     pub idlers: Vec<IdlerBalance>,
+    /// The first side's lower run: its links below the sprocket–idler centre line.
+    pub lower_run: RunTension,
+    /// Every link of the first side's loop, from where the track leaves the sprocket
+    /// along the upper run to the idler, then back along the lower run.
+    pub loop_tensions: Vec<LinkTension>,
     /// Relaxation steps taken: the first at `dt`, growing to `dt_max` once the iteration
     /// is quiet (implicit schemes).
     pub steps: u64,
@@ -76,6 +106,21 @@ pub struct SettleReport {
     /// The static Newton iteration after the relaxation (`None`: not asked for).
     pub newton: Option<StaticSolve>,
     pub integrator: crate::engine::integrator::IntegratorStats,
+    /// The free dynamics after the static solution (`None`: not asked for).
+    pub dynamics: Option<SettleDynamics>,
+    /// The tensioner force solved for the scenario's target tension (`None`: none asked).
+    pub target_tension: Option<super::target::TensionMatch>,
+}
+
+/// What the free dynamics at the end of an ATV-like settle did.
+#[derive(Debug, Clone, Serialize)]
+pub struct SettleDynamics {
+    pub duration_s: f64,
+    pub steps: u64,
+    /// The fastest body at the end: how far from rest the studies start [m/s].
+    pub max_speed_mps: f64,
+    pub max_speed_body: String,
+    pub integrator: IntegratorStats,
 }
 
 /// First and last shoe (loop order) lying on the idler at `state`: the contiguous block of
@@ -247,10 +292,18 @@ pub fn settle_observed(
             section.newton_iterations,
         )
     });
-    evaluate(mech, &state, &mut ws);
-    // What follows the settle (a ride, a parked run) has the ground points stick where
-    // they stand from its first step on.
+    // What follows the settle (the dynamics, a ride, a parked run) has the ground points
+    // stick where they stand from its first step on.
     state.contact.anchoring = Anchoring::Evolve;
+    let dynamics = (section.dynamics_s > 0.0)
+        .then(|| free_dynamics(mech, p, &mut state, &mut ws, section.dynamics_s, observe))
+        .transpose()?;
+    let mut at_rest = state.clone();
+    for b in &mut at_rest.bodies {
+        b.velocity_mps = Vec3::zeros();
+        b.angular_velocity_radps = Vec3::zeros();
+    }
+    evaluate(mech, &at_rest, &mut ws);
     let (residual_force_n, worst) = ws
         .total
         .force_n
@@ -267,26 +320,28 @@ pub fn settle_observed(
         residual_body: mech.bodies[worst].name.clone(),
         total_weight_n,
         ground_force_n: ws.contact_totals.ground_force_n,
-        hull: hull_report(&state, parts.hull),
+        hull: hull_report(&at_rest, parts.hull),
         wheels: parts
             .sides
             .iter()
-            .flat_map(|s| wheel_reports(mech, &state, &ws, s))
+            .flat_map(|s| wheel_reports(mech, &at_rest, &ws, s))
             .collect(),
         spans: parts.sides[0]
             .layout
             .vertical_spans
             .iter()
-            .map(|s| settled_span(mech, &state, s))
+            .map(|s| settled_span(mech, &at_rest, s))
             .collect(),
         tensioner_force_n: mech.tensioners[parts.sides[0].tensioner]
-            .stroke_and_force(&state)
+            .stroke_and_force(&at_rest)
             .1,
         idlers: parts
             .sides
             .iter()
-            .map(|s| idler_balance(mech, &state, s))
+            .map(|s| idler_balance(mech, &at_rest, s, parts.tensioner))
             .collect(),
+        lower_run: lower_run(mech, &at_rest, &parts.sides[0]),
+        loop_tensions: loop_tensions(mech, &at_rest, &parts.sides[0]),
         steps,
         dt: p.dt_s,
         dt_max: dt,
@@ -294,8 +349,47 @@ pub fn settle_observed(
         residual_tolerance: section.residual_tolerance,
         newton,
         integrator: integ.stats(),
+        dynamics,
+        target_tension: p.tension_match,
     };
     Ok((state, report))
+}
+
+/// Free dynamics for `duration_s` from `state` at the scenario's step.
+fn free_dynamics(
+    mech: &Mechanism,
+    p: &Prepared,
+    state: &mut State,
+    ws: &mut Workspace,
+    duration_s: f64,
+    observe: &mut dyn FnMut(&State, &Workspace, Power) -> Result<(), SimError>,
+) -> Result<SettleDynamics, SimError> {
+    let mut integ = p.integrator();
+    let t_end = state.t_s + duration_s;
+    let mut steps = 0u64;
+    while state.t_s < t_end - 1e-9 * p.dt_s {
+        let h = p.dt_s.min(t_end - state.t_s);
+        if h != integ.dt_s() {
+            integ.set_dt_s(h);
+        }
+        let power = integ.step(mech, state, ws)?;
+        steps += 1;
+        check_finite(mech, state)?;
+        observe(state, ws, power)?;
+    }
+    let (max_speed_mps, fastest) = state
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(i, b)| (b.velocity_mps.norm(), i))
+        .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+    Ok(SettleDynamics {
+        duration_s,
+        steps,
+        max_speed_mps,
+        max_speed_body: mech.bodies[fastest].name.clone(),
+        integrator: integ.stats(),
+    })
 }
 
 fn hull_report(state: &State, hull: BodyId) -> HullReport {
@@ -348,13 +442,65 @@ fn settled_span(mech: &Mechanism, state: &State, span: &crate::modal::Span) -> S
     }
 }
 
+/// The loop's links in order (link k joins shoe k to shoe k + 1; shoe 0 leaves the
+/// sprocket onto the upper run).
+fn loop_tensions(mech: &Mechanism, state: &State, side: &TrackSide) -> Vec<LinkTension> {
+    let n = side.shoes.len();
+    let tensions = link_tensions(mech, state, &side.links);
+    (0..n)
+        .map(|k| {
+            let mid = 0.5
+                * (state.bodies[side.shoes[k].0].position_m
+                    + state.bodies[side.shoes[(k + 1) % n].0].position_m);
+            // World x is model −x.
+            LinkTension {
+                link: k,
+                x_m: -mid.x,
+                z_m: mid.z,
+                tension_n: tensions[k],
+            }
+        })
+        .collect()
+}
+
+/// The links whose two shoes lie below the line through the sprocket and idler centres,
+/// between them.
+fn lower_run(mech: &Mechanism, state: &State, side: &TrackSide) -> RunTension {
+    let (a, b) = (
+        state.bodies[side.sprocket.0].position_m,
+        state.bodies[side.idler.0].position_m,
+    );
+    let below = |k: usize| {
+        let c = state.bodies[side.shoes[k].0].position_m;
+        let u = (c.x - a.x) / (b.x - a.x);
+        (0.0..=1.0).contains(&u) && c.z < a.z + u * (b.z - a.z)
+    };
+    let n = side.shoes.len();
+    let t: Vec<f64> = loop_tensions(mech, state, side)
+        .into_iter()
+        .filter(|l| below(l.link) && below((l.link + 1) % n))
+        .map(|l| l.tension_n)
+        .collect();
+    RunTension {
+        links: t.len(),
+        tension_mean_n: t.iter().sum::<f64>() / t.len().max(1) as f64,
+        tension_min_n: t.iter().copied().fold(f64::INFINITY, f64::min),
+        tension_max_n: t.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    }
+}
+
 /// The tensioner force against the pull of the two runs leaving the idler: the link
 /// that brings the upper run onto the idler and the one that takes the lower run off it.
-fn idler_balance(mech: &Mechanism, state: &State, side: &TrackSide) -> IdlerBalance {
+fn idler_balance(
+    mech: &Mechanism,
+    state: &State,
+    side: &TrackSide,
+    kind: TensionerKind,
+) -> IdlerBalance {
     let n = side.shoes.len();
     let (first, last) = idler_wrap(mech, state, side);
     let tensioner = &mech.tensioners[side.tensioner];
-    let (_, force) = tensioner.stroke_and_force(state);
+    let (stroke, force) = tensioner.stroke_and_force(state);
     let push = {
         let m = &tensioner.frame1;
         let h = &state.bodies[m.body.expect("the slide is on the hull").0];
@@ -377,7 +523,10 @@ fn idler_balance(mech: &Mechanism, state: &State, side: &TrackSide) -> IdlerBala
     let track_pull_n = p_up + p_low;
     IdlerBalance {
         side: side.name.to_string(),
+        tensioner_kind: kind.label(),
         tensioner_force_n: force,
+        travel_m: stroke,
+        wrap_travel_m: side.wrap.idler_offset_m,
         track_pull_n,
         upper_run_tension_n: t_up,
         lower_run_tension_n: t_low,

@@ -29,6 +29,8 @@ pub struct Prepared {
     pub step: StepSection,
     /// A vehicle's parts; `None` for a rig.
     pub vehicle: Option<VehicleParts>,
+    /// How the scenario's target tension was met (`target::resolve`).
+    pub tension_match: Option<super::target::TensionMatch>,
 }
 
 impl Scenario {
@@ -82,6 +84,10 @@ impl Scenario {
             dt_s,
             step,
             vehicle,
+            tension_match: match &self.rig {
+                Rig::Vehicle(rig) => rig.tension_match,
+                Rig::StraightChain(_) => None,
+            },
         })
     }
 }
@@ -219,6 +225,7 @@ pub fn analytic_study(
     match &scenario.rig {
         Rig::StraightChain(spec) => Ok(spec.analytic(tension_n.unwrap_or(spec.tension_n))),
         Rig::Vehicle(rig) => {
+            let scenario = &super::target::resolve(scenario)?;
             let p = scenario.prepare().expect("a loaded scenario builds");
             let state = match tension_n {
                 Some(_) => p.initial.clone(),
@@ -257,6 +264,7 @@ pub struct ModalStudy {
 /// Runs the modal study at `instants_s` after the start (empty: the scenario's instants,
 /// else the starting state: a rig's equilibrium, a vehicle's settled state).
 pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy, StudyError> {
+    let scenario = &super::target::resolve(scenario)?;
     let p = scenario.prepare().expect("a loaded scenario builds");
     let (mut state, settle) = starting_state(scenario, &p)?;
     let mut instants: Vec<f64> = if instants_s.is_empty() {
@@ -299,14 +307,9 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
             linearize: result.linearize_time,
             eigen: result.eigen_time,
         });
-        let mut report = instant_report(mech, &state, &p, result);
+        let (mut report, models) = instant_report(scenario, mech, &state, &p, result);
         report.t = t;
-        analytic.push(match &scenario.rig {
-            Rig::StraightChain(spec) => spec.analytic(report.spans[0].tension_n),
-            Rig::Vehicle(rig) => {
-                vehicle_analytic(&rig.model().1, &report.spans, p.layout.run.shoes.len())
-            }
-        });
+        analytic.push(models);
         states.push(state.clone());
         reports.push(report);
     }
@@ -323,34 +326,54 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
     })
 }
 
+/// An instant's modes and spans, and the analytic models at its span tensions; each
+/// vertical-bending mode gets its ratio to the string model of its span.
 fn instant_report(
+    scenario: &Scenario,
     mech: &Mechanism,
     state: &State,
     p: &Prepared,
     result: modal::ModalResult,
-) -> InstantReport {
-    let spans = p
+) -> (InstantReport, AnalyticReport) {
+    let spans: Vec<SpanReport> = p
         .layout
         .vertical_spans
         .iter()
         .map(|s| span_report(mech, state, s))
         .collect();
-    InstantReport {
+    let models = match &scenario.rig {
+        Rig::StraightChain(spec) => spec.analytic(spans[0].tension_n),
+        Rig::Vehicle(rig) => vehicle_analytic(&rig.model().1, &spans, p.layout.run.shoes.len()),
+    };
+    let mut modes = result.modes;
+    for m in &mut modes {
+        m.string_ratio = match (m.class, m.span, m.harmonic) {
+            (modal::ModeClass::VerticalBending, Some(span), Some(h)) => models
+                .spans
+                .iter()
+                .find(|s| s.index == span)
+                .and_then(|s| s.string_hz.get(h.checked_sub(1)?))
+                .map(|f| m.freq_hz / f),
+            _ => None,
+        };
+    }
+    let report = InstantReport {
         t: state.t_s,
         n_states: result.n_states,
-        modes: result.modes,
+        modes,
         spans,
-    }
+    };
+    (report, models)
 }
 
 /// The modes of `mech` linearized at `state` (a run's modal instant), with the span
 /// tensions there.
 pub fn modal_instant(
+    scenario: &Scenario,
     mech: &Mechanism,
     state: &State,
     p: &Prepared,
-    section: &super::ModalSection,
 ) -> Result<InstantReport, modal::eigen::EigenError> {
-    let result = modal::analyze(mech, state, &p.layout, &section.options())?;
-    Ok(instant_report(mech, state, p, result))
+    let result = modal::analyze(mech, state, &p.layout, &scenario.modal.options())?;
+    Ok(instant_report(scenario, mech, state, p, result).0)
 }
