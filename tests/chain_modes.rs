@@ -127,3 +127,41 @@ fn free_axial_translation_is_a_rigid_body_mode() {
             .all(|m| m.freq_hz < 0.01)
     );
 }
+
+/// The span-1 chain with its end rolls on springs as stiff as one link's torsion (instead
+/// of 1000 times) against the discrete torsion chain on those springs (1 %, as above): the
+/// model a wheel's contact stations restraining the end shoes' roll calls for.
+#[test]
+fn end_roll_springs_match_the_torsion_chain_on_springs() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/chain_span1.ron");
+    let mut scenario = Scenario::load(&path).unwrap();
+    let trackdyn::scenario::Rig::StraightChain(spec) = &mut scenario.rig else {
+        panic!("a chain rig")
+    };
+    spec.anchor.rot_stiffness_nm_per_rad = spec.link.rot_stiffness_nm_per_rad.x;
+    let held = trackdyn::analytic::torsion_chain_hz(
+        spec.link.rot_stiffness_nm_per_rad.x,
+        spec.shoe.inertia_kg_m2.along_track,
+        spec.shoes,
+    );
+    let mut study = modal_study(&scenario, &[]).unwrap();
+    let (modes, a) = (
+        study.report.instants.remove(0).modes,
+        study.analytic.remove(0),
+    );
+    // Soft ends lower the first harmonic well below the held chain's.
+    assert!(
+        a.torsion_chain_hz[0] < 0.9 * held[0],
+        "{:?} {:?}",
+        a.torsion_chain_hz,
+        held
+    );
+    check(
+        &modes,
+        ModeClass::Torsion,
+        1..=5,
+        &a.torsion_chain_hz,
+        "torsion chain on end springs",
+        0.01,
+    );
+}

@@ -291,7 +291,7 @@ const PAIR_TOL: f64 = 5e-3;
 /// kink at zero depth (at the wrapped state four idler pairs touch at exactly 0 depth).
 #[test]
 fn pair_blocks_match_their_differences() {
-    use trackdyn::engine::contact::pair_blocks::{pair_blocks, pair_points};
+    use trackdyn::engine::contact::pair_blocks::{deepest, pair_blocks, pair_points};
     let (p, rest) = wrapped_tank();
     let mech = &p.mechanism;
     let model = mech.contact.as_ref().unwrap();
@@ -316,7 +316,8 @@ fn pair_blocks_match_their_differences() {
         };
         let mut cases = Vec::new();
         for base in [&rest, &moving] {
-            let (rim, teeth) = pair_points(model, base, (ci, cj)).unwrap();
+            let (rims, teeth) = pair_points(model, base, (ci, cj)).unwrap();
+            let (rim, _) = deepest(&rims).unwrap();
             cases.push(("as wrapped", base.clone()));
             for target in [3e-4, 5e-5] {
                 cases.push((
@@ -336,8 +337,12 @@ fn pair_blocks_match_their_differences() {
             }
         }
         for (case, state) in cases {
-            let (rim, teeth) = pair_points(model, &state, (ci, cj)).unwrap();
-            if std::iter::once(&rim)
+            let (rims, teeth) = pair_points(model, &state, (ci, cj)).unwrap();
+            let (rim, _) = deepest(&rims).unwrap();
+            if rims
+                .iter()
+                .flatten()
+                .map(|(cp, _)| cp)
                 .chain(teeth.iter().flatten())
                 .any(|cp| cp.depth_m.abs() < 1e-6)
             {

@@ -2,10 +2,10 @@
 //!
 //! - A sagging span held by a spring tensioner follows Irvine's first symmetric mode
 //!   (`analytic::irvine`) within 2 % (the tolerance).
-//! - The ATV-way settle (spring tensioner preloaded at the idler's design position,
-//!   sprocket free, 20 s of dynamics) keeps the idler in balance (1 %) and carries span-1
-//!   tensions within 3.5 % of what ATV reported at 15 and 60 kN (Table 2.8): the model's
-//!   spring rate was fitted to the four tensions, with +2.9 / −1.7 % at these two.
+//! - The ATV-way settle (spring tensioner preloaded at the idler's design position, a
+//!   static solve, 20 s of dynamics with the sprocket free) keeps the idler in balance (1 %) and carries span-1
+//!   tensions within 2.5 % of what ATV reported at 15 and 60 kN (Table 2.8): the model's
+//!   spring rate was fitted to the four tensions, with +0.3 / −1.7 % at these two.
 //! - A design length holds the idler where the wrap put it, to the force over the lock
 //!   stiffness; a target tension is met to `target::RELATIVE_TOLERANCE`.
 

@@ -26,4 +26,4 @@ pub mod torsion;
 pub use beam::{beam_hz, chain_bending_stiffness_n_m2};
 pub use discrete::{DiscreteChain, LumpedSupport};
 pub use string::string_hz;
-pub use torsion::{torsion_chain_hz, torsion_shaft_hz};
+pub use torsion::{torsion_chain_end_springs_hz, torsion_chain_hz, torsion_shaft_hz};

@@ -20,7 +20,14 @@
 //!
 //!   For `r ≪ n` this is `(r/2)·sqrt(k_t/((n−1)²·I))` in Hz: the shaft formula with the
 //!   elastic span `(n−1)·l` (between the held shoes) in place of `n·l`.
+//! * [`torsion_chain_end_springs_hz`]: the same chain with its end shoes free on roll
+//!   springs `k_e` to the ground (what a wheel's contact stations or a rig's anchors
+//!   give): all `n` shoes move, `I·θ̈ = −K·θ` with `K` tridiagonal, `−k_t` off the
+//!   diagonal and `2k_t` on it but `k_t + k_e` at both ends; its eigenvalues `ω²·I`. As
+//!   `k_e → ∞` the end shoes stand still and the fixed–fixed chain remains; at `k_e = 0`
+//!   the free–free chain, `ω_r = 2·sqrt(k_t/I)·sin(rπ/(2n))`, `r = 0..n−1`.
 
+use nalgebra::{DMatrix, SymmetricEigen};
 use std::f64::consts::PI;
 
 /// The study's continuous-shaft torsion frequencies (Hz):
@@ -52,10 +59,62 @@ pub fn torsion_chain_hz(k_rot_nm_per_rad: f64, inertia_kg_m2: f64, shoes: usize)
         .collect()
 }
 
+/// All `n` natural frequencies (Hz, ascending) of the discrete torsion chain whose end
+/// shoes sit on roll springs `k_end_nm_per_rad` to the ground (see the module doc).
+pub fn torsion_chain_end_springs_hz(
+    k_rot_nm_per_rad: f64,
+    inertia_kg_m2: f64,
+    shoes: usize,
+    k_end_nm_per_rad: f64,
+) -> Vec<f64> {
+    let n = shoes;
+    let k = DMatrix::from_fn(n, n, |r, c| match r.abs_diff(c) {
+        0 => {
+            let neighbours = (r > 0) as u8 + (r + 1 < n) as u8;
+            let end = if r == 0 || r + 1 == n {
+                k_end_nm_per_rad
+            } else {
+                0.0
+            };
+            f64::from(neighbours) * k_rot_nm_per_rad + end
+        }
+        1 => -k_rot_nm_per_rad,
+        _ => 0.0,
+    });
+    let mut hz: Vec<f64> = SymmetricEigen::new(k / inertia_kg_m2)
+        .eigenvalues
+        .iter()
+        .map(|&w2| w2.max(0.0).sqrt() / (2.0 * PI))
+        .collect();
+    hz.sort_by(f64::total_cmp);
+    hz
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{DMatrix, SymmetricEigen};
+
+    /// Stiff end springs give the held chain (1e9·k_t: to 1e-6), none the free–free chain
+    /// `2·sqrt(k_t/I)·sin(rπ/(2n))` (to 1e-9).
+    #[test]
+    fn end_springs_span_the_held_and_the_free_chain() {
+        let shoes = 18;
+        let held = torsion_chain_hz(K_T, I, shoes);
+        let stiff = torsion_chain_end_springs_hz(K_T, I, shoes, 1e9 * K_T);
+        for (h, s) in held.iter().zip(&stiff) {
+            assert!((s / h - 1.0).abs() < 1e-6, "{s} against {h}");
+        }
+        let free = torsion_chain_end_springs_hz(K_T, I, shoes, 0.0);
+        for (r, f) in free.iter().enumerate().skip(1) {
+            let closed =
+                2.0 * (K_T / I).sqrt() * (r as f64 * PI / (2.0 * shoes as f64)).sin() / (2.0 * PI);
+            assert!(
+                (f / closed - 1.0).abs() < 1e-9,
+                "mode {r}: {f} against {closed}"
+            );
+        }
+        assert!(free[0].abs() < 1e-6);
+    }
 
     const K_T: f64 = 171_887.338_539_246_96;
     const I: f64 = 0.25;

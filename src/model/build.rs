@@ -232,9 +232,10 @@ impl Builder<'_> {
         kind: WheelKind,
         radius_m: f64,
         collider_radius_m: f64,
-        width_m: f64,
+        wheel: &WheelSpec,
         teeth: Option<Teeth>,
     ) {
+        let width_m = wheel.width_m;
         self.owners.push(Owner::Wheel(self.wheels.len()));
         self.colliders.push(Collider {
             body,
@@ -250,6 +251,7 @@ impl Builder<'_> {
             kind,
             radius_m,
             width_m,
+            stations: wheel.stations(self.spec.contact.stations_per_rim),
             teeth,
         });
     }
@@ -482,7 +484,7 @@ impl Builder<'_> {
             WheelKind::Sprocket,
             sp.hub.radius_m,
             sp.pitch_radius_m + sp.tooth_radius_m,
-            sp.hub.width_m,
+            &sp.hub,
             Some(teeth),
         );
         self.wheel_contact(
@@ -490,7 +492,7 @@ impl Builder<'_> {
             WheelKind::Idler,
             id.wheel.radius_m,
             id.wheel.radius_m,
-            id.wheel.width_m,
+            &id.wheel,
             None,
         );
         for &w in &wheels {
@@ -499,7 +501,7 @@ impl Builder<'_> {
                 WheelKind::RoadWheel,
                 rw.wheel.radius_m,
                 rw.wheel.radius_m,
-                rw.wheel.width_m,
+                &rw.wheel,
                 None,
             );
         }
@@ -510,7 +512,7 @@ impl Builder<'_> {
                 WheelKind::SupportRoll,
                 roll.radius_m,
                 roll.radius_m,
-                roll.width_m,
+                roll,
                 None,
             );
         }

@@ -199,10 +199,18 @@ impl StraightChainSpec {
             string_length_m: self.string_length_m(),
             tension_n,
         };
-        ChainModels {
+        let mut report = ChainModels {
             shoe: &self.shoe,
             link: &self.link,
         }
-        .report(&[span], self.shoes, self.held_length_m(), tension_n)
+        .report(&[span], self.shoes, self.held_length_m(), tension_n);
+        // The rig's end shoes roll on their anchors' springs, not held rigidly.
+        report.torsion_chain_hz = crate::analytic::torsion_chain_end_springs_hz(
+            self.link.rot_stiffness_nm_per_rad.x,
+            self.shoe.inertia_kg_m2.along_track,
+            self.shoes,
+            self.anchor.rot_stiffness_nm_per_rad,
+        );
+        report
     }
 }

@@ -29,13 +29,27 @@ pub struct Inertia {
     pub z: f64,
 }
 
+/// How a wheel's width meets the shoes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum Rims {
+    /// One rim of the wheel's width.
+    #[default]
+    Single,
+    /// Two rims of `(width − gap)/2` each, straddling the shoes' guide horns in the gap.
+    Dual { gap_m: f64 },
+}
+
 /// A wheel (sprocket, idler, road wheel, support roll): spins about the lateral axis.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct WheelSpec {
     /// Radius of the surface the shoes' wheel faces roll on [m].
     pub radius_m: f64,
+    /// Overall width across the rims [m].
     pub width_m: f64,
+    #[serde(default)]
+    pub rims: Rims,
     pub mass_kg: f64,
     /// About the axle and about a diameter [kg·m²].
     pub spin_inertia_kg_m2: f64,
@@ -234,6 +248,15 @@ pub struct ContactSpec {
     pub shoe_ground: PairSpec,
     /// Lateral guidance of the shoes by every wheel that presses on them.
     pub guide: GuideLaw,
+    /// Contact stations across each rim (Gauss–Legendre points, 1 to 4): 1 is the rim's
+    /// mid-plane; 2 or more carry the roll moment of a face pressed unevenly, the roll
+    /// stiffness of an even elastic line load exactly.
+    #[serde(default = "one_station")]
+    pub stations_per_rim: usize,
+}
+
+fn one_station() -> usize {
+    1
 }
 
 /// A vehicle model file (`Vehicle(..)` in RON).
@@ -258,9 +281,71 @@ pub struct VehicleSpec {
 }
 
 impl WheelSpec {
+    /// The contact stations across the rims with `per_rim` Gauss–Legendre points each:
+    /// offsets from the mid-plane along the axis and weights (summing to 1, each rim's share
+    /// its width's).
+    pub fn stations(&self, per_rim: usize) -> Vec<crate::engine::contact::dispatch::Station> {
+        // Nodes on [−1, 1] and weights (summing to 2).
+        let (nodes, weights): (&[f64], &[f64]) = match per_rim {
+            1 => (&[0.0], &[2.0]),
+            2 => (
+                &[-0.577_350_269_189_625_8, 0.577_350_269_189_625_8],
+                &[1.0, 1.0],
+            ),
+            3 => (
+                &[-0.774_596_669_241_483_4, 0.0, 0.774_596_669_241_483_4],
+                &[5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0],
+            ),
+            _ => (
+                &[
+                    -0.861_136_311_594_052_6,
+                    -0.339_981_043_584_856_3,
+                    0.339_981_043_584_856_3,
+                    0.861_136_311_594_052_6,
+                ],
+                &[
+                    0.347_854_845_137_453_9,
+                    0.652_145_154_862_546_1,
+                    0.652_145_154_862_546_1,
+                    0.347_854_845_137_453_9,
+                ],
+            ),
+        };
+        let rims: Vec<(f64, f64)> = match self.rims {
+            Rims::Single => vec![(0.0, self.width_m)],
+            Rims::Dual { gap_m } => {
+                let w = 0.5 * (self.width_m - gap_m);
+                let c = 0.5 * (gap_m + w);
+                vec![(-c, w), (c, w)]
+            }
+        };
+        let total: f64 = rims.iter().map(|r| r.1).sum();
+        rims.iter()
+            .flat_map(|&(centre, width)| {
+                nodes.iter().zip(weights).map(move |(x, w)| {
+                    crate::engine::contact::dispatch::Station {
+                        offset_m: centre + 0.5 * width * x,
+                        weight: 0.5 * w * width / total,
+                    }
+                })
+            })
+            .collect()
+    }
+
     fn check(&self, c: &mut Checker, f: &str) {
         c.positive(&format!("{f}.radius_m"), self.radius_m);
         c.positive(&format!("{f}.width_m"), self.width_m);
+        if let Rims::Dual { gap_m } = self.rims
+            && !(gap_m > 0.0 && gap_m < self.width_m)
+        {
+            c.fail(
+                format!("{f}.rims.Dual.gap_m"),
+                format!(
+                    "must lie between 0 and the width {} m, got {gap_m}",
+                    self.width_m
+                ),
+            );
+        }
         c.positive(&format!("{f}.mass_kg"), self.mass_kg);
         c.positive(&format!("{f}.spin_inertia_kg_m2"), self.spin_inertia_kg_m2);
         c.positive(&format!("{f}.tilt_inertia_kg_m2"), self.tilt_inertia_kg_m2);
@@ -500,6 +585,12 @@ impl VehicleSpec {
         c.non_negative("contact.guide.clearance_m", k.guide.clearance_m);
         c.non_negative("contact.guide.stiffness_n_per_m", k.guide.stiffness_n_per_m);
         c.non_negative("contact.guide.damping_ns_per_m", k.guide.damping_ns_per_m);
+        if !(1..=4).contains(&k.stations_per_rim) {
+            c.fail(
+                "contact.stations_per_rim",
+                format!("must be 1 to 4, got {}", k.stations_per_rim),
+            );
+        }
         self.check_clearances(c);
     }
 

@@ -37,7 +37,8 @@ pub struct AnalyticReport {
     pub spans: Vec<AnalyticSpan>,
     /// The study's shaft formula `(i/2)·sqrt(k_t/(n²I))`.
     pub torsion_shaft_hz: Vec<f64>,
-    /// Exact discrete torsion chain with the end rolls held.
+    /// Exact discrete torsion chain with the end rolls held (a straight rig: its end shoes
+    /// on their anchors' roll springs).
     pub torsion_chain_hz: Vec<f64>,
     /// Pinned–pinned beam under tension, `EJ = k_t·l` (lateral bending continuum).
     pub beam_hz: Vec<f64>,

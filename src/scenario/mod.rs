@@ -150,7 +150,9 @@ pub struct SettleSection {
     pub newton_tolerance: f64,
     /// Then this much free dynamics (no relaxation damping, the ground's stiction on), as
     /// ATV settles (`simulate/dynamics, end=20.0` after its static solve, REFERENCE.md §3):
-    /// the studies start from the state at its end, which is not quite at rest [s].
+    /// the studies start from the state at its end, which is not quite at rest [s]. With
+    /// it, the static solution before holds the sprockets (`sprocket` then applies to the
+    /// dynamics and what follows).
     pub dynamics_s: f64,
 }
 

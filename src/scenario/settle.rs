@@ -1,7 +1,8 @@
 //! Static equilibrium of a vehicle: damped dynamic relaxation from the wrapped design
 //! position under gravity and the tensioner force, to get close, then Newton's iteration
-//! on the forces at rest (`engine::statics`), and the settled state's report (CLI.md
-//! `settle`).
+//! on the forces at rest (`engine::statics`); optionally `settle.dynamics_s` of free
+//! dynamics after it, as ATV settles before its eigen-solution; and the settled state's
+//! report (CLI.md `settle`).
 //!
 //! Relaxation: the integrator runs with every body's velocity scaled by `1 − c·dt` after
 //! each step — mass-proportional damping at rate `c`, which damps the slow modes (hull
@@ -240,7 +241,13 @@ pub fn settle_observed(
     section: &SettleSection,
     observe: &mut dyn FnMut(&State, &Workspace, Power) -> Result<(), SimError>,
 ) -> Result<(State, SettleReport), SimError> {
-    let mech = &p.mechanism;
+    // Before free dynamics the static solution holds the sprockets: a free sprocket leaves
+    // the relaxing vehicle free to roll, and where it stops moves the shoes over the rolls,
+    // whose polygon sets the span tensions (measured on the modified tank: 13 690 N after
+    // 6 s of relaxation, 13 966 N after 10 s). The dynamics release them as the scenario
+    // says.
+    let held = (section.dynamics_s > 0.0).then(|| sprockets_held(p));
+    let mech = held.as_ref().unwrap_or(&p.mechanism);
     let mut state = p.initial.clone();
     let mut ws = Workspace::new(mech);
     // The ground's friction without sticking state while relaxing (as the study's ATV
@@ -295,6 +302,7 @@ pub fn settle_observed(
     // What follows the settle (the dynamics, a ride, a parked run) has the ground points
     // stick where they stand from its first step on.
     state.contact.anchoring = Anchoring::Evolve;
+    let mech = &p.mechanism;
     let dynamics = (section.dynamics_s > 0.0)
         .then(|| free_dynamics(mech, p, &mut state, &mut ws, section.dynamics_s, observe))
         .transpose()?;
@@ -353,6 +361,18 @@ pub fn settle_observed(
         target_tension: p.tension_match,
     };
     Ok((state, report))
+}
+
+/// `p`'s mechanism with every sprocket's revolute locked about its axis too, as stiff as
+/// about its other axes.
+fn sprockets_held(p: &Prepared) -> Mechanism {
+    let mut mech = p.mechanism.clone();
+    for side in &p.vehicle.as_ref().expect("settle needs a vehicle").sides {
+        let law = &mut mech.bushings[side.sprocket_joint].law;
+        law.rot_stiffness_nm_per_rad.z = law.rot_stiffness_nm_per_rad.x;
+        law.rot_damping_nms_per_rad.z = law.rot_damping_nms_per_rad.x;
+    }
+    mech
 }
 
 /// Free dynamics for `duration_s` from `state` at the scenario's step.

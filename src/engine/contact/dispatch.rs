@@ -60,6 +60,18 @@ pub struct ShoeContact {
     pub ground_points_m: Vec<Vec3>,
 }
 
+/// A wheel's contact stations at most (two rims of four).
+pub const MAX_STATIONS: usize = 8;
+
+/// Where across its width a wheel meets a shoe's face: a plane at `offset_m` along the
+/// wheel axis from its mid-plane, carrying `weight` of the pair's law (a wheel's weights
+/// sum to 1, so a face pressed evenly feels the law itself).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Station {
+    pub offset_m: f64,
+    pub weight: f64,
+}
+
 /// A wheel a shoe can meet; its axis is the body's y.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WheelContact {
@@ -68,7 +80,19 @@ pub struct WheelContact {
     /// Radius of the surface the wheel faces roll on (the hub for a sprocket) [m].
     pub radius_m: f64,
     pub width_m: f64,
+    /// Its contact stations across the rims (1 to [`MAX_STATIONS`]).
+    pub stations: Vec<Station>,
     pub teeth: Option<Teeth>,
+}
+
+impl PairLaw {
+    /// The law carrying `weight` of the force at every depth and rate (a station's).
+    pub fn scaled(&self, weight: f64) -> Self {
+        let mut law = *self;
+        law.normal.stiffness *= weight;
+        law.normal.damping_ns_per_m *= weight;
+        law
+    }
 }
 
 /// The ground and the law of shoes against it.
@@ -224,10 +248,13 @@ impl ContactModel {
         };
         let (shoe, wheel) = (&self.shoes[s], &self.wheels[w]);
         let law = self.law(wheel.kind);
-        sink.point(state, Some(wheel.body), shoe.body, &rim, law);
-        if rim.depth_m > 0.0 {
+        for (cp, weight) in rim.iter().flatten() {
+            sink.point(state, Some(wheel.body), shoe.body, cp, &law.scaled(*weight));
+        }
+        let deepest = super::pair_blocks::deepest(&rim);
+        if let Some((cp, _)) = deepest.filter(|(cp, _)| cp.depth_m > 0.0) {
             let axis = state.bodies[wheel.body.0].orientation * Vec3::y();
-            let engagement = step(rim.depth_m, 0.0, 0.0, law.normal.damping_ramp_m, 1.0);
+            let engagement = step(cp.depth_m, 0.0, 0.0, law.normal.damping_ramp_m, 1.0);
             self.apply_guide(state, wheel, shoe, &axis, engagement, sink);
         }
         for cp in teeth.iter().flatten() {

@@ -31,7 +31,7 @@
 //! 3.5e-3 of a block's largest entry (a sprocket pair with a tooth bearing: the shoe's
 //! torque per lateral wheel translation, 2.7e5 N·m/m against 9.4e7 N/m).
 
-use super::dispatch::{ContactModel, Owner, PairLaw, nearest_teeth, world_point};
+use super::dispatch::{ContactModel, MAX_STATIONS, Owner, PairLaw, nearest_teeth, world_point};
 use super::geometry::{ContactPoint, circle_circle, circle_segment};
 use super::law::{step, step_slope};
 use crate::engine::rotation::skew;
@@ -57,14 +57,33 @@ pub struct PairBlocks {
 const WHEEL: usize = 0;
 const SHOE: usize = 6;
 
+/// The shoe face on each of a wheel's contact stations, with the station's weight.
+pub type RimPoints = [Option<(ContactPoint, f64)>; MAX_STATIONS];
+
+/// The deepest of the rim points.
+pub fn deepest(rim: &RimPoints) -> Option<(ContactPoint, f64)> {
+    rim.iter()
+        .flatten()
+        .copied()
+        .fold(None, |best: Option<(ContactPoint, f64)>, p| match best {
+            Some(b) if b.0.depth_m >= p.0.depth_m => Some(b),
+            _ => Some(p),
+        })
+}
+
 /// The contact points of the pair (shoe collider `ci`, wheel collider `cj`) at `state`,
-/// as `apply_pair` finds them: the shoe face on the rim, and the pin on each of the two
-/// nearest teeth (`None` without teeth); `None` for a pair of other owners.
+/// as `apply_pair` finds them: the shoe face on the rim at each station, and the pin on
+/// each of the two nearest teeth (`None` without teeth); `None` for a pair of other owners.
+///
+/// A station is the plane at its offset along the wheel axis: the face's line in it is
+/// the face's centre line moved along the shoe's lateral axis into that plane, so a shoe
+/// that rolls under a wide wheel presses harder on one side: the stations carry the roll
+/// moment.
 pub fn pair_points(
     model: &ContactModel,
     state: &State,
     (ci, cj): (usize, usize),
-) -> Option<(ContactPoint, [Option<ContactPoint>; 2])> {
+) -> Option<(RimPoints, [Option<ContactPoint>; 2])> {
     let (Owner::Shoe(s), Owner::Wheel(w)) = (model.owners[ci], model.owners[cj]) else {
         return None;
     };
@@ -73,7 +92,23 @@ pub fn pair_points(
     let axis = wb.orientation * Vec3::y();
     let a = world_point(state, shoe.body, &shoe.wheel_face_m[0]);
     let b = world_point(state, shoe.body, &shoe.wheel_face_m[1]);
-    let rim = circle_segment(&wb.position_m, wheel.radius_m, &axis, &a, &b);
+    let lateral = state.bodies[shoe.body.0].orientation * Vec3::y();
+    let across = lateral.dot(&axis);
+    let mut rim: RimPoints = [None; MAX_STATIONS];
+    for (slot, st) in rim.iter_mut().zip(&wheel.stations) {
+        let centre = wb.position_m + st.offset_m * axis;
+        // Along the shoe's lateral axis into the station's plane (a shoe turned across the
+        // wheel, |across| < ½, keeps its centre line: projected along the axis).
+        let into = |p: &Vec3| {
+            if across.abs() > 0.5 {
+                p + lateral * ((centre - p).dot(&axis) / across)
+            } else {
+                *p
+            }
+        };
+        let cp = circle_segment(&centre, wheel.radius_m, &axis, &into(&a), &into(&b));
+        *slot = Some((cp, st.weight));
+    }
     let teeth = wheel.teeth.map_or([None, None], |teeth| {
         let pin = world_point(state, shoe.body, &shoe.pin_m);
         let local = wb.orientation.inverse() * (pin - wb.position_m);
@@ -112,10 +147,19 @@ pub fn pair_blocks(
     };
     let wb = &state.bodies[wheel.body.0];
     let sb = &state.bodies[shoe.body.0];
-    if let Some(depth_row) = add_point(wb, sb, &rim, law, None, &mut out) {
+    // The guide engages with the deepest station (the first of equals, as `deepest`).
+    let mut guide: Option<(f64, SMatrix<f64, 1, 12>)> = None;
+    for (cp, weight) in rim.iter().flatten() {
+        if let Some(depth_row) = add_point(wb, sb, cp, &law.scaled(*weight), None, &mut out)
+            && guide.is_none_or(|(d, _)| cp.depth_m > d)
+        {
+            guide = Some((cp.depth_m, depth_row));
+        }
+    }
+    if let Some((depth, depth_row)) = guide {
         let ramp = law.normal.damping_ramp_m;
-        let engagement = step(rim.depth_m, 0.0, 0.0, ramp, 1.0);
-        let engagement_slope = step_slope(rim.depth_m, 0.0, 0.0, ramp, 1.0);
+        let engagement = step(depth, 0.0, 0.0, ramp, 1.0);
+        let engagement_slope = step_slope(depth, 0.0, 0.0, ramp, 1.0);
         let d_engagement = engagement_slope * depth_row;
         add_guide(model, wb, sb, engagement, &d_engagement, &mut out);
     }
