@@ -207,27 +207,7 @@ pub fn run() -> Result<()> {
 fn load_scenario(path: &Path, target_tension_n: Option<f64>) -> Result<Scenario> {
     let mut scenario = Scenario::load(path)?;
     if let Some(t) = target_tension_n {
-        let refuse = |rule: &str| usage("--target-tension-n", rule.to_string());
-        if !(t.is_finite() && t > 0.0) {
-            return Err(refuse(&format!("must be a tension > 0 N, got {t}")).into());
-        }
-        match &mut scenario.rig {
-            trackdyn::scenario::Rig::Vehicle(rig) => {
-                if matches!(
-                    rig.tensioner.unwrap_or(rig.model().1.idler.tensioner.kind),
-                    trackdyn::model::vehicle::TensionerKind::DesignLength { .. }
-                ) {
-                    return Err(refuse(
-                        "needs a tensioner set by its force (ConstantForce or Spring), not DesignLength",
-                    )
-                    .into());
-                }
-                rig.target_tension_n = Some(t);
-            }
-            trackdyn::scenario::Rig::StraightChain(_) => {
-                return Err(refuse("a straight chain carries its own tension_n").into());
-            }
-        }
+        scenario.set_target_tension(t, "--target-tension-n")?;
     }
     Ok(scenario)
 }

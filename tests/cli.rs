@@ -47,10 +47,17 @@ fn modal_json_has_the_documented_shape() {
         "class",
         "span",
         "harmonic",
+        "unstable",
+        "string_ratio",
     ] {
         assert!(mode.get(key).is_some(), "mode lacks `{key}`");
     }
     assert_eq!(mode["class"], "vertical_bending");
+    assert_eq!(mode["unstable"], false);
+    // A vertical-bending mode's ratio to the string at its span's tension: the discrete
+    // chain sits within a few per cent above it.
+    let ratio = mode["string_ratio"].as_f64().unwrap();
+    assert!((1.0..1.05).contains(&ratio), "string_ratio {ratio}");
     let span = &inst["spans"][0];
     for key in ["index", "from", "to", "shoes", "length_m", "tension_n"] {
         assert!(span.get(key).is_some(), "span lacks `{key}`");
@@ -155,6 +162,15 @@ fn missing_files_and_bad_flags_exit_2() {
             .code(),
         Some(2)
     );
+    // A target tension needs a vehicle whose tensioner is set by its force.
+    let out = trackdyn(&[
+        "settle",
+        "scenarios/chain_span1.ron",
+        "--target-tension-n",
+        "100",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--target-tension-n"));
 }
 
 /// The `settle` JSON shape of CLI.md, on the default tank.
@@ -205,6 +221,21 @@ fn settle_json_has_the_documented_shape() {
     }
     assert_eq!(v["spans"][0]["from"], "sprocket");
     assert_eq!(v["tensioner_force_n"], 15000.0);
+    for key in [
+        "side",
+        "tensioner_kind",
+        "tensioner_force_n",
+        "travel_m",
+        "upper_run_tension_n",
+        "lower_run_tension_n",
+    ] {
+        assert!(v["idlers"][0].get(key).is_some(), "idler lacks `{key}`");
+    }
+    assert_eq!(v["idlers"][0]["tensioner_kind"], "constant_force");
+    for key in ["links", "tension_mean_n", "tension_min_n", "tension_max_n"] {
+        assert!(v["lower_run"].get(key).is_some(), "lower_run lacks `{key}`");
+    }
+    assert_eq!(v["loop_tensions"].as_array().unwrap().len(), 73);
 }
 
 /// `analytic` on a model file needs a tension; with one it reports the model's spans.

@@ -332,6 +332,24 @@ impl Scenario {
     }
 }
 
+impl Scenario {
+    /// Sets span 1's target tension (`--target-tension-n`), checked as the file's field
+    /// would be; errors name `field`.
+    pub fn set_target_tension(&mut self, tension_n: f64, field: &str) -> Result<(), InputError> {
+        let mut c = Checker::default();
+        match &mut self.rig {
+            Rig::Vehicle(rig) => {
+                c.positive(field, tension_n);
+                rig.target_tension_n = Some(tension_n);
+                let spec = &rig.model().1;
+                rig.check_against(spec, &mut c);
+            }
+            Rig::StraightChain(_) => c.fail(field, "a straight chain carries its own tension_n"),
+        }
+        c.finish(Path::new("command line"))
+    }
+}
+
 impl VehicleRig {
     /// The rig's choices that depend on its model.
     fn check_against(&self, spec: &VehicleSpec, c: &mut Checker) {
