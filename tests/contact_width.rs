@@ -10,7 +10,9 @@
 //! axis deepens the face by `(y_j − u)·φ` at station j, and the stations' normal forces
 //! turn that into the moment `−K·φ` (first order in φ; the point stays in its station's
 //! plane, so the arms do not change). Checked against a central difference of the pair's
-//! own torque at the settled 15 kN tank, to 1e-4 (the difference's own error is ~1e-8).
+//! own torque at the settled 15 kN tank, to 1e-4 (the difference's own error is ~1e-8),
+//! with the guide horn's `k_guide·h²` added (the guide acts at the horn, `h` from the
+//! shoe's centre, which the roll moves laterally by `h·φ`).
 //! Stations at the Gauss points of each rim give an even elastic line load's roll
 //! stiffness `k'·Σ_rims (w_r³/12 + w_r·c_r²)/W` exactly.
 
@@ -90,6 +92,12 @@ fn a_shoe_under_a_dual_road_wheel_has_the_roll_stiffness_of_its_stations() {
         })
         .sum();
 
+    // The guide at the horn, h below the shoe's centre, follows the roll laterally by h·φ:
+    // k_guide·h² more (the wheel presses past the engagement ramp, so fully engaged).
+    let (horn, _) = shoe.horn.expect("the default tank's shoes have horns");
+    let deepest = rim.iter().flatten().map(|(cp, _)| cp.depth_m).fold(0.0, f64::max);
+    assert!(deepest > model.road_wheel.normal.damping_ramp_m);
+    let closed = closed + model.guide.stiffness_n_per_m * horn.z * horn.z;
     let roll_axis = sb.orientation * Vec3::x();
     let moment = |phi: f64| {
         let mut st = state.clone();

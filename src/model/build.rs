@@ -252,6 +252,10 @@ impl Builder<'_> {
             radius_m,
             width_m,
             stations: wheel.stations(self.spec.contact.stations_per_rim),
+            gap_m: match wheel.rims {
+                super::vehicle::Rims::Single => None,
+                super::vehicle::Rims::Dual { gap_m } => Some(gap_m),
+            },
             teeth,
         });
     }
@@ -575,6 +579,11 @@ impl Builder<'_> {
             pin_m: Vec3::new(0.5 * l, 0.0, 0.0),
             pin_radius_m: pad.pin_radius_m,
             width_m: pad.width_m,
+            // The horn stands on the wheel face (inside the loop, −z): it meets a rim's
+            // inner face along its height, so at half of it.
+            horn: pad
+                .guide_horn
+                .map(|h| (Vec3::new(0.0, 0.0, -face - 0.5 * h.height_m), h.width_m)),
             ground_points_m,
         });
     }

@@ -198,6 +198,22 @@ pub struct PadSpec {
     /// Sample points on the ground face: along the shoe × across it.
     pub ground_samples_along: usize,
     pub ground_samples_across: usize,
+    /// The guide horn on the shoe's centre line, standing on the wheel face; in a dual-rim
+    /// wheel's gap it meets the rims' inner faces (`contact.guide`'s law, the clearance
+    /// from the gap). Without it, or on a single-rim wheel, the guide is the lumped spring
+    /// at the shoe's centre.
+    #[serde(default)]
+    pub guide_horn: Option<GuideHornSpec>,
+}
+
+/// A shoe's guide horn.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuideHornSpec {
+    /// Across the track [m].
+    pub width_m: f64,
+    /// Above the wheel face [m].
+    pub height_m: f64,
 }
 
 /// How many shoes: a count, or the count that closes the loop nearest the nominal idler.
@@ -546,6 +562,26 @@ impl VehicleSpec {
         c.non_negative("track.pad.wheel_face_offset_m", pad.wheel_face_offset_m);
         c.non_negative("track.pad.ground_face_offset_m", pad.ground_face_offset_m);
         c.positive("track.pad.pin_radius_m", pad.pin_radius_m);
+        if let Some(h) = pad.guide_horn {
+            c.positive("track.pad.guide_horn.width_m", h.width_m);
+            c.positive("track.pad.guide_horn.height_m", h.height_m);
+            for (name, w) in [
+                ("idler.wheel", &self.idler.wheel),
+                ("road_wheel.wheel", &self.road_wheel.wheel),
+            ] {
+                if let Rims::Dual { gap_m } = w.rims
+                    && h.width_m > gap_m
+                {
+                    c.fail(
+                        "track.pad.guide_horn.width_m",
+                        format!(
+                            "must fit the gap of {name}.rims ({gap_m} m), got {}",
+                            h.width_m
+                        ),
+                    );
+                }
+            }
+        }
         for (name, n) in [
             ("ground_samples_along", pad.ground_samples_along),
             ("ground_samples_across", pad.ground_samples_across),

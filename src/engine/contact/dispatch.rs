@@ -56,6 +56,9 @@ pub struct ShoeContact {
     pub pin_radius_m: f64,
     /// Width of the pad across the track [m].
     pub width_m: f64,
+    /// The guide horn: the point (body frame, on the centre line at its mid-height) where
+    /// it meets a rim's inner face, and its width [m].
+    pub horn: Option<(Vec3, f64)>,
     /// Sample points of the ground face.
     pub ground_points_m: Vec<Vec3>,
 }
@@ -82,6 +85,8 @@ pub struct WheelContact {
     pub width_m: f64,
     /// Its contact stations across the rims (1 to [`MAX_STATIONS`]).
     pub stations: Vec<Station>,
+    /// The gap between dual rims [m] (`None`: a single rim).
+    pub gap_m: Option<f64>,
     pub teeth: Option<Teeth>,
 }
 
@@ -181,6 +186,23 @@ impl ContactModel {
         }
     }
 
+    /// The guide of `shoe` by `wheel`: its law and the point of the shoe (body frame) it
+    /// acts at. A horn in a dual-rim wheel's gap meets the rims' inner faces: the clearance
+    /// is the gap's play, the point the horn's; anything else is the lumped spring at the
+    /// shoe's centre.
+    pub(super) fn guide_of(&self, wheel: &WheelContact, shoe: &ShoeContact) -> (GuideLaw, Vec3) {
+        match (shoe.horn, wheel.gap_m) {
+            (Some((point, width)), Some(gap)) => (
+                GuideLaw {
+                    clearance_m: 0.5 * (gap - width),
+                    ..self.guide
+                },
+                point,
+            ),
+            _ => (self.guide, Vec3::zeros()),
+        }
+    }
+
     /// The guide horn of `shoe` against the flanges of `wheel` (axis `axis`, world).
     fn apply_guide(
         &self,
@@ -191,16 +213,18 @@ impl ContactModel {
         engagement: f64,
         sink: &mut Sink<'_>,
     ) {
+        let (law, local) = self.guide_of(wheel, shoe);
         let (w, s) = (&state.bodies[wheel.body.0], &state.bodies[shoe.body.0]);
-        let offset = (s.position_m - w.position_m).dot(axis);
-        let rate =
-            (s.velocity_mps - material_velocity(state, Some(wheel.body), &s.position_m)).dot(axis);
-        let lateral = self.guide.force_n(offset, rate, engagement);
-        let damping = lateral - self.guide.force_n(offset, 0.0, engagement);
+        let point = world_point(state, shoe.body, &local);
+        let offset = (point - w.position_m).dot(axis);
+        let rate = (material_velocity(state, Some(shoe.body), &point)
+            - material_velocity(state, Some(wheel.body), &point))
+        .dot(axis);
+        let lateral = law.force_n(offset, rate, engagement);
+        let damping = lateral - law.force_n(offset, 0.0, engagement);
         let f = lateral * axis;
-        sink.out.add_force_at(shoe.body, f, Vec3::zeros());
-        sink.out
-            .add_force_at(wheel.body, -f, s.position_m - w.position_m);
+        sink.out.add_force_at(shoe.body, f, point - s.position_m);
+        sink.out.add_force_at(wheel.body, -f, point - w.position_m);
         sink.power.dissipated_w -= damping * rate;
     }
 

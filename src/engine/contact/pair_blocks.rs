@@ -31,7 +31,10 @@
 //! 3.5e-3 of a block's largest entry (a sprocket pair with a tooth bearing: the shoe's
 //! torque per lateral wheel translation, 2.7e5 N·m/m against 9.4e7 N/m).
 
-use super::dispatch::{ContactModel, MAX_STATIONS, Owner, PairLaw, nearest_teeth, world_point};
+use super::dispatch::{
+    ContactModel, MAX_STATIONS, Owner, PairLaw, ShoeContact, WheelContact, nearest_teeth,
+    world_point,
+};
 use super::geometry::{ContactPoint, circle_circle, circle_segment};
 use super::law::{step, step_slope};
 use crate::engine::rotation::skew;
@@ -161,7 +164,15 @@ pub fn pair_blocks(
         let engagement = step(depth, 0.0, 0.0, ramp, 1.0);
         let engagement_slope = step_slope(depth, 0.0, 0.0, ramp, 1.0);
         let d_engagement = engagement_slope * depth_row;
-        add_guide(model, wb, sb, engagement, &d_engagement, &mut out);
+        add_guide(
+            model,
+            (wheel, shoe),
+            wb,
+            sb,
+            engagement,
+            &d_engagement,
+            &mut out,
+        );
     }
     if let Some(tooth_radius_m) = wheel.teeth.map(|t| t.tooth_radius_m) {
         for cp in teeth.iter().flatten() {
@@ -305,20 +316,25 @@ fn add_point(
 /// poses at `d_engagement`, to `out`.
 fn add_guide(
     model: &ContactModel,
+    (wheel, shoe): (&WheelContact, &ShoeContact),
     wb: &BodyState,
     sb: &BodyState,
     engagement: f64,
     d_engagement: &SMatrix<f64, 1, 12>,
     out: &mut PairBlocks,
 ) {
-    let guide = &model.guide;
+    // The guide acts at the shoe's material point `l` (its centre, or a horn's).
+    let (guide, l) = model.guide_of(wheel, shoe);
     let rot_w = wb.orientation.to_rotation_matrix().into_inner();
+    let rot_s = sb.orientation.to_rotation_matrix().into_inner();
     let y = Vec3::y();
     let axis = rot_w * y;
-    let d = sb.position_m - wb.position_m;
+    let point = sb.position_m + rot_s * l;
+    let d = point - wb.position_m;
     let d_b = rot_w.transpose() * d;
     let offset = d.dot(&axis);
-    let v_diff = sb.velocity_mps - wb.velocity_mps;
+    let w_s = sb.angular_velocity_radps;
+    let v_diff = sb.velocity_mps + rot_s * w_s.cross(&l) - wb.velocity_mps;
     let rate = (v_diff - wb.angular_velocity_world().cross(&d)).dot(&axis);
     let lateral = guide.force_n(offset, rate, engagement);
     // The spring acts beyond the clearance, and at its edge (with no clearance a centred
@@ -335,6 +351,8 @@ fn add_guide(
     } else {
         0.0
     };
+    // The point moves with the shoe's turn: δp = δx_s − R_s[l]×δθ_s.
+    let arm_turn = -rot_s * skew(&l);
     // Rows over (wheel, shoe) pose coordinates: the offset d·a, the rate, the axis a.
     let mut d_offset = SMatrix::<f64, 1, 12>::zeros();
     let mut d_rate_xi = SMatrix::<f64, 1, 12>::zeros();
@@ -354,20 +372,28 @@ fn add_guide(
     d_offset
         .fixed_view_mut::<1, 3>(0, WHEEL + 3)
         .copy_from(&(d.transpose() * axis_turn));
-    // rate = (v_s − v_w)·a − (ω_w × d_b)·y in the wheel frame (ω_w body).
-    let w_w = wb.angular_velocity_radps;
-    let omega_cross = skew(&w_w);
-    // ∂/∂d_b of −yᵀ[ω]×d_b, with d_b = R_wᵀ(x_s − x_w), turning as [d_b]×δθ_w.
+    d_offset
+        .fixed_view_mut::<1, 3>(0, SHOE + 3)
+        .copy_from(&(axis.transpose() * arm_turn));
+    // d_b = R_wᵀ(p − x_w), turning as [d_b]×δθ_w.
+    let mut d_db = SMatrix::<f64, 3, 12>::zeros();
+    d_db.fixed_view_mut::<3, 3>(0, WHEEL)
+        .copy_from(&(-rot_w.transpose()));
+    d_db.fixed_view_mut::<3, 3>(0, SHOE)
+        .copy_from(&rot_w.transpose());
+    d_db.fixed_view_mut::<3, 3>(0, WHEEL + 3)
+        .copy_from(&skew(&d_b));
+    d_db.fixed_view_mut::<3, 3>(0, SHOE + 3)
+        .copy_from(&(rot_w.transpose() * arm_turn));
+    // rate = (v_p − v_w)·a − (ω_w × d_b)·y in the wheel frame (ω_w body), with
+    // v_p = v_s + R_s(ω_s × l), whose arm turns with the shoe: −R_s[ω_s × l]×δθ_s.
+    let omega_cross = skew(&wb.angular_velocity_radps);
     let d_rate_d_b = -(y.transpose() * omega_cross);
-    d_rate_xi
-        .fixed_view_mut::<1, 3>(0, WHEEL)
-        .copy_from(&(-d_rate_d_b * rot_w.transpose()));
-    d_rate_xi
-        .fixed_view_mut::<1, 3>(0, SHOE)
-        .copy_from(&(d_rate_d_b * rot_w.transpose()));
-    d_rate_xi
-        .fixed_view_mut::<1, 3>(0, WHEEL + 3)
-        .copy_from(&(v_diff.transpose() * axis_turn + d_rate_d_b * skew(&d_b)));
+    d_rate_xi += d_rate_d_b * d_db;
+    let mut part = d_rate_xi.fixed_view_mut::<1, 3>(0, WHEEL + 3);
+    part += v_diff.transpose() * axis_turn;
+    let mut part = d_rate_xi.fixed_view_mut::<1, 3>(0, SHOE + 3);
+    part += axis.transpose() * (-rot_s * skew(&w_s.cross(&l)));
     d_rate_nu
         .fixed_view_mut::<1, 3>(0, WHEEL)
         .copy_from(&(-axis.transpose()));
@@ -378,33 +404,37 @@ fn add_guide(
     d_rate_nu
         .fixed_view_mut::<1, 3>(0, WHEEL + 3)
         .copy_from(&(-d_b.cross(&y).transpose()));
+    d_rate_nu
+        .fixed_view_mut::<1, 3>(0, SHOE + 3)
+        .copy_from(&(axis.transpose() * arm_turn));
     // L = engagement·L₁(offset, rate).
     let per_engagement = guide.force_n(offset, rate, 1.0);
     let dl_dxi = dl_doffset * d_offset + dl_drate * d_rate_xi + per_engagement * *d_engagement;
     let dl_dnu = dl_drate * d_rate_nu;
-    // Shoe: F = L·a at its centre, no torque.
+    // Shoe: F = L·a at p, the body torque l × (R_sᵀF).
+    let force = lateral * axis;
     let df_dxi = axis * dl_dxi + lateral * d_axis;
     let df_dnu = axis * dl_dnu;
+    let shoe_lever = skew(&l) * rot_s.transpose();
     // Wheel: −F, and the body torque τ = d_b × (R_wᵀ(−F)) = −L·(d_b × y).
     let lever = -d_b.cross(&y);
-    let mut d_db = SMatrix::<f64, 3, 12>::zeros();
-    d_db.fixed_view_mut::<3, 3>(0, WHEEL)
-        .copy_from(&(-rot_w.transpose()));
-    d_db.fixed_view_mut::<3, 3>(0, SHOE)
-        .copy_from(&rot_w.transpose());
-    d_db.fixed_view_mut::<3, 3>(0, WHEEL + 3)
-        .copy_from(&skew(&d_b));
     // ∂(d_b × y) = −[y]×·∂d_b.
     let dtau_dxi = lever * dl_dxi + lateral * skew(&y) * d_db;
     let dtau_dnu = lever * dl_dnu;
     let mut rows = out.stiffness.fixed_rows_mut::<3>(SHOE);
     rows -= df_dxi;
+    let mut rows = out.stiffness.fixed_rows_mut::<3>(SHOE + 3);
+    rows -= shoe_lever * df_dxi;
+    let mut part = out.stiffness.fixed_view_mut::<3, 3>(SHOE + 3, SHOE + 3);
+    part -= skew(&l) * skew(&(rot_s.transpose() * force));
     let mut rows = out.stiffness.fixed_rows_mut::<3>(WHEEL);
     rows += df_dxi;
     let mut rows = out.stiffness.fixed_rows_mut::<3>(WHEEL + 3);
     rows -= dtau_dxi;
     let mut rows = out.damping.fixed_rows_mut::<3>(SHOE);
     rows -= df_dnu;
+    let mut rows = out.damping.fixed_rows_mut::<3>(SHOE + 3);
+    rows -= shoe_lever * df_dnu;
     let mut rows = out.damping.fixed_rows_mut::<3>(WHEEL);
     rows += df_dnu;
     let mut rows = out.damping.fixed_rows_mut::<3>(WHEEL + 3);
