@@ -95,7 +95,11 @@ fn a_shoe_under_a_dual_road_wheel_has_the_roll_stiffness_of_its_stations() {
     // The guide at the horn, h below the shoe's centre, follows the roll laterally by h·φ:
     // k_guide·h² more (the wheel presses past the engagement ramp, so fully engaged).
     let (horn, _) = shoe.horn.expect("the default tank's shoes have horns");
-    let deepest = rim.iter().flatten().map(|(cp, _)| cp.depth_m).fold(0.0, f64::max);
+    let deepest = rim
+        .iter()
+        .flatten()
+        .map(|(cp, _)| cp.depth_m)
+        .fold(0.0, f64::max);
     assert!(deepest > model.road_wheel.normal.damping_ramp_m);
     let closed = closed + model.guide.stiffness_n_per_m * horn.z * horn.z;
     let roll_axis = sb.orientation * Vec3::x();

@@ -83,3 +83,38 @@ fn ron_errors_give_file_line_and_column() {
         + 1;
     assert!(err.contains(&format!("syntax.ron:{line}:")), "{err}");
 }
+
+/// The width choices of issue 10: a horn wider than a dual wheel's gap, a gap wider than
+/// the wheel, a station count out of range, and a spring tensioner without a rate.
+#[test]
+fn width_and_tensioner_choices_are_checked() {
+    let cases = [
+        (
+            "guide_horn: (width_m: 0.090",
+            "guide_horn: (width_m: 0.120",
+            "track.pad.guide_horn.width_m: must fit the gap of road_wheel.wheel.rims",
+        ),
+        (
+            "rims: Dual(gap_m: 0.090)",
+            "rims: Dual(gap_m: 0.400)",
+            "rims.Dual.gap_m: must lie between 0 and the width",
+        ),
+        (
+            "stations_per_rim: 2",
+            "stations_per_rim: 5",
+            "contact.stations_per_rim: must be 1 to 4, got 5",
+        ),
+        (
+            "stiffness_n_per_m: 2.75e5",
+            "stiffness_n_per_m: 0.0",
+            "idler.tensioner.stiffness_n_per_m: must be a positive number",
+        ),
+    ];
+    for (i, (from, to, message)) in cases.iter().enumerate() {
+        let text = default_model().replacen(from, to, 1);
+        assert_ne!(text, default_model(), "case {i}: `{from}` is in the model");
+        let (code, err) = check(&format!("width_{i}.ron"), &text);
+        assert_eq!(code, Some(2), "case {i}: {err}");
+        assert!(err.contains(message), "case {i}: {err}");
+    }
+}

@@ -566,8 +566,10 @@ impl VehicleSpec {
             c.positive("track.pad.guide_horn.width_m", h.width_m);
             c.positive("track.pad.guide_horn.height_m", h.height_m);
             for (name, w) in [
+                ("sprocket.hub", &self.sprocket.hub),
                 ("idler.wheel", &self.idler.wheel),
                 ("road_wheel.wheel", &self.road_wheel.wheel),
+                ("support_roll", &self.support_roll),
             ] {
                 if let Rims::Dual { gap_m } = w.rims
                     && h.width_m > gap_m

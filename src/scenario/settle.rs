@@ -66,7 +66,7 @@ pub struct IdlerBalance {
     pub tensioner_force_n: f64,
     /// The idler's position along its slide from the nominal centre [m].
     pub travel_m: f64,
-    /// Where the wrap put it (the spring's preloaded stroke) [m].
+    /// Where the wrap put it [m].
     pub wrap_travel_m: f64,
     /// The two runs' link forces leaving the idler, projected on the slide [N].
     pub track_pull_n: f64,
