@@ -173,6 +173,13 @@ fn missing_files_and_bad_flags_exit_2() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--target-tension-n"));
 }
 
+/// `value` (an object) has every one of `keys`.
+fn has_keys(value: &serde_json::Value, keys: &[&str], what: &str) {
+    for key in keys {
+        assert!(value.get(key).is_some(), "{what} lacks `{key}`");
+    }
+}
+
 /// The `settle` JSON shape of CLI.md, on the default tank.
 #[test]
 fn settle_json_has_the_documented_shape() {
@@ -188,53 +195,61 @@ fn settle_json_has_the_documented_shape() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON only");
-    for key in [
-        "scenario",
-        "t_settle",
-        "residual",
-        "total_weight_n",
-        "ground_force_n",
-        "hull",
-        "wheels",
-        "spans",
-        "tensioner_force_n",
-    ] {
-        assert!(v.get(key).is_some(), "settle lacks `{key}`");
-    }
-    for key in ["z_m", "pitch_rad"] {
-        assert!(v["hull"].get(key).is_some(), "hull lacks `{key}`");
-    }
-    for key in ["name", "normal_force_n", "arm_angle_rad"] {
-        assert!(v["wheels"][0].get(key).is_some(), "wheel lacks `{key}`");
-    }
-    for key in [
-        "index",
-        "from",
-        "to",
-        "shoes",
-        "length_m",
-        "tension_n",
-        "tension_min_n",
-        "tension_max_n",
-    ] {
-        assert!(v["spans"][0].get(key).is_some(), "span lacks `{key}`");
-    }
+    has_keys(
+        &v,
+        &[
+            "scenario",
+            "t_settle",
+            "residual",
+            "total_weight_n",
+            "ground_force_n",
+            "hull",
+            "wheels",
+            "spans",
+            "tensioner_force_n",
+        ],
+        "settle",
+    );
+    has_keys(&v["hull"], &["z_m", "pitch_rad"], "hull");
+    has_keys(
+        &v["wheels"][0],
+        &["name", "normal_force_n", "arm_angle_rad"],
+        "wheel",
+    );
+    has_keys(
+        &v["spans"][0],
+        &[
+            "index",
+            "from",
+            "to",
+            "shoes",
+            "length_m",
+            "tension_n",
+            "tension_min_n",
+            "tension_max_n",
+        ],
+        "span",
+    );
     assert_eq!(v["spans"][0]["from"], "sprocket");
     assert_eq!(v["tensioner_force_n"], 15000.0);
-    for key in [
-        "side",
-        "tensioner_kind",
-        "tensioner_force_n",
-        "travel_m",
-        "upper_run_tension_n",
-        "lower_run_tension_n",
-    ] {
-        assert!(v["idlers"][0].get(key).is_some(), "idler lacks `{key}`");
-    }
+    has_keys(
+        &v["idlers"][0],
+        &[
+            "side",
+            "tensioner_kind",
+            "tensioner_force_n",
+            "travel_m",
+            "upper_run_tension_n",
+            "lower_run_tension_n",
+        ],
+        "idler",
+    );
     assert_eq!(v["idlers"][0]["tensioner_kind"], "constant_force");
-    for key in ["links", "tension_mean_n", "tension_min_n", "tension_max_n"] {
-        assert!(v["lower_run"].get(key).is_some(), "lower_run lacks `{key}`");
-    }
+    has_keys(
+        &v["lower_run"],
+        &["links", "tension_mean_n", "tension_min_n", "tension_max_n"],
+        "lower_run",
+    );
     assert_eq!(v["loop_tensions"].as_array().unwrap().len(), 73);
 }
 
