@@ -30,6 +30,14 @@ enum Format {
     Json,
 }
 
+/// `--target-tension-n`, on every command that settles.
+#[derive(clap::Args)]
+struct TargetTension {
+    /// Solve the tensioner force (or preload) so that span 1 carries this tension at the end of the settle [N].
+    #[arg(long = "target-tension-n")]
+    target_tension_n: Option<f64>,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Linearize at the scenario's instants and print the modes.
@@ -40,9 +48,8 @@ enum Command {
         at: Vec<f64>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
-        /// Solve the tensioner force (or preload) so that span 1 carries this tension at the end of the settle [N].
-        #[arg(long = "target-tension-n")]
-        target_tension_n: Option<f64>,
+        #[command(flatten)]
+        target: TargetTension,
         /// Mode indices (of the first instant) to animate into `--out`.
         #[arg(long, value_delimiter = ',', requires = "out")]
         animate: Vec<usize>,
@@ -68,18 +75,16 @@ enum Command {
         /// No progress on stderr.
         #[arg(long)]
         quiet: bool,
-        /// Solve the tensioner force (or preload) so that span 1 carries this tension at the end of the settle [N].
-        #[arg(long = "target-tension-n")]
-        target_tension_n: Option<f64>,
+        #[command(flatten)]
+        target: TargetTension,
     },
     /// List an MCAP log's channels, schemas, message counts and time range.
     Inspect { log: PathBuf },
     /// Wrap the track and settle the vehicle to static equilibrium.
     Settle {
         scenario: PathBuf,
-        /// Solve the tensioner force (or preload) so that span 1 carries this tension at the end of the settle [N].
-        #[arg(long = "target-tension-n")]
-        target_tension_n: Option<f64>,
+        #[command(flatten)]
+        target: TargetTension,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
@@ -148,14 +153,14 @@ pub fn run() -> Result<()> {
         Command::Modal {
             scenario,
             at,
-            target_tension_n,
+            target,
             format,
             animate,
             out,
         } => modal(
             &scenario,
             &at,
-            target_tension_n,
+            target.target_tension_n,
             format,
             &animate,
             out.as_deref(),
@@ -167,15 +172,15 @@ pub fn run() -> Result<()> {
         } => analytic(&file, tension_n, format),
         Command::Settle {
             scenario,
-            target_tension_n,
+            target,
             format,
-        } => settle(&scenario, target_tension_n, format),
+        } => settle(&scenario, target.target_tension_n, format),
         Command::Run {
             scenario,
             out,
             quiet,
-            target_tension_n,
-        } => run_scenario(&scenario, &out, quiet, target_tension_n),
+            target,
+        } => run_scenario(&scenario, &out, quiet, target.target_tension_n),
         Command::Inspect { log } => inspect(&log),
         Command::Road {
             road,

@@ -320,6 +320,7 @@ pub fn settle_observed(
         .map(|(i, f)| (f.norm(), i))
         .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
     let parts = p.vehicle.as_ref().expect("settle needs a vehicle");
+    let loop_links = loop_tensions(mech, &at_rest, &parts.sides[0]);
     let report = SettleReport {
         scenario: name.to_string(),
         t_settle: state.t_s,
@@ -348,8 +349,8 @@ pub fn settle_observed(
             .iter()
             .map(|s| idler_balance(mech, &at_rest, s, parts.tensioner))
             .collect(),
-        lower_run: lower_run(mech, &at_rest, &parts.sides[0]),
-        loop_tensions: loop_tensions(mech, &at_rest, &parts.sides[0]),
+        lower_run: lower_run(&at_rest, &parts.sides[0], &loop_links),
+        loop_tensions: loop_links,
         steps,
         dt: p.dt_s,
         dt_max: dt,
@@ -483,9 +484,9 @@ fn loop_tensions(mech: &Mechanism, state: &State, side: &TrackSide) -> Vec<LinkT
         .collect()
 }
 
-/// The links whose two shoes lie below the line through the sprocket and idler centres,
-/// between them.
-fn lower_run(mech: &Mechanism, state: &State, side: &TrackSide) -> RunTension {
+/// Of the loop's `links`, those whose two shoes lie below the line through the sprocket
+/// and idler centres, between them.
+fn lower_run(state: &State, side: &TrackSide, links: &[LinkTension]) -> RunTension {
     let (a, b) = (
         state.bodies[side.sprocket.0].position_m,
         state.bodies[side.idler.0].position_m,
@@ -496,8 +497,8 @@ fn lower_run(mech: &Mechanism, state: &State, side: &TrackSide) -> RunTension {
         (0.0..=1.0).contains(&u) && c.z < a.z + u * (b.z - a.z)
     };
     let n = side.shoes.len();
-    let t: Vec<f64> = loop_tensions(mech, state, side)
-        .into_iter()
+    let t: Vec<f64> = links
+        .iter()
         .filter(|l| below(l.link) && below((l.link + 1) % n))
         .map(|l| l.tension_n)
         .collect();
