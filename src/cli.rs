@@ -10,8 +10,10 @@ use trackdyn::output::{AnalyticReport, Table};
 use trackdyn::road::Road;
 use trackdyn::road::spectrum::RoadSummary;
 use trackdyn::scenario::Scenario;
+use trackdyn::scenario::overrides::{Override, SetValue};
 use trackdyn::scenario::settle::SettleReport;
 use trackdyn::scenario::study::{ModalStudy, analytic_study, modal_study, starting_state};
+use trackdyn::scenario::sweep::{CaseOutcome, Shard};
 
 #[derive(Parser)]
 #[command(
@@ -30,12 +32,16 @@ enum Format {
     Json,
 }
 
-/// `--target-tension-n`, on every command that settles.
+/// What every simulation command takes beside its scenario file.
 #[derive(clap::Args)]
-struct TargetTension {
+struct ScenarioArgs {
     /// Solve the tensioner force (or preload) so that span 1 carries this tension at the end of the settle [N].
     #[arg(long = "target-tension-n")]
     target_tension_n: Option<f64>,
+    /// Override a value: PATH=VALUE, a dotted path into the scenario or (`model.`...) its
+    /// model, e.g. `--set model.track.link.unload_angle_deg=24` (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = Override::parse)]
+    set: Vec<Override>,
 }
 
 #[derive(Subcommand)]
@@ -49,7 +55,7 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
         #[command(flatten)]
-        target: TargetTension,
+        target: ScenarioArgs,
         /// Mode indices (of the first instant) to animate into `--out`.
         #[arg(long, value_delimiter = ',', requires = "out")]
         animate: Vec<usize>,
@@ -76,7 +82,39 @@ enum Command {
         #[arg(long)]
         quiet: bool,
         #[command(flatten)]
-        target: TargetTension,
+        target: ScenarioArgs,
+    },
+    /// Run a scenario's sweep cases, in parallel, and compare them: DIR/<case>.mcap and
+    /// .summary.json per case, DIR/sweep.json, sweep.csv, sweep.md and SVG plots.
+    Sweep {
+        scenario: PathBuf,
+        /// Cases run at once (one thread each) [default: the machine's cores].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run only the cases K, K+N, K+2N, ... (K from 0, e.g. a job array's index); join
+        /// the shards' folders with `sweep-merge`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<Shard>,
+        /// Output folder [default: out/<scenario name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress on stderr.
+        #[arg(long)]
+        quiet: bool,
+        #[command(flatten)]
+        target: ScenarioArgs,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// Join the folders of `sweep --shard K/N` runs into the table and plots of one sweep.
+    SweepMerge {
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where the table and plots go [default: the first folder].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
     },
     /// List an MCAP log's channels, schemas, message counts and time range.
     Inspect { log: PathBuf },
@@ -84,7 +122,7 @@ enum Command {
     Settle {
         scenario: PathBuf,
         #[command(flatten)]
-        target: TargetTension,
+        target: ScenarioArgs,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
@@ -157,14 +195,7 @@ pub fn run() -> Result<()> {
             format,
             animate,
             out,
-        } => modal(
-            &scenario,
-            &at,
-            target.target_tension_n,
-            format,
-            &animate,
-            out.as_deref(),
-        ),
+        } => modal(&scenario, &at, &target, format, &animate, out.as_deref()),
         Command::Analytic {
             file,
             tension_n,
@@ -174,13 +205,26 @@ pub fn run() -> Result<()> {
             scenario,
             target,
             format,
-        } => settle(&scenario, target.target_tension_n, format),
+        } => settle(&scenario, &target, format),
         Command::Run {
             scenario,
             out,
             quiet,
             target,
-        } => run_scenario(&scenario, &out, quiet, target.target_tension_n),
+        } => run_scenario(&scenario, &out, quiet, &target),
+        Command::Sweep {
+            scenario,
+            jobs,
+            shard,
+            out,
+            quiet,
+            target,
+            format,
+        } => sweep(&scenario, jobs, shard, out, quiet, &target, format),
+        Command::SweepMerge { dirs, out, format } => {
+            let out = out.unwrap_or_else(|| dirs[0].clone());
+            sweep_table(&dirs, &out, format)
+        }
         Command::Inspect { log } => inspect(&log),
         Command::Road {
             road,
@@ -208,10 +252,11 @@ pub fn run() -> Result<()> {
     }
 }
 
-/// Loads a scenario, with `--target-tension-n` in place of its `rig.Vehicle.target_tension_n`.
-fn load_scenario(path: &Path, target_tension_n: Option<f64>) -> Result<Scenario> {
-    let mut scenario = Scenario::load(path)?;
-    if let Some(t) = target_tension_n {
+/// Loads a scenario with the `--set` overrides, and `--target-tension-n` in place of its
+/// `rig.Vehicle.target_tension_n`.
+fn load_scenario(path: &Path, args: &ScenarioArgs) -> Result<Scenario> {
+    let mut scenario = Scenario::load_with(path, &args.set)?;
+    if let Some(t) = args.target_tension_n {
         scenario.set_target_tension(t, "--target-tension-n")?;
     }
     Ok(scenario)
@@ -237,7 +282,16 @@ fn check(path: &Path) -> Result<()> {
         );
     } else {
         let s = Scenario::load(path)?;
-        eprintln!("{}: ok (scenario `{}`)", path.display(), s.name);
+        let cases = s.sweep.as_ref().map_or(Vec::new(), |w| w.cases());
+        for case in &cases {
+            trackdyn::scenario::sweep::case_scenario(path, &[], case)?;
+        }
+        let sweep = if cases.is_empty() {
+            String::new()
+        } else {
+            format!(", its {} sweep cases too", cases.len())
+        };
+        eprintln!("{}: ok (scenario `{}`{sweep})", path.display(), s.name);
     }
     Ok(())
 }
@@ -245,8 +299,8 @@ fn check(path: &Path) -> Result<()> {
 /// Set by SIGINT/SIGTERM; the run loop stops at the next step and finishes its log.
 static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
-fn run_scenario(path: &Path, out: &Path, quiet: bool, target_tension_n: Option<f64>) -> Result<()> {
-    let scenario = load_scenario(path, target_tension_n)?;
+fn run_scenario(path: &Path, out: &Path, quiet: bool, args: &ScenarioArgs) -> Result<()> {
+    let scenario = load_scenario(path, args)?;
     ctrlc::set_handler(|| STOP.store(true, std::sync::atomic::Ordering::Relaxed))?;
     if !quiet {
         eprintln!(
@@ -289,6 +343,94 @@ fn run_scenario(path: &Path, out: &Path, quiet: bool, target_tension_n: Option<f
     match summary.status {
         trackdyn::scenario::runner::Status::Completed => Ok(()),
         _ => Err(anyhow::anyhow!("{}", summary.message)),
+    }
+}
+
+fn sweep(
+    path: &Path,
+    jobs: Option<usize>,
+    shard: Option<Shard>,
+    out: Option<PathBuf>,
+    quiet: bool,
+    args: &ScenarioArgs,
+    format: Format,
+) -> Result<()> {
+    let mut sets = args.set.clone();
+    if let Some(t) = args.target_tension_n {
+        sets.push(Override {
+            path: "rig.Vehicle.target_tension_n".into(),
+            value: SetValue::Float(t),
+            origin: "--target-tension-n".into(),
+        });
+    }
+    let name = Scenario::load_with(path, &sets)?.name;
+    let out = out.unwrap_or_else(|| Path::new("out").join(&name));
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let shard = shard.unwrap_or(Shard::ALL);
+    ctrlc::set_handler(|| STOP.store(true, std::sync::atomic::Ordering::Relaxed))?;
+    if !quiet {
+        eprintln!("sweep of `{name}` → {}, {jobs} at a time", out.display());
+    }
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let progress = |c: &CaseOutcome, total: usize| {
+        let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if !quiet {
+            eprintln!(
+                "[{k}/{total}] {}: {:?} in {:.1} s wall (real-time factor {:.3})",
+                c.case.name, c.status, c.wall_s, c.real_time_factor
+            );
+        }
+    };
+    let (_, outcomes) =
+        trackdyn::scenario::sweep::run(path, &sets, jobs, shard, &out, &STOP, &progress)?;
+    if shard.n == 1 {
+        sweep_table(std::slice::from_ref(&out), &out, format)?;
+    } else if !quiet {
+        eprintln!(
+            "shard {}/{}: {} cases in {}; join the shards with `trackdyn sweep-merge DIR...`",
+            shard.k,
+            shard.n,
+            outcomes.len(),
+            out.display()
+        );
+    }
+    let failed: Vec<String> = outcomes
+        .iter()
+        .filter(|c| c.status != trackdyn::scenario::runner::Status::Completed)
+        .map(|c| format!("{} ({})", c.case.name, c.message))
+        .collect();
+    if STOP.load(std::sync::atomic::Ordering::Relaxed) {
+        anyhow::bail!("interrupted: {} cases finished", outcomes.len());
+    }
+    if !failed.is_empty() {
+        anyhow::bail!(
+            "{} cases did not complete: {}",
+            failed.len(),
+            failed.join("; ")
+        );
+    }
+    Ok(())
+}
+
+/// Builds a sweep's table and plots from the case files in `dirs`, writes them to `out`
+/// and prints the table.
+fn sweep_table(dirs: &[PathBuf], out: &Path, format: Format) -> Result<()> {
+    let report = trackdyn::output::sweep_report::build(dirs, true)?;
+    let written = report.write(out, dirs)?;
+    eprintln!(
+        "wrote {}",
+        written
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    match format {
+        Format::Json => print_json(&report),
+        Format::Table => {
+            print!("{}", report.markdown());
+            Ok(())
+        }
     }
 }
 
@@ -347,12 +489,12 @@ fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
 fn modal(
     path: &Path,
     at: &[f64],
-    target_tension_n: Option<f64>,
+    args: &ScenarioArgs,
     format: Format,
     animate: &[usize],
     out: Option<&Path>,
 ) -> Result<()> {
-    let scenario = load_scenario(path, target_tension_n)?;
+    let scenario = load_scenario(path, args)?;
     if let Some(t) = at.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
         return Err(InputError::Invalid {
             path: path.to_owned(),
@@ -640,8 +782,8 @@ fn settle_summary(r: &SettleReport) -> String {
     )
 }
 
-fn settle(path: &Path, target_tension_n: Option<f64>, format: Format) -> Result<()> {
-    let scenario = load_scenario(path, target_tension_n)?;
+fn settle(path: &Path, args: &ScenarioArgs, format: Format) -> Result<()> {
+    let scenario = load_scenario(path, args)?;
     let started = std::time::Instant::now();
     let scenario = trackdyn::scenario::target::resolve(&scenario)?;
     let p = scenario.prepare()?;

@@ -10,13 +10,34 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            // Unreadable files, bad fields and logs that lack what was asked for are input errors.
-            let bad_input = e.downcast_ref::<trackdyn::input::InputError>().is_some()
-                || e.downcast_ref::<trackdyn::output::log_read::LogReadError>()
-                    .is_some()
-                || e.downcast_ref::<trackdyn::output::ride_report::RideReportError>()
-                    .is_some();
-            ExitCode::from(if bad_input { 2 } else { 1 })
+            ExitCode::from(if bad_input(&e) { 2 } else { 1 })
         }
     }
+}
+
+/// Unreadable files, bad fields, logs that lack what was asked for and sweep folders that
+/// do not make one sweep are input errors, whatever error wraps them.
+fn bad_input(e: &anyhow::Error) -> bool {
+    use trackdyn::scenario::runner::RunError;
+    use trackdyn::scenario::sweep::SweepError;
+    let run = |r: &RunError| matches!(r, RunError::Input(_));
+    e.downcast_ref::<trackdyn::input::InputError>().is_some()
+        || e.downcast_ref::<trackdyn::output::log_read::LogReadError>()
+            .is_some()
+        || e.downcast_ref::<trackdyn::output::ride_report::RideReportError>()
+            .is_some()
+        || e.downcast_ref::<trackdyn::output::sweep_report::SweepReportError>()
+            .is_some_and(|e| {
+                !matches!(
+                    e,
+                    trackdyn::output::sweep_report::SweepReportError::Write { .. }
+                        | trackdyn::output::sweep_report::SweepReportError::Plot(_)
+                )
+            })
+        || e.downcast_ref::<RunError>().is_some_and(run)
+        || e.downcast_ref::<SweepError>().is_some_and(|s| match s {
+            SweepError::Input(_) => true,
+            SweepError::Run(r) => run(r),
+            SweepError::Write { .. } => false,
+        })
 }

@@ -18,7 +18,9 @@ use crate::engine::{BodyId, Mat3, Mechanism, State, Vec3};
 use nalgebra::Complex;
 
 /// Mode families of CLI.md.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum ModeClass {
     VerticalBending,
@@ -256,6 +258,64 @@ fn pin_component(pins: &[PinMotion], axis: &Vec3) -> Vec<f64> {
     pins.iter()
         .map(|p| 0.5 * (p.on_first + p.on_second).dot(axis))
         .collect()
+}
+
+/// Stations along the run at which [`run_signature`] samples a mode.
+pub const SIGNATURE_STATIONS: usize = 40;
+
+/// A mode's motion of the upper run, comparable between models whose runs hold different
+/// numbers of shoes: at [`SIGNATURE_STATIONS`] evenly spaced points along the run, the six
+/// axis components of the shoes' displacement (run axes), each as the signed square root
+/// of its kinetic weight (so translations and rotations count in one unit, √kg·m), linearly
+/// interpolated between shoes. The modal assurance criterion of two signatures is their
+/// squared cosine.
+pub fn run_signature(
+    mech: &Mechanism,
+    state: &State,
+    layout: &ChainLayout,
+    shape: &[Complex<f64>],
+) -> Vec<f64> {
+    let disp = realize(shape, mech.n_bodies());
+    let run = &layout.run;
+    let per_shoe: Vec<[f64; 6]> = run
+        .shoes
+        .iter()
+        .map(|&id| {
+            let (u, phi) = &disp[id.0];
+            let w = axis_weights(mech, state, id, &run.axes, &disp[id.0]);
+            std::array::from_fn(|k| {
+                let e = run.axes.column(k % 3).into_owned();
+                let along = if k < 3 { u.dot(&e) } else { phi.dot(&e) };
+                along.signum() * w[k].sqrt()
+            })
+        })
+        .collect();
+    let n = per_shoe.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    (0..SIGNATURE_STATIONS)
+        .flat_map(|j| {
+            let x = j as f64 / (SIGNATURE_STATIONS - 1) as f64 * (n - 1) as f64;
+            let i = (x.floor() as usize).min(n.saturating_sub(2));
+            let f = if n > 1 { x - i as f64 } else { 0.0 };
+            let (a, b) = (per_shoe[i], per_shoe[(i + 1).min(n - 1)]);
+            (0..6).map(move |k| a[k] + f * (b[k] - a[k]))
+        })
+        .collect()
+}
+
+/// The modal assurance criterion of two real mode signatures: 1 for the same shape
+/// (whatever the scale and sign), 0 for orthogonal ones (Allemang, "The modal assurance
+/// criterion — twenty years of use and abuse", 2003).
+pub fn mac(a: &[f64], b: &[f64]) -> f64 {
+    let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
+    let (ab, aa, bb) = (dot(a, b), dot(a, a), dot(b, b));
+    if a.len() != b.len() || aa <= 0.0 || bb <= 0.0 {
+        0.0
+    } else {
+        ab * ab / (aa * bb)
+    }
 }
 
 /// Number of sign changes along `values`, ignoring entries below 1e-3 of the largest

@@ -5,6 +5,7 @@
 pub mod classify;
 pub mod eigen;
 pub mod linearize;
+pub mod track;
 
 pub use classify::{ChainLayout, ClassifyOptions, Label, ModeClass, Span};
 pub use linearize::{DifferenceSteps, STATES_PER_BODY, state_matrix};
@@ -38,6 +39,9 @@ pub struct Mode {
     /// Right eigenvector, 12 tangent states per body (see [`linearize`]).
     #[serde(skip)]
     pub shape: Vec<Complex<f64>>,
+    /// The upper run's motion, sampled for mode tracking ([`classify::run_signature`]).
+    #[serde(skip)]
+    pub signature: Vec<f64>,
 }
 
 /// Settings of a modal analysis.
@@ -140,6 +144,7 @@ pub fn analyze(
                 span: label.span,
                 harmonic: label.harmonic,
                 hull_motion: hull.map(|(_, m)| m),
+                signature: classify::run_signature(mech, state, layout, &shape),
                 shape,
             }
         })

@@ -439,18 +439,24 @@ impl VehicleSpec {
     /// wrapped (checked by building the vehicle once).
     pub fn load(path: &std::path::Path) -> Result<Self, InputError> {
         let spec: VehicleSpec = parse_ron(path)?;
+        spec.validate(path)?;
+        Ok(spec)
+    }
+
+    /// Refuses physical nonsense and a track that cannot be wrapped; errors name `path`.
+    pub fn validate(&self, path: &std::path::Path) -> Result<(), InputError> {
         let mut c = Checker::default();
-        spec.check(&mut c);
+        self.check(&mut c);
         c.finish(path)?;
-        let opts = super::build::BuildOptions::design(&spec);
-        spec.build(&opts).map_err(|e| InputError::Invalid {
+        let opts = super::build::BuildOptions::design(self);
+        self.build(&opts).map_err(|e| InputError::Invalid {
             path: path.to_owned(),
             violations: vec![Violation {
                 field: "track.shoes".into(),
                 rule: e.to_string(),
             }],
         })?;
-        Ok(spec)
+        Ok(())
     }
 
     /// Physical sense of the whole model; field paths as in the file.

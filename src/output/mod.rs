@@ -9,6 +9,7 @@ pub mod report;
 pub mod ride_report;
 pub mod scene;
 pub mod signals;
+pub mod sweep_report;
 pub mod table;
 
 pub use report::{

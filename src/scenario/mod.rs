@@ -3,11 +3,13 @@
 
 pub mod bench;
 pub mod drive;
+pub mod overrides;
 pub mod ride;
 pub mod run;
 pub mod runner;
 pub mod settle;
 pub mod study;
+pub mod sweep;
 pub mod target;
 
 use crate::engine::Vec3;
@@ -15,6 +17,7 @@ use crate::input::{Checker, InputError, parse_ron};
 use crate::modal::{ClassifyOptions, DifferenceSteps, ModalOptions};
 use crate::model::chain::StraightChainSpec;
 use crate::model::vehicle::{TensionerKind, VehicleSpec};
+use overrides::Override;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -218,23 +221,73 @@ pub struct Scenario {
     /// The drive of a ride after the settle; without it a vehicle stands parked.
     #[serde(default)]
     pub drive: Option<drive::DriveSection>,
+    /// Values that replace the scenario's or its model's (paths as in
+    /// [`overrides`]: `{"model.track.link.unload_angle_deg": 24.0}`), applied in the
+    /// order of their paths, before `--set` on the command line.
+    #[serde(default)]
+    pub overrides: std::collections::BTreeMap<String, overrides::SetValue>,
+    /// The cases of `trackdyn sweep`.
+    #[serde(default)]
+    pub sweep: Option<sweep::SweepSection>,
 }
 
 impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Self, InputError> {
-        let mut s: Scenario = parse_ron(path)?;
+        Self::load_with(path, &[])
+    }
+
+    /// Reads a scenario file, applies its `overrides` and then `extra` (`--set`, a sweep
+    /// case) to it and its model, and validates the result.
+    pub fn load_with(path: &Path, extra: &[Override]) -> Result<Self, InputError> {
+        let parsed: Scenario = parse_ron(path)?;
+        let all: Vec<Override> = parsed
+            .overrides
+            .iter()
+            .map(|(p, v)| Override {
+                path: p.clone(),
+                value: v.clone(),
+                origin: "overrides".into(),
+            })
+            .chain(extra.iter().cloned())
+            .collect();
+        let own: Vec<(&str, &Override)> = all
+            .iter()
+            .filter(|o| o.model_path().is_none())
+            .map(|o| (o.path.as_str(), o))
+            .collect();
+        let model: Vec<(&str, &Override)> = all
+            .iter()
+            .filter_map(|o| o.model_path().map(|p| (p, o)))
+            .collect();
+        let mut s = overrides::apply(&parsed, &own, path)?;
         s.check(path)?;
-        if let Rig::Vehicle(rig) = &mut s.rig {
-            let model_path = path.parent().unwrap_or(Path::new(".")).join(&rig.model);
-            let spec = VehicleSpec::load(&model_path)?;
-            let mut c = Checker::default();
-            rig.check_against(&spec, &mut c);
-            c.finish(path)?;
-            rig.spec = Some((model_path, spec));
-            if let Some(road) = &rig.road {
-                let road_path = path.parent().unwrap_or(Path::new(".")).join(road);
-                rig.road_built = Some(std::sync::Arc::new(crate::road::Road::load(&road_path)?));
+        match &mut s.rig {
+            Rig::StraightChain(_) if !model.is_empty() => {
+                let mut c = Checker::default();
+                for (_, o) in &model {
+                    c.fail(
+                        format!("{} {}", o.origin, o.path),
+                        "a straight-chain scenario has no model file; set its rig.StraightChain fields",
+                    );
+                }
+                c.finish(path)?;
+            }
+            Rig::StraightChain(_) => {}
+            Rig::Vehicle(rig) => {
+                let model_path = path.parent().unwrap_or(Path::new(".")).join(&rig.model);
+                let spec: VehicleSpec = parse_ron(&model_path)?;
+                let spec = overrides::apply(&spec, &model, &model_path)?;
+                spec.validate(&model_path)?;
+                let mut c = Checker::default();
+                rig.check_against(&spec, &mut c);
+                c.finish(path)?;
+                rig.spec = Some((model_path, spec));
+                if let Some(road) = &rig.road {
+                    let road_path = path.parent().unwrap_or(Path::new(".")).join(road);
+                    rig.road_built =
+                        Some(std::sync::Arc::new(crate::road::Road::load(&road_path)?));
+                }
             }
         }
         Ok(s)
@@ -305,6 +358,9 @@ impl Scenario {
         }
         if let Some(f) = self.modal.max_freq_hz {
             c.positive("modal.max_freq_hz", f);
+        }
+        if let Some(s) = &self.sweep {
+            s.check(&mut c);
         }
         c.finish(path)
     }

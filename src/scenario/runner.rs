@@ -289,6 +289,19 @@ pub fn run(
     out_dir: &Path,
     stop: &AtomicBool,
 ) -> Result<(RunSummary, Option<State>), RunError> {
+    let (summary, last) = simulate(scenario, out_dir, stop)?;
+    let path = out_dir.join(format!("{}.summary.json", scenario.name));
+    let text = serde_json::to_string_pretty(&summary).expect("the summary serializes");
+    std::fs::write(&path, text).map_err(|source| RunError::Summary { path, source })?;
+    Ok((summary, last))
+}
+
+/// [`run`] without writing the summary.
+pub fn simulate(
+    scenario: &Scenario,
+    out_dir: &Path,
+    stop: &AtomicBool,
+) -> Result<(RunSummary, Option<State>), RunError> {
     let output = scenario.output.clone().ok_or_else(|| InputError::Invalid {
         path: PathBuf::from(&scenario.name),
         violations: vec![crate::input::Violation {
@@ -554,9 +567,6 @@ pub fn run(
         settle_integrator,
         timings,
     };
-    let path = out_dir.join(format!("{}.summary.json", scenario.name));
-    let text = serde_json::to_string_pretty(&summary).expect("the summary serializes");
-    std::fs::write(&path, text).map_err(|source| RunError::Summary { path, source })?;
     Ok((summary, last.filter(State::is_finite)))
 }
 

@@ -74,7 +74,11 @@ pub enum StepSection {
     /// Semi-implicit Euler; the step defaults to 0.9 of the stability estimate
     /// (`step_size::default_step`).
     Explicit {
-        #[serde(default, deserialize_with = "some_f64")]
+        #[serde(
+            default,
+            deserialize_with = "some_f64",
+            skip_serializing_if = "Option::is_none"
+        )]
         dt_s: Option<f64>,
     },
     /// Generalized-α.

@@ -1,0 +1,552 @@
+//! A sweep's comparison, built from its cases' files alone (`<case>.case.json`,
+//! `.summary.json`, `.signatures.json`, `.mcap`), so that `trackdyn sweep` and
+//! `trackdyn sweep-merge` of its shards write the same bytes: `sweep.json` (CLI.md),
+//! `sweep.csv`, `sweep.md` and the SVG plots —
+//! - `modes_<family>.svg`: frequency against the first parameter, one line per tracked
+//!   mode of the family (vertical per span, lateral, torsion), as the study's figures
+//!   2.16–2.19;
+//! - `ride_rms.svg`: RMS and Wk-weighted RMS of the hull's vertical acceleration;
+//! - `ride_psd.svg`: the acceleration PSDs of all cases over each other (chapter 5).
+
+use super::plot::{Figure, PlotError, Series, write_svg};
+use super::ride_report::ride_report;
+use crate::modal::ModeClass;
+use crate::modal::track::{ModePoint, Track, TrackPoint, track};
+use crate::scenario::overrides::SetValue;
+use crate::scenario::sweep::{CaseFile, Signatures, SweepSection, leaf};
+use serde::Serialize;
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum SweepReportError {
+    #[error("{}: {what}", path.display())]
+    Read { path: PathBuf, what: String },
+    #[error("{0}")]
+    Mismatch(String),
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    #[error("{}: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+/// `sweep.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepReport {
+    pub scenario: String,
+    pub parameters: Vec<String>,
+    pub cases: Vec<CaseRow>,
+    /// Every tracked mode, one point per case.
+    pub tracks: Vec<Track>,
+    #[serde(skip)]
+    sweep: SweepSection,
+}
+
+/// One case's row.
+#[derive(Debug, Clone, Serialize)]
+pub struct CaseRow {
+    pub name: String,
+    pub values: BTreeMap<String, SetValue>,
+    pub status: String,
+    pub summary: String,
+    /// Span tensions at the end of the settle, from span 1 [N].
+    pub span_tensions_n: Vec<f64>,
+    pub tensioner_force_n: Option<f64>,
+    /// The tracked modes of the case's first modal instant.
+    pub modes: Vec<CaseMode>,
+    pub ride: Option<Value>,
+}
+
+/// One tracked mode in one case (CLI.md).
+#[derive(Debug, Clone, Serialize)]
+pub struct CaseMode {
+    pub track_id: String,
+    pub class: ModeClass,
+    pub span: Option<usize>,
+    pub harmonic: Option<usize>,
+    #[serde(flatten)]
+    pub point: TrackPoint,
+}
+
+/// Case files found in `dirs`, in case order; refused when they belong to different sweeps,
+/// repeat a case or (with `complete`) miss one.
+fn case_files(
+    dirs: &[PathBuf],
+    complete: bool,
+) -> Result<Vec<(PathBuf, CaseFile)>, SweepReportError> {
+    let mut found: Vec<(PathBuf, CaseFile)> = Vec::new();
+    for dir in dirs {
+        let entries = std::fs::read_dir(dir).map_err(|e| SweepReportError::Read {
+            path: dir.clone(),
+            what: e.to_string(),
+        })?;
+        let mut names: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.to_string_lossy().ends_with(".case.json"))
+            .collect();
+        names.sort();
+        for path in names {
+            let case: CaseFile = read_json(&path)?;
+            found.push((dir.clone(), case));
+        }
+    }
+    let Some((_, first)) = found.first() else {
+        return Err(SweepReportError::Mismatch(format!(
+            "no case files (*.case.json) in {}",
+            dirs.iter()
+                .map(|d| d.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    };
+    let (scenario, sweep) = (first.scenario.clone(), first.sweep.clone());
+    if let Some((dir, other)) = found
+        .iter()
+        .find(|(_, c)| c.scenario != scenario || c.sweep != sweep)
+    {
+        return Err(SweepReportError::Mismatch(format!(
+            "{}: case `{}` belongs to another sweep (`{}`) than `{scenario}`'s",
+            dir.display(),
+            other.case.name,
+            other.scenario
+        )));
+    }
+    found.sort_by_key(|(_, c)| c.case.index);
+    if let Some(w) = found
+        .windows(2)
+        .find(|w| w[0].1.case.index == w[1].1.case.index)
+    {
+        return Err(SweepReportError::Mismatch(format!(
+            "case `{}` is in {} and in {}",
+            w[0].1.case.name,
+            w[0].0.display(),
+            w[1].0.display()
+        )));
+    }
+    let n = sweep.count();
+    let missing: Vec<String> = sweep
+        .cases()
+        .into_iter()
+        .filter(|c| !found.iter().any(|(_, f)| f.case.index == c.index))
+        .map(|c| c.name)
+        .collect();
+    if complete && !missing.is_empty() {
+        return Err(SweepReportError::Mismatch(format!(
+            "{} of {n} cases missing: {} (every shard's folder must be given)",
+            missing.len(),
+            missing.join(", ")
+        )));
+    }
+    Ok(found)
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, SweepReportError> {
+    let text = std::fs::read_to_string(path).map_err(|e| SweepReportError::Read {
+        path: path.to_owned(),
+        what: e.to_string(),
+    })?;
+    serde_json::from_str(&text).map_err(|e| SweepReportError::Read {
+        path: path.to_owned(),
+        what: format!("not a trackdyn sweep file: {e}"),
+    })
+}
+
+/// The modes of a summary's first modal instant, with their signatures.
+fn mode_points(summary: &Value, signatures: &Signatures) -> Vec<ModePoint> {
+    let Some(modes) = summary.pointer("/modal/0/modes").and_then(Value::as_array) else {
+        return Vec::new();
+    };
+    let sigs = signatures.instants.first().map(|i| &i.modes);
+    modes
+        .iter()
+        .filter_map(|m| {
+            let index = m["index"].as_u64()? as usize;
+            Some(ModePoint {
+                index,
+                freq_hz: m["freq_hz"].as_f64()?,
+                class: serde_json::from_value(m["class"].clone()).ok()?,
+                span: m["span"].as_u64().map(|v| v as usize),
+                harmonic: m["harmonic"].as_u64().map(|v| v as usize),
+                signature: sigs
+                    .and_then(|s| s.get(index))
+                    .map(|s| s.iter().map(|&v| f64::from(v)).collect())
+                    .unwrap_or_default(),
+            })
+        })
+        .collect()
+}
+
+/// Reads the cases in `dirs` and tracks their modes (`complete`: every case must be there).
+pub fn build(dirs: &[PathBuf], complete: bool) -> Result<SweepReport, SweepReportError> {
+    let files = case_files(dirs, complete)?;
+    let mut rows = Vec::new();
+    let mut solutions = Vec::new();
+    for (dir, file) in &files {
+        let name = &file.case.name;
+        let summary_name = format!("{name}.summary.json");
+        let summary: Value = read_json(&dir.join(&summary_name))?;
+        let signatures: Signatures = read_json(&dir.join(format!("{name}.signatures.json")))?;
+        solutions.push(mode_points(&summary, &signatures));
+        let spans = summary
+            .pointer("/settle/spans")
+            .and_then(Value::as_array)
+            .map(|s| s.iter().filter_map(|s| s["tension_n"].as_f64()).collect())
+            .unwrap_or_default();
+        rows.push(CaseRow {
+            name: name.clone(),
+            values: file.case.values.iter().cloned().collect(),
+            status: file.status.clone(),
+            summary: summary_name,
+            span_tensions_n: spans,
+            tensioner_force_n: summary
+                .pointer("/settle/tensioner_force_n")
+                .and_then(Value::as_f64),
+            modes: Vec::new(),
+            ride: summary.get("ride").filter(|r| !r.is_null()).cloned(),
+        });
+    }
+    let tracks = track(&solutions, files[0].1.sweep.max_harmonic);
+    for (k, row) in rows.iter_mut().enumerate() {
+        row.modes = tracks
+            .iter()
+            .filter_map(|t| {
+                t.points[k].as_ref().map(|p| CaseMode {
+                    track_id: t.track_id.clone(),
+                    class: t.class,
+                    span: t.span,
+                    harmonic: t.harmonic,
+                    point: p.clone(),
+                })
+            })
+            .collect();
+    }
+    let (_, first) = &files[0];
+    Ok(SweepReport {
+        scenario: first.scenario.clone(),
+        parameters: first
+            .sweep
+            .parameters
+            .iter()
+            .map(|p| p.path.clone())
+            .collect(),
+        cases: rows,
+        tracks,
+        sweep: first.sweep.clone(),
+    })
+}
+
+fn num(v: Option<f64>, digits: usize) -> String {
+    v.map_or(String::new(), |v| format!("{v:.digits$}"))
+}
+
+impl SweepReport {
+    fn spans(&self) -> usize {
+        self.cases
+            .iter()
+            .map(|c| c.span_tensions_n.len())
+            .max()
+            .unwrap_or(0)
+    }
+
+    fn ride(&self, c: &CaseRow, key: &str) -> Option<f64> {
+        c.ride
+            .as_ref()
+            .and_then(|r| r.get(key))
+            .and_then(Value::as_f64)
+    }
+
+    const RIDE_KEYS: [&str; 3] = ["accel_z_rms", "accel_z_rms_weighted_wk", "mean_speed_mps"];
+
+    fn has_tensioner(&self) -> bool {
+        self.cases.iter().any(|c| c.tensioner_force_n.is_some())
+    }
+
+    fn has_rides(&self) -> bool {
+        self.cases.iter().any(|c| c.ride.is_some())
+    }
+
+    /// `sweep.csv`: one row per case; per tracked mode its frequency and MAC columns.
+    pub fn csv(&self) -> String {
+        let mut head: Vec<String> = vec!["case".into()];
+        head.extend(self.parameters.iter().cloned());
+        head.push("status".into());
+        head.extend((1..=self.spans()).map(|i| format!("span_{i}_tension_n")));
+        if self.has_tensioner() {
+            head.push("tensioner_force_n".into());
+        }
+        for t in &self.tracks {
+            head.push(format!("{}_hz", t.track_id));
+            head.push(format!("{}_mac", t.track_id));
+        }
+        if self.has_rides() {
+            head.extend(Self::RIDE_KEYS.iter().map(|k| k.to_string()));
+        }
+        let mut out = head.join(",") + "\n";
+        for (k, c) in self.cases.iter().enumerate() {
+            let mut row: Vec<String> = vec![c.name.clone()];
+            row.extend(self.parameters.iter().map(|p| c.values[p].to_string()));
+            row.push(c.status.clone());
+            row.extend((0..self.spans()).map(|i| num(c.span_tensions_n.get(i).copied(), 1)));
+            if self.has_tensioner() {
+                row.push(num(c.tensioner_force_n, 1));
+            }
+            for t in &self.tracks {
+                let p = t.points[k].as_ref();
+                row.push(num(p.map(|p| p.freq_hz), 4));
+                row.push(num(p.and_then(|p| p.mac_to_previous), 4));
+            }
+            if self.has_rides() {
+                row.extend(Self::RIDE_KEYS.iter().map(|key| num(self.ride(c, key), 5)));
+            }
+            out += &(row.join(",") + "\n");
+        }
+        out
+    }
+
+    /// `sweep.md`: the table for people; a mode's cell is its frequency and the MAC to
+    /// the previous case, marked where the track broke, was relabelled or crossed.
+    pub fn markdown(&self) -> String {
+        let mut head: Vec<String> = vec!["case".into()];
+        head.extend(self.parameters.iter().map(|p| leaf(p).to_string()));
+        head.push("status".into());
+        head.extend((1..=self.spans()).map(|i| format!("span {i} [N]")));
+        if self.has_tensioner() {
+            head.push("tensioner [N]".into());
+        }
+        head.extend(
+            self.tracks
+                .iter()
+                .map(|t| format!("{} [Hz] (MAC)", t.track_id)),
+        );
+        if self.has_rides() {
+            head.extend(["RMS [m/s²]", "Wk RMS [m/s²]", "speed [m/s]"].map(String::from));
+        }
+        let mut out = format!("# Sweep of `{}`\n\n", self.scenario);
+        out += &format!("| {} |\n", head.join(" | "));
+        out += &format!("|{}\n", " --- |".repeat(head.len()));
+        for (k, c) in self.cases.iter().enumerate() {
+            let mut row: Vec<String> = vec![c.name.clone()];
+            row.extend(self.parameters.iter().map(|p| c.values[p].to_string()));
+            row.push(c.status.clone());
+            row.extend((0..self.spans()).map(|i| num(c.span_tensions_n.get(i).copied(), 0)));
+            if self.has_tensioner() {
+                row.push(num(c.tensioner_force_n, 0));
+            }
+            for t in &self.tracks {
+                row.push(t.points[k].as_ref().map_or(String::new(), cell));
+            }
+            if self.has_rides() {
+                row.extend(Self::RIDE_KEYS.iter().map(|key| num(self.ride(c, key), 4)));
+            }
+            out += &format!("| {} |\n", row.join(" | "));
+        }
+        out += "\nMAC: modal assurance criterion of the upper run's motion to the same track in the \
+                previous case. † the MAC fell below 0.8 and the mode was taken by its label; \
+                ‡ the shape was followed to a mode that carries another label; × the track crossed \
+                another in frequency.\n";
+        out
+    }
+
+    /// The x values of the plots: the first parameter's numbers (scaled), else the case
+    /// numbers; and its axis label.
+    fn x_axis(&self) -> (Vec<f64>, String) {
+        let p = &self.sweep.parameters[0];
+        let scale = p.plot_scale.unwrap_or(1.0);
+        let x: Option<Vec<f64>> = self
+            .cases
+            .iter()
+            .map(|c| match &c.values[&p.path] {
+                SetValue::Int(i) => Some(*i as f64 * scale),
+                SetValue::Float(f) => Some(f * scale),
+                _ => None,
+            })
+            .collect();
+        match x {
+            Some(x) => (x, p.label.clone().unwrap_or_else(|| p.path.clone())),
+            None => (
+                (0..self.cases.len()).map(|i| i as f64).collect(),
+                "case".into(),
+            ),
+        }
+    }
+
+    /// The mode-frequency figures, one per family (and span), named by their file.
+    pub fn mode_figures(&self) -> Vec<(String, Figure)> {
+        let (x, x_label) = self.x_axis();
+        let mut families: Vec<(String, String, Vec<&Track>)> = Vec::new();
+        for t in &self.tracks {
+            let (file, title) = match (t.class, t.span) {
+                (ModeClass::VerticalBending, Some(s)) => (
+                    format!("modes_vertical_s{s}"),
+                    format!("Span {s}, vertical bending"),
+                ),
+                (c, _) => (
+                    format!("modes_{}", c.label().replace(' ', "_")),
+                    capital(c.label()),
+                ),
+            };
+            match families.iter_mut().find(|f| f.0 == file) {
+                Some(f) => f.2.push(t),
+                None => families.push((file, title, vec![t])),
+            }
+        }
+        families
+            .into_iter()
+            .map(|(file, title, tracks)| {
+                let series = tracks
+                    .iter()
+                    .map(|t| Series {
+                        label: t
+                            .harmonic
+                            .map_or(t.track_id.clone(), |h| format!("harmonic {h}")),
+                        x: x.clone(),
+                        y: t.points
+                            .iter()
+                            .map(|p| p.as_ref().map_or(f64::NAN, |p| p.freq_hz))
+                            .collect(),
+                    })
+                    .collect();
+                let fig = Figure {
+                    title: format!("{title}: frequency against {}", short(&x_label)),
+                    x_label: x_label.clone(),
+                    y_label: "frequency [Hz]".into(),
+                    series,
+                    ..Figure::default()
+                };
+                (file, fig)
+            })
+            .collect()
+    }
+
+    /// RMS and Wk-weighted RMS of the hull's vertical acceleration against the parameter.
+    pub fn ride_figure(&self) -> Option<Figure> {
+        if !self.has_rides() {
+            return None;
+        }
+        let (x, x_label) = self.x_axis();
+        let series = [
+            ("RMS", "accel_z_rms"),
+            ("Wk-weighted RMS (ISO 2631-1)", "accel_z_rms_weighted_wk"),
+        ]
+        .into_iter()
+        .map(|(label, key)| Series {
+            label: label.into(),
+            x: x.clone(),
+            y: self
+                .cases
+                .iter()
+                .map(|c| self.ride(c, key).unwrap_or(f64::NAN))
+                .collect(),
+        })
+        .collect();
+        Some(Figure {
+            title: format!("Hull vertical acceleration against {}", short(&x_label)),
+            x_label,
+            y_label: "acceleration RMS [m/s²]".into(),
+            series,
+            ..Figure::default()
+        })
+    }
+
+    /// Every case's acceleration PSD over each other, from the cases' logs in `dirs`.
+    pub fn psd_figure(&self, dirs: &[PathBuf]) -> Option<Figure> {
+        if !self.has_rides() {
+            return None;
+        }
+        let series = self
+            .cases
+            .iter()
+            .filter_map(|c| {
+                let log = dirs
+                    .iter()
+                    .map(|d| d.join(format!("{}.mcap", c.name)))
+                    .find(|p| p.exists())?;
+                let log = super::log_read::Log::open(&log).ok()?;
+                // The study's 10 s segments (90 % overlap), shorter on a short ride.
+                let steady_s = self.ride(c, "duration_s")?;
+                let r = ride_report(&log, (0.25 * steady_s).min(10.0), 0.9).ok()?;
+                Some(Series {
+                    label: c.name.clone(),
+                    x: r.accel_z_psd.freq_hz,
+                    y: r.accel_z_psd.value,
+                })
+            })
+            .collect();
+        Some(Figure {
+            title: "Hull vertical acceleration PSD per case".into(),
+            x_label: "frequency [Hz]".into(),
+            y_label: "PSD [(m/s²)²/Hz]".into(),
+            log_x: true,
+            log_y: true,
+            series,
+            ..Figure::default()
+        })
+    }
+
+    /// Writes `sweep.json`, `sweep.csv`, `sweep.md` and the plots into `out`; returns the
+    /// files written. `dirs` hold the cases' logs (for the PSD overlay).
+    pub fn write(&self, out: &Path, dirs: &[PathBuf]) -> Result<Vec<PathBuf>, SweepReportError> {
+        std::fs::create_dir_all(out).map_err(|source| SweepReportError::Write {
+            path: out.to_owned(),
+            source,
+        })?;
+        let mut written = Vec::new();
+        let mut put = |name: &str, text: String| -> Result<(), SweepReportError> {
+            let path = out.join(name);
+            std::fs::write(&path, text).map_err(|source| SweepReportError::Write {
+                path: path.clone(),
+                source,
+            })?;
+            written.push(path);
+            Ok(())
+        };
+        put(
+            "sweep.json",
+            serde_json::to_string_pretty(self).expect("serializes"),
+        )?;
+        put("sweep.csv", self.csv())?;
+        put("sweep.md", self.markdown())?;
+        let mut figures = self.mode_figures();
+        figures.extend(self.ride_figure().map(|f| ("ride_rms".to_string(), f)));
+        figures.extend(self.psd_figure(dirs).map(|f| ("ride_psd".to_string(), f)));
+        for (name, fig) in figures {
+            let path = out.join(format!("{name}.svg"));
+            write_svg(&fig, &path)?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+}
+
+fn cell(p: &TrackPoint) -> String {
+    let mut s = format!("{:.3}", p.freq_hz);
+    if let Some(m) = p.mac_to_previous {
+        let _ = write!(s, " ({m:.3})");
+    }
+    for (flag, mark) in [
+        (p.broken, " †"),
+        (p.relabelled, " ‡"),
+        (!p.crossed.is_empty(), " ×"),
+    ] {
+        if flag {
+            s.push_str(mark);
+        }
+    }
+    s
+}
+
+fn capital(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map_or(String::new(), |f| f.to_uppercase().chain(c).collect())
+}
+
+/// An axis label without its unit, for a title.
+fn short(label: &str) -> &str {
+    label.split(" [").next().unwrap_or(label).trim()
+}
