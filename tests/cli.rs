@@ -350,3 +350,63 @@ fn bench_json_lists_the_timed_work() {
         assert!(r["wall_s"].as_f64().unwrap() > 0.0);
     }
 }
+
+/// A reader that closes the pipe early (`trackdyn modal … | head`) ends the command
+/// quietly: exit 0, no panic message.
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    use std::io::Read;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_trackdyn"))
+        .args(["modal", "scenarios/chain_span1.ron", "--format", "json"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // stdout is dropped (closed) here, before the JSON's end.
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("Broken pipe"),
+        "{err}"
+    );
+}
+
+/// `run` of a scenario that cannot be run is bad input (exit 2) named by its file.
+#[test]
+fn run_without_output_names_the_file() {
+    let out = trackdyn(&["run", "scenarios/chain_span1.ron", "--quiet"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("scenarios/chain_span1.ron: output:"), "{err}");
+}
+
+/// `inspect --format json`: the log's channels with counts and time ranges.
+#[test]
+fn inspect_json_lists_the_channels() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_inspect");
+    let run = trackdyn(&[
+        "run",
+        "tests/data/run_modal.ron",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let log = dir.join("run_modal.mcap");
+    let out = trackdyn(&["inspect", log.to_str().unwrap(), "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON only");
+    assert_eq!(v["finished"], true);
+    for topic in ["/tf", "/scene", "/run", "/log"] {
+        let t = &v["topics"][topic];
+        assert!(t["count"].as_u64().unwrap() > 0, "{topic}: {t}");
+        assert!(t["last_ns"].as_u64() >= t["first_ns"].as_u64(), "{topic}");
+    }
+}

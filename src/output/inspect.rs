@@ -20,18 +20,31 @@ pub enum InspectError {
     },
 }
 
-#[derive(Default)]
-struct Topic {
-    schema: String,
-    encoding: String,
-    count: u64,
-    first_ns: u64,
-    last_ns: u64,
-    sample: Option<String>,
+/// One channel of a log (`inspect --format json`).
+#[derive(Debug, Default, serde::Serialize)]
+pub struct Topic {
+    pub schema: String,
+    pub encoding: String,
+    pub count: u64,
+    /// Log times of the first and last message [ns].
+    pub first_ns: u64,
+    pub last_ns: u64,
+    /// The first message of a JSON channel, as written.
+    pub sample: Option<String>,
 }
 
-/// The report for `path`.
-pub fn inspect(path: &Path) -> Result<String, InspectError> {
+/// What a log holds.
+#[derive(Debug, serde::Serialize)]
+pub struct Inspection {
+    pub log: String,
+    pub bytes: usize,
+    /// Summary and footer present: the writer finished the file.
+    pub finished: bool,
+    pub topics: BTreeMap<String, Topic>,
+}
+
+/// Reads the channels of the log at `path`.
+pub fn read(path: &Path) -> Result<Inspection, InspectError> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| InspectError::Io {
         path: name.clone(),
@@ -63,36 +76,48 @@ pub fn inspect(path: &Path) -> Result<String, InspectError> {
         t.last_ns = m.log_time;
     }
     let finished = mcap::Summary::read(&bytes).ok().flatten().is_some();
-    let mut out = format!(
-        "{name}: {} bytes, {}\n\n",
-        bytes.len(),
-        if finished {
-            "finished (summary and footer present)"
-        } else {
-            "NOT finished (no summary)"
-        }
-    );
-    let mut table = Table::new([
-        "topic",
-        "schema",
-        "encoding",
-        "messages",
-        "first [s]",
-        "last [s]",
-    ]);
-    for (topic, t) in &topics {
-        table.row([
-            topic.clone(),
-            t.schema.clone(),
-            t.encoding.clone(),
-            t.count.to_string(),
-            format!("{:.3}", t.first_ns as f64 * 1e-9),
-            format!("{:.3}", t.last_ns as f64 * 1e-9),
+    Ok(Inspection {
+        log: name,
+        bytes: bytes.len(),
+        finished,
+        topics,
+    })
+}
+
+impl std::fmt::Display for Inspection {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut out = format!(
+            "{}: {} bytes, {}\n\n",
+            self.log,
+            self.bytes,
+            if self.finished {
+                "finished (summary and footer present)"
+            } else {
+                "NOT finished (no summary)"
+            }
+        );
+        let mut table = Table::new([
+            "topic",
+            "schema",
+            "encoding",
+            "messages",
+            "first [s]",
+            "last [s]",
         ]);
+        for (topic, t) in &self.topics {
+            table.row([
+                topic.clone(),
+                t.schema.clone(),
+                t.encoding.clone(),
+                t.count.to_string(),
+                format!("{:.3}", t.first_ns as f64 * 1e-9),
+                format!("{:.3}", t.last_ns as f64 * 1e-9),
+            ]);
+        }
+        let _ = write!(out, "{table}");
+        for (topic, t) in self.topics.iter().filter(|(_, t)| t.sample.is_some()) {
+            let _ = write!(out, "\n{topic}:\n  {}\n", t.sample.as_deref().unwrap_or(""));
+        }
+        f.write_str(&out)
     }
-    let _ = write!(out, "{table}");
-    for (topic, t) in topics.iter().filter(|(_, t)| t.sample.is_some()) {
-        let _ = write!(out, "\n{topic}:\n  {}\n", t.sample.as_deref().unwrap_or(""));
-    }
-    Ok(out)
 }

@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod drive;
 pub mod overrides;
+pub mod progress;
 pub mod ride;
 pub mod run;
 pub mod runner;
@@ -229,6 +230,9 @@ pub struct Scenario {
     /// The cases of `trackdyn sweep`.
     #[serde(default)]
     pub sweep: Option<sweep::SweepSection>,
+    /// The file it was read from (for errors found after loading).
+    #[serde(skip)]
+    pub file: PathBuf,
 }
 
 impl Scenario {
@@ -261,6 +265,7 @@ impl Scenario {
             .filter_map(|o| o.model_path().map(|p| (p, o)))
             .collect();
         let mut s = overrides::apply(&parsed, &own, path)?;
+        s.file = path.to_owned();
         s.check(path)?;
         match &mut s.rig {
             Rig::StraightChain(_) if !model.is_empty() => {

@@ -337,10 +337,7 @@ mod tests {
         let angles: Vec<f64> = spec.stations.iter().map(|s| s.arm_angle_deg).collect();
         assert_eq!(angles, [28.0, 28.0, 31.5, 28.0, 28.0]);
         assert_eq!(spec.track.link.rot_damping_nms_per_rad.z, 0.5);
-        assert_eq!(
-            serde_json::to_value(spec.track.shoes).unwrap()["Count"],
-            74
-        );
+        assert_eq!(serde_json::to_value(spec.track.shoes).unwrap()["Count"], 74);
     }
 
     #[test]

@@ -126,6 +126,7 @@ impl Ride {
             let p = self.step(integrator, state, &mut ws)?;
             ledger.record(p, dt);
             super::settle::check_finite(&self.mechanism, state)?;
+            super::progress::report("to the instant", state.t_s, t_end_s);
         }
         Ok(())
     }

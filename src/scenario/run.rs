@@ -43,6 +43,7 @@ pub fn advance(
         let p = integrator.step(mech, state, &mut ws)?;
         ledger.record(p, dt);
         super::settle::check_finite(mech, state)?;
+        super::progress::report("to the instant", state.t_s, t_end_s);
     }
     Ok(())
 }

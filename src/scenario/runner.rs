@@ -303,7 +303,7 @@ pub fn simulate(
     stop: &AtomicBool,
 ) -> Result<(RunSummary, Option<State>), RunError> {
     let output = scenario.output.clone().ok_or_else(|| InputError::Invalid {
-        path: PathBuf::from(&scenario.name),
+        path: scenario.file.clone(),
         violations: vec![crate::input::Violation {
             field: "output".into(),
             rule: "`trackdyn run` needs an output section, e.g. `output: (rate_hz: 100.0)`".into(),
@@ -471,6 +471,7 @@ pub fn simulate(
                     t_end = state.t_s;
                     stats = Some(integ.stats());
                     logger.observe(&state, &ws, power, phase, ride.as_ref())?;
+                    super::progress::report(phase, state.t_s - start, end - start);
                 }
                 Ok(())
             })();

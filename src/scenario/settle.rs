@@ -273,6 +273,7 @@ pub fn settle_observed(
         }
         check_finite(mech, &state)?;
         observe(&state, &ws, power)?;
+        super::progress::report("settle", state.t_s, t_end);
         let stats = integ.stats();
         if window.is_quiet(&stats) && dt < MAX_GROWTH * p.dt_s && integ.set_dt_s(2.0 * dt) {
             dt *= 2.0;
@@ -397,6 +398,11 @@ fn free_dynamics(
         steps += 1;
         check_finite(mech, state)?;
         observe(state, ws, power)?;
+        super::progress::report(
+            "settle dynamics",
+            state.t_s - (t_end - duration_s),
+            duration_s,
+        );
     }
     let (max_speed_mps, fastest) = state
         .bodies

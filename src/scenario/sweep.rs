@@ -15,6 +15,7 @@
 
 use super::Scenario;
 use super::overrides::{Override, SetValue};
+use super::progress::Progress;
 use super::runner::{self, RunError, RunSummary, Status};
 use crate::input::{Checker, InputError};
 use rayon::prelude::*;
@@ -282,9 +283,17 @@ pub enum SweepError {
     },
 }
 
+/// Who hears of a sweep's cases as they run.
+pub trait Observer: Sync {
+    /// A case starts (on the thread that runs it): the sink of its progress reports.
+    fn started(&self, case: &Case) -> Box<dyn Fn(Progress)>;
+    /// A case ended; `total` cases run in this shard.
+    fn finished(&self, outcome: &CaseOutcome, total: usize);
+}
+
 /// Runs the cases of `path`'s sweep that `shard` holds, `jobs` at a time, writing their
-/// files under `out`; `progress` hears of every case as it ends. Every case's scenario is
-/// loaded (and so checked) before the first one runs.
+/// files under `out`. Every case's scenario is loaded (and so checked) before the first
+/// one runs.
 pub fn run(
     path: &Path,
     sets: &[Override],
@@ -292,7 +301,7 @@ pub fn run(
     shard: Shard,
     out: &Path,
     stop: &AtomicBool,
-    progress: &(dyn Fn(&CaseOutcome, usize) + Sync),
+    observer: &dyn Observer,
 ) -> Result<(Scenario, Vec<CaseOutcome>), SweepError> {
     let base = Scenario::load_with(path, sets)?;
     let Some(sweep) = base.sweep.clone() else {
@@ -332,8 +341,10 @@ pub fn run(
                     if stop.load(Ordering::Relaxed) {
                         return Ok(None);
                     }
-                    let outcome = run_case(&base.name, &sweep, case, scenario, out, stop)?;
-                    progress(&outcome, total);
+                    let outcome = super::progress::with_sink(observer.started(case), || {
+                        run_case(&base.name, &sweep, case, scenario, out, stop)
+                    })?;
+                    observer.finished(&outcome, total);
                     Ok(Some(outcome))
                 },
             )

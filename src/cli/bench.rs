@@ -1,0 +1,45 @@
+//! `trackdyn bench`: times the standard work.
+
+use super::*;
+use trackdyn::output::Table;
+
+pub(super) fn bench(quick: bool, format: Format) -> Result<()> {
+    eprintln!(
+        "timing the standard work{} …",
+        if quick { " (quick)" } else { "" }
+    );
+    let rows = trackdyn::scenario::bench::bench(Path::new("."), quick)?;
+    if format == Format::Json {
+        return print_json(&rows);
+    }
+    let mut t = Table::new([
+        "work",
+        "scenario",
+        "wall [s]",
+        "steps",
+        "steps/s",
+        "real-time factor",
+        "runs",
+    ]);
+    for r in &rows {
+        t.row([
+            r.work.clone(),
+            r.scenario.clone(),
+            format!("{:.3}", r.wall_s),
+            r.steps.to_string(),
+            if r.steps > 0 {
+                format!("{:.0}", r.steps_per_s)
+            } else {
+                "-".into()
+            },
+            if r.real_time_factor > 0.0 {
+                format!("{:.3}", r.real_time_factor)
+            } else {
+                "-".into()
+            },
+            r.repeats.to_string(),
+        ]);
+    }
+    outln!("{t}");
+    Ok(())
+}

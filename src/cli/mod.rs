@@ -1,0 +1,317 @@
+//! Subcommands and their output (tables for people, JSON for scripts; CLI.md), one module
+//! per subcommand.
+
+/// `println!` that hands a failed write back (`?`) instead of panicking: stdout closed by
+/// the reader (`trackdyn modal … | head`) ends the command quietly (see `main`).
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout(), $($arg)*)?;
+    }};
+}
+
+/// `print!` of the same kind as [`outln`].
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout(), $($arg)*)?;
+    }};
+}
+
+mod analytic;
+mod bench;
+mod check;
+mod inspect;
+mod modal;
+mod progress;
+mod psd;
+mod ride_report;
+mod road;
+mod run;
+mod settle;
+mod sweep;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::{Path, PathBuf};
+use trackdyn::input::{InputError, Violation};
+use trackdyn::scenario::Scenario;
+use trackdyn::scenario::overrides::Override;
+use trackdyn::scenario::sweep::Shard;
+
+use analytic::analytic;
+use bench::bench;
+use check::check;
+use inspect::inspect;
+use modal::modal;
+use psd::psd;
+use ride_report::ride_report;
+use road::road_summary;
+use run::run_scenario;
+use settle::{settle, settle_summary};
+use sweep::{sweep, sweep_table};
+
+#[derive(Parser)]
+#[command(
+    name = "trackdyn",
+    version,
+    about = "Multibody simulator for tracked vehicles: track-chain statics, modes and rides"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Format {
+    Table,
+    Json,
+}
+
+/// What every simulation command takes beside its scenario file.
+#[derive(clap::Args)]
+struct ScenarioArgs {
+    /// Solve the tensioner force (or preload) so that span 1 carries this tension at the end of the settle [N].
+    #[arg(long = "target-tension-n")]
+    target_tension_n: Option<f64>,
+    /// Override a value: PATH=VALUE, a dotted path into the scenario or (`model.`...) its
+    /// model, e.g. `--set model.track.link.unload_angle_deg=24` (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = Override::parse)]
+    set: Vec<Override>,
+    /// No progress on stderr.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Linearize at the scenario's instants and print the modes.
+    Modal {
+        scenario: PathBuf,
+        /// Instants to linearize at [s] (default: the scenario's modal instants, else t = 0).
+        #[arg(long = "at", num_args = 1..)]
+        at: Vec<f64>,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+        #[command(flatten)]
+        target: ScenarioArgs,
+        /// Mode indices (of the first instant) to animate into `--out`.
+        #[arg(long, value_delimiter = ',', requires = "out")]
+        animate: Vec<usize>,
+        /// MCAP file for the mode animations.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// The analytic chain models for a scenario's or a model file's spans.
+    Analytic {
+        file: PathBuf,
+        /// Chain tension [N] (default: the scenario's, or the settled span tensions; required for a model file).
+        #[arg(long = "tension-n")]
+        tension_n: Option<f64>,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// Run a scenario: settle, then simulate; writes DIR/<name>.mcap and DIR/<name>.summary.json.
+    Run {
+        scenario: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        #[command(flatten)]
+        target: ScenarioArgs,
+    },
+    /// Run a scenario's sweep cases, in parallel, and compare them: DIR/<case>.mcap and
+    /// .summary.json per case, DIR/sweep.json, sweep.csv, sweep.md and SVG plots.
+    Sweep {
+        scenario: PathBuf,
+        /// Cases run at once (one thread each) [default: the machine's cores].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run only the cases K, K+N, K+2N, ... (K from 0, e.g. a job array's index); join
+        /// the shards' folders with `sweep-merge`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<Shard>,
+        /// Output folder [default: out/<scenario name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        target: ScenarioArgs,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// Join the folders of `sweep --shard K/N` runs into the table and plots of one sweep.
+    SweepMerge {
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where the table and plots go [default: the first folder].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// List an MCAP log's channels, schemas, message counts and time range.
+    Inspect {
+        log: PathBuf,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// Wrap the track and settle the vehicle to static equilibrium.
+    Settle {
+        scenario: PathBuf,
+        #[command(flatten)]
+        target: ScenarioArgs,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// Synthesize or load a road; print its spatial PSD summary and ISO 8608 class.
+    Road {
+        road: PathBuf,
+        /// Write both track profiles as CSV (`x_m,z_left_m,z_right_m`) at the road's spacing.
+        #[arg(long)]
+        export: Option<PathBuf>,
+        /// Write the log-log PSD of both tracks with the ISO 8608 class boundaries as SVG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// Validate a scenario, vehicle model or road file.
+    Check { file: PathBuf },
+    /// Welch PSD of a logged JSON signal (a dotted field path, e.g. acceleration.z).
+    Psd {
+        log: PathBuf,
+        #[arg(long)]
+        topic: String,
+        #[arg(long)]
+        field: String,
+        /// Segment length [s].
+        #[arg(long, default_value_t = 10.0)]
+        window: f64,
+        /// Overlap of consecutive segments, a fraction of a segment.
+        #[arg(long, default_value_t = 0.9)]
+        overlap: f64,
+        /// Analyse from this log time on [s] (default: the whole record).
+        #[arg(long)]
+        from: Option<f64>,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// Time the standard work (settle, modal, a short ride; half and full tank) and print
+    /// wall times, steps/s and real-time factors. Run from the project folder.
+    Bench {
+        /// One run each, the half tank only.
+        #[arg(long)]
+        quick: bool,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// Ride analysis of a run's log: RMS, ISO 2631 Wk-weighted RMS, PSD, road PSD, FRF, modal lines.
+    RideReport {
+        log: PathBuf,
+        /// Folder for the SVG plots (PSD, FRF with the modal lines, road PSD).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// PSD segment length [s] (the study: 10 s).
+        #[arg(long, default_value_t = 10.0)]
+        window: f64,
+        /// PSD segment overlap (the study: 0.9).
+        #[arg(long, default_value_t = 0.9)]
+        overlap: f64,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+}
+
+pub fn run() -> Result<()> {
+    match Cli::parse().command {
+        Command::Bench { quick, format } => bench(quick, format),
+        Command::Modal {
+            scenario,
+            at,
+            target,
+            format,
+            animate,
+            out,
+        } => modal(&scenario, &at, &target, format, &animate, out.as_deref()),
+        Command::Analytic {
+            file,
+            tension_n,
+            format,
+        } => analytic(&file, tension_n, format),
+        Command::Settle {
+            scenario,
+            target,
+            format,
+        } => settle(&scenario, &target, format),
+        Command::Run {
+            scenario,
+            out,
+            target,
+        } => run_scenario(&scenario, &out, &target),
+        Command::Sweep {
+            scenario,
+            jobs,
+            shard,
+            out,
+            target,
+            format,
+        } => sweep(&scenario, jobs, shard, out, &target, format),
+        Command::SweepMerge { dirs, out, format } => {
+            let out = out.unwrap_or_else(|| dirs[0].clone());
+            sweep_table(&dirs, &out, format)
+        }
+        Command::Inspect { log, format } => inspect(&log, format),
+        Command::Road {
+            road,
+            export,
+            plot,
+            format,
+        } => road_summary(&road, export.as_deref(), plot.as_deref(), format),
+        Command::Check { file } => check(&file),
+        Command::Psd {
+            log,
+            topic,
+            field,
+            window,
+            overlap,
+            from,
+            format,
+        } => psd(&log, &topic, &field, window, overlap, from, format),
+        Command::RideReport {
+            log,
+            plot,
+            window,
+            overlap,
+            format,
+        } => ride_report(&log, plot.as_deref(), window, overlap, format),
+    }
+}
+
+/// Loads a scenario with the `--set` overrides, and `--target-tension-n` in place of its
+/// `rig.Vehicle.target_tension_n`.
+fn load_scenario(path: &Path, args: &ScenarioArgs) -> Result<Scenario> {
+    let mut scenario = Scenario::load_with(path, &args.set)?;
+    if let Some(t) = args.target_tension_n {
+        scenario.set_target_tension(t, "--target-tension-n")?;
+    }
+    Ok(scenario)
+}
+
+/// Set by SIGINT/SIGTERM; the run loop stops at the next step and finishes its log.
+static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
+    outln!("{}", serde_json::to_string_pretty(value)?);
+    Ok(())
+}
+
+/// Bad analysis input (a window longer than the record, a negative overlap): exit 2.
+fn usage(field: &str, rule: String) -> InputError {
+    InputError::Invalid {
+        path: PathBuf::from("command line"),
+        violations: vec![Violation {
+            field: field.into(),
+            rule,
+        }],
+    }
+}

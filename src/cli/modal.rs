@@ -1,0 +1,203 @@
+//! `trackdyn modal`: modes at the scenario's instants, beside the analytic models.
+
+use super::*;
+use trackdyn::input::InputError;
+use trackdyn::input::Violation;
+use trackdyn::modal::ModeClass;
+use trackdyn::output::AnalyticReport;
+use trackdyn::output::Table;
+use trackdyn::scenario::study::ModalStudy;
+use trackdyn::scenario::study::modal_study;
+
+pub(super) fn modal(
+    path: &Path,
+    at: &[f64],
+    args: &ScenarioArgs,
+    format: Format,
+    animate: &[usize],
+    out: Option<&Path>,
+) -> Result<()> {
+    let scenario = load_scenario(path, args)?;
+    if let Some(t) = at.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
+        return Err(InputError::Invalid {
+            path: path.to_owned(),
+            violations: vec![Violation {
+                field: "--at".into(),
+                rule: format!("instants must be ≥ 0 s, got {t}"),
+            }],
+        }
+        .into());
+    }
+    let study =
+        super::progress::with_bar(args.quiet, &scenario.name, || modal_study(&scenario, at))?;
+    if let Some(settle) = &study.settle {
+        eprintln!("{}", settle_summary(settle));
+    }
+    for t in &study.timings {
+        eprintln!(
+            "t = {:.3} s: linearization {:.1} ms, eigen-solution {:.1} ms",
+            t.t_s,
+            t.linearize.as_secs_f64() * 1e3,
+            t.eigen.as_secs_f64() * 1e3
+        );
+    }
+    if let Some(out) = out {
+        let modes = &study.report.instants[0].modes;
+        let chosen = animate
+            .iter()
+            .map(|&i| {
+                modes
+                    .iter()
+                    .find(|m| m.index == i)
+                    .ok_or_else(|| InputError::Invalid {
+                        path: path.to_owned(),
+                        violations: vec![Violation {
+                            field: "--animate".into(),
+                            rule: format!("no mode {i} (the listing has 0..{})", modes.len()),
+                        }],
+                    })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        trackdyn::output::animate::write(
+            out,
+            &study.prepared.mechanism,
+            &study.states[0],
+            &chosen,
+        )?;
+        eprintln!(
+            "animated {} modes into {} (largest translation {} m, one cycle per second)",
+            chosen.len(),
+            out.display(),
+            trackdyn::output::animate::AMPLITUDE_M
+        );
+    }
+    match format {
+        Format::Json => print_json(&study.report),
+        Format::Table => {
+            out!("{}", modal_table(&study));
+            Ok(())
+        }
+    }
+}
+
+/// The analytic model frequency that belongs beside a classified mode.
+pub(super) fn reference_hz(
+    analytic: &AnalyticReport,
+    class: ModeClass,
+    span: Option<usize>,
+    harmonic: Option<usize>,
+) -> Option<(&'static str, f64)> {
+    let h = harmonic?.checked_sub(1)?;
+    match class {
+        ModeClass::VerticalBending => {
+            let s = analytic.spans.iter().find(|s| Some(s.index) == span)?;
+            s.discrete_vertical_hz
+                .get(h)
+                .map(|f| ("discrete vertical", *f))
+        }
+        ModeClass::LateralBending => analytic
+            .discrete_lateral_hz
+            .get(h)
+            .map(|f| ("discrete lateral", *f)),
+        ModeClass::Torsion => analytic
+            .torsion_chain_hz
+            .get(h)
+            .map(|f| ("torsion chain", *f)),
+        _ => None,
+    }
+}
+
+pub(super) fn modal_table(study: &ModalStudy) -> String {
+    let report = &study.report;
+    let mut out = String::new();
+    for (inst, analytic) in report.instants.iter().zip(&study.analytic) {
+        out += &format!(
+            "{}: modes at t = {:.3} s ({} states, {} modes listed)\n\n",
+            report.scenario,
+            inst.t,
+            inst.n_states,
+            inst.modes.len()
+        );
+        let mut spans = Table::new(["span", "from", "to", "shoes", "length [m]", "tension [N]"]);
+        for s in &inst.spans {
+            spans.row([
+                s.index.to_string(),
+                s.from.clone(),
+                s.to.clone(),
+                s.shoes.to_string(),
+                format!("{:.4}", s.length_m),
+                format!("{:.1}", s.tension_n),
+            ]);
+        }
+        out += &format!("{spans}\n");
+        let mut t = Table::new([
+            "#",
+            "f_n [Hz]",
+            "f_d [Hz]",
+            "zeta [%]",
+            "class",
+            "span",
+            "harmonic",
+            "model",
+            "model [Hz]",
+            "diff [%]",
+            "string [Hz]",
+            "f/string",
+        ]);
+        for m in &inst.modes {
+            let opt = |v: Option<usize>| v.map_or("-".to_string(), |v| v.to_string());
+            let (model, model_hz, diff) = match reference_hz(analytic, m.class, m.span, m.harmonic)
+            {
+                Some((name, f)) => (
+                    name.to_string(),
+                    format!("{f:.3}"),
+                    format!("{:+.3}", 100.0 * (m.freq_hz / f - 1.0)),
+                ),
+                None => ("-".into(), "-".into(), "-".into()),
+            };
+            let string_hz = match (m.class, m.harmonic) {
+                (ModeClass::VerticalBending, Some(h)) => analytic
+                    .spans
+                    .iter()
+                    .find(|s| Some(s.index) == m.span)
+                    .and_then(|s| s.string_hz.get(h - 1))
+                    .map_or("-".into(), |f| format!("{f:.3}")),
+                _ => "-".into(),
+            };
+            t.row([
+                m.index.to_string(),
+                format!("{:.3}", m.freq_hz),
+                format!("{:.3}", m.damped_freq_hz),
+                format!("{:.3}", 100.0 * m.damping_ratio),
+                m.class.label().to_string(),
+                opt(m.span),
+                opt(m.harmonic),
+                model,
+                model_hz,
+                diff,
+                string_hz,
+                m.string_ratio.map_or("-".into(), |r| format!("{r:.4}")),
+            ]);
+        }
+        out += &format!("{t}\n");
+        let unstable: Vec<String> = inst
+            .modes
+            .iter()
+            .filter(|m| m.unstable)
+            .map(|m| {
+                format!(
+                    "#{} (Re λ = {:+.3e} 1/s, {:.3} Hz)",
+                    m.index, m.eig_re, m.freq_hz
+                )
+            })
+            .collect();
+        if !unstable.is_empty() {
+            out += &format!(
+                "{} eigenvalues with a positive real part (growing from this state): {}\n\n",
+                unstable.len(),
+                unstable.join(", ")
+            );
+        }
+    }
+    out
+}

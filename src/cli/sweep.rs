@@ -1,0 +1,83 @@
+//! `trackdyn sweep` and `sweep-merge`: a scenario's cases in parallel, and their comparison.
+
+use super::*;
+use trackdyn::scenario::overrides::SetValue;
+
+pub(super) fn sweep(
+    path: &Path,
+    jobs: Option<usize>,
+    shard: Option<Shard>,
+    out: Option<PathBuf>,
+    args: &ScenarioArgs,
+    format: Format,
+) -> Result<()> {
+    let mut sets = args.set.clone();
+    if let Some(t) = args.target_tension_n {
+        sets.push(Override {
+            path: "rig.Vehicle.target_tension_n".into(),
+            value: SetValue::Float(t),
+            origin: "--target-tension-n".into(),
+        });
+    }
+    let name = Scenario::load_with(path, &sets)?.name;
+    let out = out.unwrap_or_else(|| Path::new("out").join(&name));
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let shard = shard.unwrap_or(Shard::ALL);
+    let quiet = args.quiet;
+    ctrlc::set_handler(|| STOP.store(true, std::sync::atomic::Ordering::Relaxed))?;
+    if !quiet {
+        eprintln!("sweep of `{name}` → {}, {jobs} at a time", out.display());
+    }
+    let bars = super::progress::SweepBars::new(quiet);
+    let (_, outcomes) =
+        trackdyn::scenario::sweep::run(path, &sets, jobs, shard, &out, &STOP, &bars)?;
+    if shard.n == 1 {
+        sweep_table(std::slice::from_ref(&out), &out, format)?;
+    } else if !quiet {
+        eprintln!(
+            "shard {}/{}: {} cases in {}; join the shards with `trackdyn sweep-merge DIR...`",
+            shard.k,
+            shard.n,
+            outcomes.len(),
+            out.display()
+        );
+    }
+    let failed: Vec<String> = outcomes
+        .iter()
+        .filter(|c| c.status != trackdyn::scenario::runner::Status::Completed)
+        .map(|c| format!("{} ({})", c.case.name, c.message))
+        .collect();
+    if STOP.load(std::sync::atomic::Ordering::Relaxed) {
+        anyhow::bail!("interrupted: {} cases finished", outcomes.len());
+    }
+    if !failed.is_empty() {
+        anyhow::bail!(
+            "{} cases did not complete: {}",
+            failed.len(),
+            failed.join("; ")
+        );
+    }
+    Ok(())
+}
+
+/// Builds a sweep's table and plots from the case files in `dirs`, writes them to `out`
+/// and prints the table.
+pub(super) fn sweep_table(dirs: &[PathBuf], out: &Path, format: Format) -> Result<()> {
+    let report = trackdyn::output::sweep_report::build(dirs, true)?;
+    let written = report.write(out, dirs)?;
+    eprintln!(
+        "wrote {}",
+        written
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    match format {
+        Format::Json => print_json(&report),
+        Format::Table => {
+            out!("{}", report.markdown());
+            Ok(())
+        }
+    }
+}
