@@ -220,3 +220,41 @@ fn divergence_is_reported_and_the_log_finished() {
     let log = foxglove::messages::Log::decode(&log.data[..]).unwrap();
     assert!(log.message.contains("diverged"), "{}", log.message);
 }
+
+/// One sign per name: the settle report's hull pitch is the logged `/vehicle/hull.pitch_rad`
+/// at the settle's end (both ISO 8855, nose down positive; they had opposite signs), and
+/// the parked tank's logged sprocket spin about its axle is the hull-relative one (≈ 0).
+#[test]
+fn settle_report_and_log_name_the_same_pitch() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/smoke_settle.ron");
+    let mut scenario = Scenario::load(&path).unwrap();
+    scenario.duration_s = 0.05;
+    let dir = out_dir("pitch");
+    let (summary, _) = run(&scenario, &dir, &AtomicBool::new(false)).unwrap();
+    let settle = summary.settle.as_ref().unwrap();
+    let pitch = settle.hull.pitch_rad;
+    // The settled tank sits nose down by ≈ 0.24° (measured +4.19e-3 rad; the report said
+    // −4.19e-3 before).
+    assert!(pitch > 1e-3, "pitch {pitch}");
+    let log = trackdyn::output::log_read::Log::open(&summary.mcap).unwrap();
+    let hull = log.series("/vehicle/hull", "pitch_rad").unwrap();
+    // The first sample after the settle: the log holds the relaxation up to its end, then
+    // the state Newton's iteration put at rest, one output period on (measured 9e-10 rad
+    // from the report; the relaxation's last sample is 3e-3 rad short of it).
+    let k = hull
+        .t_s
+        .iter()
+        .position(|&t| t > settle.t_settle + 1e-9)
+        .expect("samples after the settle");
+    assert!(
+        (hull.values[k] - pitch).abs() < 1e-7,
+        "logged {} vs report {pitch}",
+        hull.values[k]
+    );
+    let spin = log.series("/drive", "sprockets.0.omega_radps").unwrap();
+    assert!(
+        spin.values[k].abs() < 1e-2,
+        "parked sprocket spins at {} rad/s",
+        spin.values[k]
+    );
+}

@@ -4,7 +4,7 @@
 
 use super::WheelReport;
 use crate::engine::energy::Energy;
-use crate::engine::{BodyState, Vec3};
+use crate::engine::{BodyState, Quat, Vec3};
 use serde_json::{Value, json};
 
 const DRAFT: &str = "https://json-schema.org/draft/2020-12/schema";
@@ -42,8 +42,16 @@ pub fn hull_schema() -> Value {
     )
 }
 
+/// Roll, pitch and yaw of `q` [rad], ISO 8855's angles in the world frame (x forward, y
+/// left, z up): the intrinsic z–y′–x″ sequence (yaw about z, pitch about the turned y,
+/// roll about the twice-turned x), each right-handed, so pitch is positive nose down and
+/// roll positive right side down. Every output that names these angles uses this.
+pub fn attitude_rad(q: &Quat) -> (f64, f64, f64) {
+    q.euler_angles()
+}
+
 pub fn hull(t_s: f64, b: &BodyState, acceleration: &Vec3) -> Value {
-    let (roll, pitch, yaw) = b.orientation.euler_angles();
+    let (roll, pitch, yaw) = attitude_rad(&b.orientation);
     json!({"t": t_s, "position": v(&b.position_m), "roll_rad": roll, "pitch_rad": pitch, "yaw_rad": yaw,
            "velocity": v(&b.velocity_mps), "acceleration": v(acceleration)})
 }
@@ -127,4 +135,24 @@ pub fn run(t_s: f64, step: u64, dt_s: f64, phase: &str, e: &Energy, contact_j: f
     json!({"t": t_s, "step": step, "dt": dt_s, "phase": phase,
            "energy": {"kinetic_j": e.kinetic_j, "elastic_j": e.elastic_j, "gravity_j": e.gravity_j, "load_j": e.load_j,
                       "contact_j": contact_j, "dissipated_j": e.dissipated_j, "external_work_j": e.external_work_j}})
+}
+
+#[cfg(test)]
+mod tests {
+    use super::attitude_rad;
+    use crate::engine::{Quat, Vec3};
+
+    /// Nose down, right side down and a turn to the left are the positive angles.
+    #[test]
+    fn attitude_signs_follow_iso_8855() {
+        let nose_down = Quat::from_axis_angle(&Vec3::y_axis(), 0.1);
+        assert!((nose_down * Vec3::x()).z < 0.0);
+        assert!((attitude_rad(&nose_down).1 - 0.1).abs() < 1e-12);
+        let right_down = Quat::from_axis_angle(&Vec3::x_axis(), 0.2);
+        assert!((right_down * -Vec3::y()).z < 0.0);
+        assert!((attitude_rad(&right_down).0 - 0.2).abs() < 1e-12);
+        let left_turn = Quat::from_axis_angle(&Vec3::z_axis(), 0.3);
+        assert!((left_turn * Vec3::x()).y > 0.0);
+        assert!((attitude_rad(&left_turn).2 - 0.3).abs() < 1e-12);
+    }
 }

@@ -14,6 +14,7 @@ use super::study::{Prepared, modal_instant, span_report};
 use super::{Rig, Scenario};
 use crate::engine::energy::{Energy, Ledger};
 use crate::engine::force::Power;
+use crate::engine::force::drive::relative_spin_radps;
 use crate::engine::integrator::IntegratorStats;
 use crate::engine::{State, Vec3, Workspace};
 use crate::input::InputError;
@@ -221,9 +222,14 @@ impl Logger<'_> {
             .enumerate()
             .map(|(k, s)| signals::SprocketSignal {
                 side: s.name.to_string(),
-                omega_radps: (state.bodies[s.sprocket.0].angular_velocity_world()
-                    - hull.angular_velocity_world())
-                .y,
+                // About the sprocket's own axle (its body y), as the drive measures it.
+                omega_radps: ride.map_or_else(
+                    || {
+                        let axle = state.bodies[s.sprocket.0].orientation * Vec3::y();
+                        relative_spin_radps(state, s.sprocket, parts.hull, &axle)
+                    },
+                    |r| r.mechanism.drives[k].relative_speed_radps(state),
+                ),
                 // The hold's pin torque while parked, the drive's on a ride (both about +y).
                 torque_nm: ride.map_or_else(
                     || mech.bushings[s.sprocket_joint].response(state).torque_nm.z,

@@ -27,6 +27,8 @@ use serde::Serialize;
 #[derive(Debug, Clone, Serialize)]
 pub struct HullReport {
     pub z_m: f64,
+    /// Right-handed about world y, nose down positive, as `/vehicle/hull`
+    /// ([`crate::output::signals::attitude_rad`]).
     pub pitch_rad: f64,
 }
 
@@ -421,11 +423,9 @@ fn free_dynamics(
 
 fn hull_report(state: &State, hull: BodyId) -> HullReport {
     let b = &state.bodies[hull.0];
-    // Pitch: the elevation of the hull's forward (world x) axis, nose up positive.
-    let forward = b.orientation * Vec3::x();
     HullReport {
         z_m: b.position_m.z,
-        pitch_rad: forward.z.atan2(forward.x),
+        pitch_rad: crate::output::signals::attitude_rad(&b.orientation).1,
     }
 }
 

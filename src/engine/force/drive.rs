@@ -37,9 +37,15 @@ impl DriveTorque {
 
     /// Spin of the wheel relative to its carrier about the axle [rad/s].
     pub fn relative_speed_radps(&self, state: &State) -> f64 {
-        let (w, c) = (&state.bodies[self.wheel.0], &state.bodies[self.carrier.0]);
-        (w.angular_velocity_world() - c.angular_velocity_world()).dot(&self.axis(state))
+        relative_spin_radps(state, self.wheel, self.carrier, &self.axis(state))
     }
+}
+
+/// Spin of `wheel` relative to `carrier` about `axle` (world, unit) [rad/s]: what a drive
+/// measures and what `/drive` logs.
+pub fn relative_spin_radps(state: &State, wheel: BodyId, carrier: BodyId, axle: &Vec3) -> f64 {
+    let (w, c) = (&state.bodies[wheel.0], &state.bodies[carrier.0]);
+    (w.angular_velocity_world() - c.angular_velocity_world()).dot(axle)
 }
 
 impl ForceElement for DriveTorque {
