@@ -14,7 +14,6 @@ use crate::engine::rotation;
 use crate::engine::{Mechanism, State, Vec3};
 use crate::modal::{Mode, STATES_PER_BODY};
 use nalgebra::Complex;
-use serde_json::json;
 use std::path::Path;
 
 /// Largest body translation of an animated mode [m].
@@ -24,13 +23,24 @@ const ARM_M: f64 = 0.1;
 const CYCLES: usize = 3;
 const FRAMES_PER_CYCLE: usize = 30;
 
-fn modal_schema() -> serde_json::Value {
-    let n = json!({"type": "number"});
-    json!({"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "trackdyn.ModeShown", "type": "object",
-           "properties": {"t": n, "index": {"type": "integer"}, "freq_hz": n, "damping_ratio": n, "class": {"type": "string"},
-                          "span": {"type": ["integer", "null"]}, "harmonic": {"type": ["integer", "null"]}, "scale": n,
-                          "amplitude_m": n, "slow_motion": n},
-           "required": ["t", "index", "freq_hz", "damping_ratio", "class", "span", "harmonic", "scale", "amplitude_m", "slow_motion"]})
+/// `/modal`: the mode being shown.
+#[derive(serde::Serialize, schemars::JsonSchema)]
+#[schemars(title = "trackdyn.ModeShown")]
+struct ModeShown {
+    t: f64,
+    index: usize,
+    freq_hz: f64,
+    damping_ratio: f64,
+    class: crate::modal::ModeClass,
+    #[schemars(required)]
+    span: Option<usize>,
+    #[schemars(required)]
+    harmonic: Option<usize>,
+    /// Shape scale: displacement per unit of the eigenvector.
+    scale: f64,
+    amplitude_m: f64,
+    /// The slow-motion factor: one cycle per log second.
+    slow_motion: f64,
 }
 
 /// The state displaced by `scale·Re(shape·e^{iθ})`.
@@ -82,10 +92,19 @@ pub fn write(
             let mut s = displaced(state, &m.shape, Complex::from_polar(scale, phase));
             s.t_s = t;
             log.write_typed("/tf", t, &scene::frame_transforms(mech, &s))?;
-            let shown = json!({"t": t, "index": m.index, "freq_hz": m.freq_hz, "damping_ratio": m.damping_ratio, "class": m.class,
-                               "span": m.span, "harmonic": m.harmonic, "scale": scale, "amplitude_m": AMPLITUDE_M,
-                               "slow_motion": m.freq_hz});
-            log.write_json("/modal", "trackdyn.ModeShown", modal_schema, t, &shown)?;
+            let shown = ModeShown {
+                t,
+                index: m.index,
+                freq_hz: m.freq_hz,
+                damping_ratio: m.damping_ratio,
+                class: m.class,
+                span: m.span,
+                harmonic: m.harmonic,
+                scale,
+                amplitude_m: AMPLITUDE_M,
+                slow_motion: m.freq_hz,
+            };
+            log.write_json("/modal", "trackdyn.ModeShown", t, &shown)?;
             t += dt;
         }
     }

@@ -136,19 +136,18 @@ impl McapLog {
         self.write(topic, t_s, &buf)
     }
 
-    /// Writes a JSON message on a channel whose JSON Schema `schema` builds (called once,
-    /// with the first message, and registered under `schema_name`).
-    pub fn write_json(
+    /// Writes a JSON message on a channel whose JSON Schema is generated from the message's
+    /// type (once, with the first message, registered under `schema_name`).
+    pub fn write_json<T: serde::Serialize + schemars::JsonSchema>(
         &mut self,
         topic: &str,
         schema_name: &str,
-        schema: impl FnOnce() -> serde_json::Value,
         t_s: f64,
-        message: &serde_json::Value,
+        message: &T,
     ) -> Result<(), LogError> {
         if !self.channels.contains_key(topic) {
-            let schema =
-                serde_json::to_vec(&schema()).map_err(|_| LogError::Encode("JSON Schema"))?;
+            let schema = serde_json::to_vec(&super::signals::schema::<T>())
+                .map_err(|_| LogError::Encode("JSON Schema"))?;
             self.channel(topic, schema_name, "jsonschema", &schema, "json")?;
         }
         let data = serde_json::to_vec(message).map_err(|_| LogError::Encode("JSON"))?;

@@ -65,7 +65,7 @@ pub struct AnalyticSpan {
 }
 
 /// A road wheel's load and arm angle (the settle report and `/wheels`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct WheelReport {
     pub name: String,
     pub side: String,

@@ -1,45 +1,21 @@
-//! The JSON plot channels of CLI.md and their JSON Schemas: `/vehicle/hull`, `/drive`,
-//! `/track/spans`, `/wheels`, `/run`. Every field a schema lists is required, so a
-//! reader can rely on it (Foxglove's own schemas do the same).
+//! The JSON plot channels of CLI.md: `/vehicle/hull`, `/drive`, `/track/spans`, `/wheels`,
+//! `/run`. Each message is a struct; its JSON Schema is generated from the same struct
+//! ([`schema`]), so the two cannot drift. Every field is required (no `Option`s), so a
+//! reader can rely on it (Foxglove's own schemas do the same); subschemas are inlined
+//! (no `$ref`) for viewers that do not resolve references.
 
 use super::WheelReport;
 use crate::engine::energy::Energy;
 use crate::engine::{BodyState, Quat, Vec3};
-use serde_json::{Value, json};
+use schemars::JsonSchema;
+use serde::Serialize;
 
-const DRAFT: &str = "https://json-schema.org/draft/2020-12/schema";
-
-fn number() -> Value {
-    json!({"type": "number"})
-}
-
-fn xyz() -> Value {
-    json!({"type": "object", "properties": {"x": number(), "y": number(), "z": number()}, "required": ["x", "y", "z"]})
-}
-
-fn object(title: &str, properties: Value) -> Value {
-    let required: Vec<String> = properties
-        .as_object()
-        .map(|o| o.keys().cloned().collect())
-        .unwrap_or_default();
-    json!({"$schema": DRAFT, "title": title, "type": "object", "properties": properties, "required": required})
-}
-
-fn array_of(items: Value) -> Value {
-    json!({"type": "array", "items": items})
-}
-
-fn v(x: &Vec3) -> Value {
-    json!({"x": x.x, "y": x.y, "z": x.z})
-}
-
-/// `/vehicle/hull`: the hull's centre of mass in the world frame.
-pub fn hull_schema() -> Value {
-    object(
-        "trackdyn.Hull",
-        json!({"t": number(), "position": xyz(), "roll_rad": number(), "pitch_rad": number(), "yaw_rad": number(),
-               "velocity": xyz(), "acceleration": xyz()}),
-    )
+/// The JSON Schema (draft 2020-12) of message type `T`.
+pub fn schema<T: JsonSchema>() -> serde_json::Value {
+    let generator = schemars::generate::SchemaSettings::draft2020_12()
+        .with(|s| s.inline_subschemas = true)
+        .into_generator();
+    generator.into_root_schema_for::<T>().to_value()
 }
 
 /// Roll, pitch and yaw of `q` [rad], ISO 8855's angles in the world frame (x forward, y
@@ -50,97 +26,235 @@ pub fn attitude_rad(q: &Quat) -> (f64, f64, f64) {
     q.euler_angles()
 }
 
-pub fn hull(t_s: f64, b: &BodyState, acceleration: &Vec3) -> Value {
-    let (roll, pitch, yaw) = attitude_rad(&b.orientation);
-    json!({"t": t_s, "position": v(&b.position_m), "roll_rad": roll, "pitch_rad": pitch, "yaw_rad": yaw,
-           "velocity": v(&b.velocity_mps), "acceleration": v(acceleration)})
+/// A vector in the world frame.
+#[derive(Debug, Clone, Copy, Serialize, JsonSchema)]
+pub struct Xyz {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+impl From<&Vec3> for Xyz {
+    fn from(v: &Vec3) -> Self {
+        Self {
+            x: v.x,
+            y: v.y,
+            z: v.z,
+        }
+    }
+}
+
+/// `/vehicle/hull`: the hull's centre of mass in the world frame.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+#[schemars(title = "trackdyn.Hull")]
+pub struct Hull {
+    /// Simulated time [s].
+    pub t: f64,
+    /// [m]
+    pub position: Xyz,
+    /// ISO 8855 angles ([`attitude_rad`]) [rad].
+    pub roll_rad: f64,
+    pub pitch_rad: f64,
+    pub yaw_rad: f64,
+    /// [m/s]
+    pub velocity: Xyz,
+    /// [m/s²]
+    pub acceleration: Xyz,
+}
+
+impl Hull {
+    pub fn new(t_s: f64, b: &BodyState, acceleration: &Vec3) -> Self {
+        let (roll_rad, pitch_rad, yaw_rad) = attitude_rad(&b.orientation);
+        Self {
+            t: t_s,
+            position: (&b.position_m).into(),
+            roll_rad,
+            pitch_rad,
+            yaw_rad,
+            velocity: (&b.velocity_mps).into(),
+            acceleration: acceleration.into(),
+        }
+    }
 }
 
 /// One sprocket on `/drive`.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct SprocketSignal {
     pub side: String,
+    /// Spin relative to the hull about the sprocket's axle [rad/s].
     pub omega_radps: f64,
+    /// Drive (or parking hold) torque about the axle [N·m].
     pub torque_nm: f64,
 }
 
-pub fn drive_schema() -> Value {
-    let sprocket = json!({"type": "object", "properties": {"side": {"type": "string"}, "omega_radps": number(), "torque_nm": number()},
-                          "required": ["side", "omega_radps", "torque_nm"]});
-    object(
-        "trackdyn.Drive",
-        json!({"t": number(), "target_speed_mps": number(), "speed_mps": number(), "sprockets": array_of(sprocket)}),
-    )
+/// `/drive`: the speed controller's target, the hull's speed and the sprockets.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+#[schemars(title = "trackdyn.Drive")]
+pub struct Drive {
+    pub t: f64,
+    pub target_speed_mps: f64,
+    /// The hull's velocity along its forward axis [m/s].
+    pub speed_mps: f64,
+    pub sprockets: Vec<SprocketSignal>,
 }
 
-pub fn drive(
-    t_s: f64,
-    target_speed_mps: f64,
-    speed_mps: f64,
-    sprockets: &[SprocketSignal],
-) -> Value {
-    let s: Vec<Value> = sprockets
-        .iter()
-        .map(|s| json!({"side": s.side, "omega_radps": s.omega_radps, "torque_nm": s.torque_nm}))
-        .collect();
-    json!({"t": t_s, "target_speed_mps": target_speed_mps, "speed_mps": speed_mps, "sprockets": s})
+/// One span's mean tension.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct SpanTension {
+    pub index: usize,
+    pub tension_n: f64,
 }
 
-pub fn spans_schema() -> Value {
-    let span = json!({"type": "object", "properties": {"index": {"type": "integer"}, "tension_n": number()}, "required": ["index", "tension_n"]});
-    let side = json!({"type": "object", "properties": {"side": {"type": "string"}, "spans": array_of(span)}, "required": ["side", "spans"]});
-    object(
-        "trackdyn.TrackSpans",
-        json!({"t": number(), "sides": array_of(side)}),
-    )
+/// One side's spans.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct SideSpans {
+    pub side: String,
+    pub spans: Vec<SpanTension>,
 }
 
-/// `/track/spans` from (side, [(span index, mean tension)]).
-pub fn spans(t_s: f64, sides: &[(String, Vec<(usize, f64)>)]) -> Value {
-    let s: Vec<Value> = sides
-        .iter()
-        .map(|(side, spans)| {
-            json!({"side": side, "spans": spans.iter().map(|(i, t)| json!({"index": i, "tension_n": t})).collect::<Vec<_>>()})
-        })
-        .collect();
-    json!({"t": t_s, "sides": s})
+/// `/track/spans`: the upper run's span tensions per side.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+#[schemars(title = "trackdyn.TrackSpans")]
+pub struct TrackSpans {
+    pub t: f64,
+    pub sides: Vec<SideSpans>,
 }
 
-pub fn wheels_schema() -> Value {
-    let wheel = json!({"type": "object", "properties": {"name": {"type": "string"}, "side": {"type": "string"},
-                       "normal_force_n": number(), "arm_angle_rad": number()},
-                       "required": ["name", "side", "normal_force_n", "arm_angle_rad"]});
-    object(
-        "trackdyn.Wheels",
-        json!({"t": number(), "wheels": array_of(wheel)}),
-    )
+/// `/wheels`: road-wheel loads and arm angles.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+#[schemars(title = "trackdyn.Wheels")]
+pub struct Wheels {
+    pub t: f64,
+    pub wheels: Vec<WheelReport>,
 }
 
-pub fn wheels(t_s: f64, wheels: &[WheelReport]) -> Value {
-    json!({"t": t_s, "wheels": wheels})
+/// The energy terms on `/run` [J].
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct EnergyTerms {
+    pub kinetic_j: f64,
+    pub elastic_j: f64,
+    pub gravity_j: f64,
+    pub load_j: f64,
+    /// Elastic energy of the contact springs (not in [`Energy`], which holds the force
+    /// elements').
+    pub contact_j: f64,
+    pub dissipated_j: f64,
+    pub external_work_j: f64,
 }
 
-pub fn run_schema() -> Value {
-    let energy = json!({"type": "object", "properties": {"kinetic_j": number(), "elastic_j": number(), "gravity_j": number(),
-                        "load_j": number(), "contact_j": number(), "dissipated_j": number(), "external_work_j": number()},
-                        "required": ["kinetic_j", "elastic_j", "gravity_j", "load_j", "contact_j", "dissipated_j", "external_work_j"]});
-    object(
-        "trackdyn.Run",
-        json!({"t": number(), "step": {"type": "integer"}, "dt": number(), "phase": {"type": "string"}, "energy": energy}),
-    )
+/// `/run`: the step and the energy ledger.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+#[schemars(title = "trackdyn.Run")]
+pub struct Run {
+    pub t: f64,
+    pub step: u64,
+    pub dt: f64,
+    /// `settle`, `run`, `ride`, `end`.
+    pub phase: String,
+    pub energy: EnergyTerms,
 }
 
-/// `/run`: the energy terms, `contact_j` the elastic energy of the contact springs (not in
-/// [`Energy`], which holds the force elements').
-pub fn run(t_s: f64, step: u64, dt_s: f64, phase: &str, e: &Energy, contact_j: f64) -> Value {
-    json!({"t": t_s, "step": step, "dt": dt_s, "phase": phase,
-           "energy": {"kinetic_j": e.kinetic_j, "elastic_j": e.elastic_j, "gravity_j": e.gravity_j, "load_j": e.load_j,
-                      "contact_j": contact_j, "dissipated_j": e.dissipated_j, "external_work_j": e.external_work_j}})
+impl Run {
+    pub fn new(t_s: f64, step: u64, dt_s: f64, phase: &str, e: &Energy, contact_j: f64) -> Self {
+        Self {
+            t: t_s,
+            step,
+            dt: dt_s,
+            phase: phase.to_string(),
+            energy: EnergyTerms {
+                kinetic_j: e.kinetic_j,
+                elastic_j: e.elastic_j,
+                gravity_j: e.gravity_j,
+                load_j: e.load_j,
+                contact_j,
+                dissipated_j: e.dissipated_j,
+                external_work_j: e.external_work_j,
+            },
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::attitude_rad;
-    use crate::engine::{Quat, Vec3};
+    use super::*;
+
+    /// Every key a message has, at every level, is a required property of its schema, and
+    /// the schema names no other.
+    fn keys_match(message: &impl Serialize, schema: &serde_json::Value, at: &str) {
+        let message = serde_json::to_value(message).unwrap();
+        fn walk(m: &serde_json::Value, s: &serde_json::Value, at: &str) {
+            match m {
+                serde_json::Value::Object(map) => {
+                    let mut keys: Vec<&String> = map.keys().collect();
+                    let mut required: Vec<&str> = s["required"]
+                        .as_array()
+                        .unwrap_or_else(|| panic!("{at}: no required list in {s}"))
+                        .iter()
+                        .map(|k| k.as_str().unwrap())
+                        .collect();
+                    keys.sort();
+                    required.sort();
+                    assert_eq!(keys, required, "{at}");
+                    for (k, v) in map {
+                        walk(v, &s["properties"][k], &format!("{at}.{k}"));
+                    }
+                }
+                serde_json::Value::Array(items) => {
+                    for v in items {
+                        walk(v, &s["items"], &format!("{at}[]"));
+                    }
+                }
+                _ => assert!(s.get("type").is_some(), "{at}: untyped {s}"),
+            }
+        }
+        walk(&message, schema, at);
+    }
+
+    #[test]
+    fn schemas_describe_the_messages() {
+        let b = BodyState::at_rest(Vec3::new(1.0, 2.0, 3.0), Quat::identity());
+        keys_match(
+            &Hull::new(1.0, &b, &Vec3::zeros()),
+            &schema::<Hull>(),
+            "Hull",
+        );
+        let sprocket = SprocketSignal {
+            side: "left".into(),
+            omega_radps: 1.0,
+            torque_nm: 2.0,
+        };
+        let drive = Drive {
+            t: 0.0,
+            target_speed_mps: 1.0,
+            speed_mps: 1.0,
+            sprockets: vec![sprocket],
+        };
+        keys_match(&drive, &schema::<Drive>(), "Drive");
+        let spans = TrackSpans {
+            t: 0.0,
+            sides: vec![SideSpans {
+                side: "left".into(),
+                spans: vec![SpanTension {
+                    index: 1,
+                    tension_n: 1e4,
+                }],
+            }],
+        };
+        keys_match(&spans, &schema::<TrackSpans>(), "TrackSpans");
+        let wheels = Wheels {
+            t: 0.0,
+            wheels: vec![WheelReport {
+                name: "road_wheel_1".into(),
+                side: "left".into(),
+                normal_force_n: 1.0,
+                arm_angle_rad: 0.5,
+            }],
+        };
+        keys_match(&wheels, &schema::<Wheels>(), "Wheels");
+        let run = Run::new(0.0, 1, 1e-3, "run", &Energy::default(), 0.0);
+        keys_match(&run, &schema::<Run>(), "Run");
+        assert_eq!(schema::<Run>()["title"], "trackdyn.Run");
+    }
 
     /// Nose down, right side down and a turn to the left are the positive angles.
     #[test]

@@ -193,9 +193,8 @@ impl Logger<'_> {
         self.log.write_json(
             "/run",
             "trackdyn.Run",
-            signals::run_schema,
             t,
-            &signals::run(
+            &signals::Run::new(
                 t,
                 self.steps,
                 self.p.dt_s,
@@ -212,9 +211,8 @@ impl Logger<'_> {
         self.log.write_json(
             "/vehicle/hull",
             "trackdyn.Hull",
-            signals::hull_schema,
             t,
-            &signals::hull(t, hull, &acceleration),
+            &signals::Hull::new(t, hull, &acceleration),
         )?;
         let sprockets: Vec<signals::SprocketSignal> = parts
             .sides
@@ -249,31 +247,37 @@ impl Logger<'_> {
         self.log.write_json(
             "/drive",
             "trackdyn.Drive",
-            signals::drive_schema,
             t,
-            &signals::drive(t, target, speed, &sprockets),
+            &signals::Drive {
+                t,
+                target_speed_mps: target,
+                speed_mps: speed,
+                sprockets,
+            },
         )?;
-        let sides: Vec<(String, Vec<(usize, f64)>)> = parts
+        let sides = parts
             .sides
             .iter()
-            .map(|s| {
-                let spans = s
+            .map(|s| signals::SideSpans {
+                side: s.name.to_string(),
+                spans: s
                     .layout
                     .vertical_spans
                     .iter()
-                    .map(|sp| (sp.index, span_report(mech, state, sp).tension_n))
-                    .collect();
-                (s.name.to_string(), spans)
+                    .map(|sp| signals::SpanTension {
+                        index: sp.index,
+                        tension_n: span_report(mech, state, sp).tension_n,
+                    })
+                    .collect(),
             })
             .collect();
         self.log.write_json(
             "/track/spans",
             "trackdyn.TrackSpans",
-            signals::spans_schema,
             t,
-            &signals::spans(t, &sides),
+            &signals::TrackSpans { t, sides },
         )?;
-        let wheels: Vec<_> = parts
+        let wheels = parts
             .sides
             .iter()
             .flat_map(|s| wheel_reports(mech, state, ws, s))
@@ -281,9 +285,8 @@ impl Logger<'_> {
         self.log.write_json(
             "/wheels",
             "trackdyn.Wheels",
-            signals::wheels_schema,
             t,
-            &signals::wheels(t, &wheels),
+            &signals::Wheels { t, wheels },
         )
     }
 }
