@@ -410,3 +410,38 @@ fn inspect_json_lists_the_channels() {
         assert!(t["last_ns"].as_u64() >= t["first_ns"].as_u64(), "{topic}");
     }
 }
+
+/// `modal` at two instants follows the chain modes from one to the next (`tracks`): the
+/// straight chain standing at its equilibrium keeps every mode, so each of harmonics 1–5
+/// of every family is tracked with MAC 1 (to 1e-6; measured ≤ 6e-10) at the same frequency
+/// (1e-6: the central differences' noise, measured ≤ 7e-8).
+#[test]
+fn modal_tracks_modes_through_instants() {
+    let out = trackdyn(&[
+        "modal",
+        "scenarios/chain_span1.ron",
+        "--at",
+        "0",
+        "0.01",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON only");
+    let tracks = v["tracks"].as_array().expect("tracks");
+    assert_eq!(tracks.len(), 15, "3 families × 5 harmonics");
+    for t in tracks {
+        let (a, b) = (&t["points"][0], &t["points"][1]);
+        let mac = b["mac_to_previous"].as_f64().unwrap();
+        assert!((mac - 1.0).abs() < 1e-6, "{}: MAC {mac}", t["track_id"]);
+        let (fa, fb) = (
+            a["freq_hz"].as_f64().unwrap(),
+            b["freq_hz"].as_f64().unwrap(),
+        );
+        assert!((fb / fa - 1.0).abs() < 1e-6, "{}", t["track_id"]);
+    }
+}

@@ -199,5 +199,39 @@ pub(super) fn modal_table(study: &ModalStudy) -> String {
             );
         }
     }
+    out += &tracks_table(report);
     out
+}
+
+/// The chain modes followed through the instants: frequency and MAC to the previous
+/// instant (empty with one instant).
+fn tracks_table(report: &trackdyn::output::ModalReport) -> String {
+    if report.tracks.is_empty() {
+        return String::new();
+    }
+    let mut head = vec!["mode".to_string()];
+    head.extend(
+        report
+            .instants
+            .iter()
+            .map(|i| format!("t = {} s [Hz] (MAC)", i.t)),
+    );
+    let mut t = Table::new(head);
+    for track in &report.tracks {
+        let mut row = vec![track.track_id.clone()];
+        row.extend(track.points.iter().map(|p| {
+            p.as_ref().map_or("-".into(), |p| {
+                let mac = p
+                    .mac_to_previous
+                    .map_or(String::new(), |m| format!(" ({m:.3})"));
+                let flag = if p.broken { " broken" } else { "" };
+                format!("{:.3}{mac}{flag}", p.freq_hz)
+            })
+        }));
+        t.row(row);
+    }
+    format!(
+        "chain modes followed through the instants by MAC (upper run's motion; broken: MAC < {})\n\n{t}\n",
+        trackdyn::modal::track::BREAK_MAC
+    )
 }

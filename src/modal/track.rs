@@ -27,6 +27,32 @@ pub struct ModePoint {
     pub signature: Vec<f64>,
 }
 
+impl From<&super::Mode> for ModePoint {
+    fn from(m: &super::Mode) -> Self {
+        Self {
+            index: m.index,
+            freq_hz: m.freq_hz,
+            class: m.class,
+            span: m.span,
+            harmonic: m.harmonic,
+            signature: m.signature.clone(),
+        }
+    }
+}
+
+/// The chain modes of harmonics up to `max_harmonic` tracked through the instants of one
+/// run (each instant's modes, in time order).
+pub fn through_instants<'a>(
+    instants: impl IntoIterator<Item = &'a [super::Mode]>,
+    max_harmonic: usize,
+) -> Vec<Track> {
+    let solutions: Vec<Vec<ModePoint>> = instants
+        .into_iter()
+        .map(|modes| modes.iter().map(ModePoint::from).collect())
+        .collect();
+    track(&solutions, max_harmonic)
+}
+
 impl ModePoint {
     fn is_chain(&self) -> bool {
         matches!(

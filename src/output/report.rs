@@ -8,6 +8,34 @@ use serde::Serialize;
 pub struct ModalReport {
     pub scenario: String,
     pub instants: Vec<InstantReport>,
+    /// The chain modes (harmonics 1–5) followed from instant to instant by MAC
+    /// ([`crate::modal::track`]); empty with one instant.
+    pub tracks: Vec<crate::modal::track::Track>,
+}
+
+/// Harmonics tracked through a run's modal instants.
+pub const TRACKED_HARMONICS: usize = 5;
+
+impl ModalReport {
+    pub fn new(scenario: String, instants: Vec<InstantReport>) -> Self {
+        let tracks = tracks_through(&instants);
+        Self {
+            scenario,
+            instants,
+            tracks,
+        }
+    }
+}
+
+/// The chain modes followed through `instants` (none with fewer than two).
+pub fn tracks_through(instants: &[InstantReport]) -> Vec<crate::modal::track::Track> {
+    if instants.len() < 2 {
+        return Vec::new();
+    }
+    crate::modal::track::through_instants(
+        instants.iter().map(|i| i.modes.as_slice()),
+        TRACKED_HARMONICS,
+    )
 }
 
 /// Modes at one instant.

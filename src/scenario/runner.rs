@@ -63,6 +63,8 @@ pub struct RunSummary {
     pub mcap: PathBuf,
     pub settle: Option<SettleReport>,
     pub modal: Vec<crate::output::InstantReport>,
+    /// The chain modes followed through the modal instants (two or more) by MAC.
+    pub modal_tracks: Vec<crate::modal::track::Track>,
     pub ride: Option<RideMetrics>,
     pub log: LogStats,
     /// The integrator of the settle and of the run after it (CLI.md `integrator`).
@@ -558,6 +560,7 @@ pub fn simulate(
         real_time_factor: if wall > 0.0 { t_reached / wall } else { 0.0 },
         mcap: mcap_path,
         settle,
+        modal_tracks: crate::output::report::tracks_through(&modal),
         modal,
         ride: ride
             .as_ref()

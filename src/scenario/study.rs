@@ -314,10 +314,7 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
         reports.push(report);
     }
     Ok(ModalStudy {
-        report: ModalReport {
-            scenario: scenario.name.clone(),
-            instants: reports,
-        },
+        report: ModalReport::new(scenario.name.clone(), reports),
         timings,
         analytic,
         settle,
