@@ -23,25 +23,32 @@ fn main() -> ExitCode {
 }
 
 /// Unreadable files, bad fields, logs that lack what was asked for and sweep folders that
-/// do not make one sweep are input errors, whatever error wraps them.
+/// do not make one sweep are input errors (exit 2), whatever error wraps them (the
+/// wrappers are transparent: their inner error is not a `source` to walk to).
 fn bad_input(e: &anyhow::Error) -> bool {
+    use trackdyn::input::InputError;
+    use trackdyn::output::log_read::LogReadError;
+    use trackdyn::output::ride_report::RideReportError;
+    use trackdyn::output::sweep_report::SweepReportError;
+    use trackdyn::scenario::bench::BenchError;
     use trackdyn::scenario::runner::RunError;
     use trackdyn::scenario::sweep::SweepError;
     let run = |r: &RunError| matches!(r, RunError::Input(_));
-    e.downcast_ref::<trackdyn::input::InputError>().is_some()
-        || e.downcast_ref::<trackdyn::output::log_read::LogReadError>()
-            .is_some()
-        || e.downcast_ref::<trackdyn::output::ride_report::RideReportError>()
-            .is_some()
-        || e.downcast_ref::<trackdyn::output::sweep_report::SweepReportError>()
-            .is_some_and(|e| {
-                !matches!(
-                    e,
-                    trackdyn::output::sweep_report::SweepReportError::Write { .. }
-                        | trackdyn::output::sweep_report::SweepReportError::Plot(_)
-                )
-            })
+    e.downcast_ref::<InputError>().is_some()
+        || e.downcast_ref::<LogReadError>().is_some()
+        || e.downcast_ref::<RideReportError>().is_some()
+        || e.downcast_ref::<SweepReportError>().is_some_and(|e| {
+            matches!(
+                e,
+                SweepReportError::Read { .. } | SweepReportError::Mismatch(_)
+            )
+        })
         || e.downcast_ref::<RunError>().is_some_and(run)
+        || e.downcast_ref::<BenchError>().is_some_and(|b| match b {
+            BenchError::Input(_) => true,
+            BenchError::Run(r) => run(r),
+            _ => false,
+        })
         || e.downcast_ref::<SweepError>().is_some_and(|s| match s {
             SweepError::Input(_) => true,
             SweepError::Run(r) => run(r),
