@@ -7,13 +7,25 @@ use trackdyn::model::vehicle::VehicleSpec;
 use trackdyn::output::Table;
 use trackdyn::scenario::study::analytic_study;
 
-pub(super) fn analytic(path: &Path, tension_n: Option<f64>, format: Format) -> Result<()> {
+pub(super) fn analytic(
+    path: &Path,
+    tension_n: Option<f64>,
+    args: &ScenarioArgs,
+    format: Format,
+) -> Result<()> {
     let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
         path: path.to_owned(),
         source,
     })?;
     let (name, report) = if trackdyn::input::top_level_name(&text) == Some("Vehicle") {
-        let spec = VehicleSpec::load(path)?;
+        // A model file's own fields, as `model.` paths (the same as from a scenario).
+        let sets: Vec<(&str, &Override)> = args
+            .set
+            .iter()
+            .map(|o| (o.model_path().unwrap_or(&o.path), o))
+            .collect();
+        let spec = trackdyn::scenario::overrides::apply(&VehicleSpec::load(path)?, &sets, path)?;
+        spec.validate(path)?;
         let tension = tension_n.ok_or_else(|| InputError::Invalid {
             path: path.to_owned(),
             violations: vec![Violation {
@@ -26,7 +38,7 @@ pub(super) fn analytic(path: &Path, tension_n: Option<f64>, format: Format) -> R
             trackdyn::scenario::study::model_analytic(&spec, tension),
         )
     } else {
-        let scenario = Scenario::load(path)?;
+        let scenario = load_scenario(path, args)?;
         (scenario.name.clone(), analytic_study(&scenario, tension_n)?)
     };
     if format == Format::Json {

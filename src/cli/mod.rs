@@ -108,6 +108,8 @@ enum Command {
         /// Chain tension [N] (default: the scenario's, or the settled span tensions; required for a model file).
         #[arg(long = "tension-n")]
         tension_n: Option<f64>,
+        #[command(flatten)]
+        target: ScenarioArgs,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
@@ -236,8 +238,9 @@ pub fn run() -> Result<()> {
         Command::Analytic {
             file,
             tension_n,
+            target,
             format,
-        } => analytic(&file, tension_n, format),
+        } => analytic(&file, tension_n, &target, format),
         Command::Settle {
             scenario,
             target,
