@@ -261,7 +261,7 @@ pub fn run() -> Result<()> {
         } => sweep(&scenario, jobs, shard, out, &target, format),
         Command::SweepMerge { dirs, out, format } => {
             let out = out.unwrap_or_else(|| dirs[0].clone());
-            sweep_table(&dirs, &out, format)
+            sweep_table(&dirs, &out, format, true)
         }
         Command::Inspect { log, format } => inspect(&log, format),
         Command::Road {

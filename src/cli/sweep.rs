@@ -32,7 +32,9 @@ pub(super) fn sweep(
     let (_, outcomes) =
         trackdyn::scenario::sweep::run(path, &sets, jobs, shard, &out, &STOP, &bars)?;
     if shard.n == 1 {
-        sweep_table(std::slice::from_ref(&out), &out, format)?;
+        // An interrupted sweep still tabulates the cases that ended.
+        let complete = !STOP.load(std::sync::atomic::Ordering::Relaxed);
+        sweep_table(std::slice::from_ref(&out), &out, format, complete)?;
     } else if !quiet {
         eprintln!(
             "shard {}/{}: {} cases in {}; join the shards with `trackdyn sweep-merge DIR...`",
@@ -62,8 +64,13 @@ pub(super) fn sweep(
 
 /// Builds a sweep's table and plots from the case files in `dirs`, writes them to `out`
 /// and prints the table.
-pub(super) fn sweep_table(dirs: &[PathBuf], out: &Path, format: Format) -> Result<()> {
-    let report = trackdyn::output::sweep_report::build(dirs, true)?;
+pub(super) fn sweep_table(
+    dirs: &[PathBuf],
+    out: &Path,
+    format: Format,
+    complete: bool,
+) -> Result<()> {
+    let report = trackdyn::output::sweep_report::build(dirs, complete)?;
     let written = report.write(out, dirs)?;
     eprintln!(
         "wrote {}",

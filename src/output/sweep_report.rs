@@ -110,7 +110,7 @@ fn case_files(
         .find(|(_, c)| c.scenario != scenario || c.sweep != sweep)
     {
         return Err(SweepReportError::Mismatch(format!(
-            "{}: case `{}` belongs to another sweep (`{}`) than `{scenario}`'s",
+            "{}: case `{}` belongs to another sweep (`{}`) than `{scenario}`'s (a folder holds one sweep's cases: give the sweep its own --out)",
             dir.display(),
             other.case.name,
             other.scenario
