@@ -95,7 +95,7 @@ pub struct VehicleParts {
 
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
-    #[error("track.shoes: the {side} track cannot be wrapped: {source}")]
+    #[error("the {side} track cannot be wrapped: {source}")]
     Wrap {
         side: &'static str,
         source: WrapError,
@@ -711,8 +711,8 @@ impl VehicleSpec {
                 stick: c.shoe_ground.stick,
             }),
             guide: c.guide,
-            prediction_m: 0.01,
-            pair_period_s: 2e-4,
+            prediction_m: c.prediction_m,
+            pair_period_s: c.pair_period_s,
         });
         // Rebuild gravity now that all bodies exist.
         b.mech.gravity = crate::engine::force::Gravity::new(

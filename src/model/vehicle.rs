@@ -269,11 +269,34 @@ pub struct ContactSpec {
     /// stiffness of an even elastic line load exactly.
     #[serde(default = "one_station")]
     pub stations_per_rim: usize,
+    /// Pair finding: shoe–wheel gaps up to this distance count as pairs [m]. It must cover
+    /// what a shoe travels between two findings (the scenario's step is checked for it).
+    #[serde(default = "default_prediction_m")]
+    pub prediction_m: f64,
+    /// Pairs are found again at the first step boundary this long after the last finding
+    /// [s] (10 mm in 2e-4 s is 50 m/s).
+    #[serde(default = "default_pair_period_s")]
+    pub pair_period_s: f64,
 }
 
 fn one_station() -> usize {
     1
 }
+
+fn default_prediction_m() -> f64 {
+    0.01
+}
+
+fn default_pair_period_s() -> f64 {
+    2e-4
+}
+
+/// Ground sample points along or across a shoe, at most (each is a contact element on
+/// every shoe: more is a typing slip, not resolution).
+pub const MAX_GROUND_SAMPLES: usize = 16;
+
+/// Shoes on one side, at most (a tank has 70–110).
+pub const MAX_SHOES: usize = 1000;
 
 /// A vehicle model file (`Vehicle(..)` in RON).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -365,6 +388,25 @@ impl WheelSpec {
         c.positive(&format!("{f}.mass_kg"), self.mass_kg);
         c.positive(&format!("{f}.spin_inertia_kg_m2"), self.spin_inertia_kg_m2);
         c.positive(&format!("{f}.tilt_inertia_kg_m2"), self.tilt_inertia_kg_m2);
+        check_density(
+            c,
+            &format!("{f}.mass_kg"),
+            self.mass_kg,
+            std::f64::consts::PI * self.radius_m.powi(2) * self.width_m,
+            "a cylinder of its radius and width",
+        );
+        // Spin about the axle, the same tilt about both diameters.
+        if self.spin_inertia_kg_m2 > 2.0 * self.tilt_inertia_kg_m2 * (1.0 + 1e-9) {
+            c.fail(
+                format!("{f}.spin_inertia_kg_m2"),
+                format!(
+                    "{} kg·m² exceeds twice the tilt inertia ({} kg·m², the sum of the two \
+                     diameters'): no wheel has such inertia",
+                    self.spin_inertia_kg_m2,
+                    2.0 * self.tilt_inertia_kg_m2
+                ),
+            );
+        }
     }
 }
 
@@ -383,12 +425,62 @@ impl IdlerSpec {
     }
 }
 
+/// The densest material (osmium) [kg/m³]: no part is denser than its envelope filled
+/// with it, so a mass above that is a unit slip (grams for kilograms).
+pub const MAX_DENSITY_KG_M3: f64 = 22_600.0;
+
+/// `mass_kg` must fit in `volume_m3` (the part's envelope, `envelope` saying what it is).
+fn check_density(c: &mut Checker, f: &str, mass_kg: f64, volume_m3: f64, envelope: &str) {
+    if mass_kg > 0.0 && volume_m3 > 0.0 && mass_kg / volume_m3 > MAX_DENSITY_KG_M3 {
+        c.fail(
+            f,
+            format!(
+                "{mass_kg} kg in {envelope} of {volume_m3:.4} m³ is {:.0} kg/m³, denser than any \
+                 material ({MAX_DENSITY_KG_M3} kg/m³): a mass in grams?",
+                mass_kg / volume_m3
+            ),
+        );
+    }
+}
+
+/// Principal moments of inertia of a real body satisfy the triangle inequality (each at
+/// most the sum of the other two); `moments` are (axis name, value).
+fn check_triangle(c: &mut Checker, f: &str, moments: [(&str, f64); 3]) {
+    let sum: f64 = moments.iter().map(|m| m.1).sum();
+    for (axis, v) in moments {
+        // 1e-9: rounding of moments that sit on the bound (a flat plate).
+        if v > 0.0 && sum.is_finite() && v > (sum - v) * (1.0 + 1e-9) {
+            c.fail(
+                format!("{f}.{axis}"),
+                format!(
+                    "{v} kg·m² exceeds the sum of the other two principal moments, {}: no body has such inertia",
+                    sum - v
+                ),
+            );
+        }
+    }
+}
+
 fn check_point(c: &mut Checker, f: &str, p: &PointXz) {
     c.finite(&format!("{f}.x"), p.x);
     c.finite(&format!("{f}.z"), p.z);
 }
 
-fn check_pair(c: &mut Checker, f: &str, p: &PairSpec) {
+/// Checks one pair kind's laws; `grounded`: the shoe–ground pair, the only one whose
+/// sample points can stick (the others have no anchors and would drop `stick` silently).
+fn check_pair(c: &mut Checker, f: &str, p: &PairSpec, grounded: bool) {
+    match (&p.stick, grounded) {
+        (Some(_), false) => c.fail(
+            format!("{f}.stick"),
+            "only contact.shoe_ground uses stick (ground sample points anchored where they \
+             touch down); the wheel pairs have no anchors: remove it",
+        ),
+        (Some(s), true) => {
+            c.positive(&format!("{f}.stick.stiffness_n_per_m"), s.stiffness_n_per_m);
+            c.non_negative(&format!("{f}.stick.damping_ns_per_m"), s.damping_ns_per_m);
+        }
+        (None, _) => {}
+    }
     c.positive(&format!("{f}.normal.stiffness"), p.normal.stiffness);
     if !(p.normal.exponent.is_finite() && p.normal.exponent >= 1.0) {
         c.fail(
@@ -459,6 +551,19 @@ impl VehicleSpec {
         Ok(())
     }
 
+    /// Model z of the lowest shoes' ground face at the design position: under the lowest
+    /// road wheel, its radius, the pad's wheel face and ground face below its centre [m].
+    pub fn design_ground_z_m(&self) -> f64 {
+        let pad = &self.track.pad;
+        self.stations
+            .iter()
+            .map(|s| s.wheel_m.z)
+            .fold(f64::INFINITY, f64::min)
+            - self.road_wheel.wheel.radius_m
+            - pad.wheel_face_offset_m
+            - pad.ground_face_offset_m
+    }
+
     /// Physical sense of the whole model; field paths as in the file.
     pub fn check(&self, c: &mut Checker) {
         if self.name.trim().is_empty() {
@@ -469,6 +574,11 @@ impl VehicleSpec {
         for (axis, v) in [("x", i.x), ("y", i.y), ("z", i.z)] {
             c.positive(&format!("hull.inertia_kg_m2.{axis}"), v);
         }
+        check_triangle(
+            c,
+            "hull.inertia_kg_m2",
+            [("x", i.x), ("y", i.y), ("z", i.z)],
+        );
         check_point(c, "hull.cg_m", &self.hull.cg_m);
         c.finite("track_y_m", self.track_y_m);
 
@@ -504,6 +614,18 @@ impl VehicleSpec {
                 "the travel must contain the nominal centre: need travel_min_m ≤ 0 ≤ travel_max_m, got [{}, {}]",
                 id.travel_min_m, id.travel_max_m
             ));
+        }
+        // A stroke longer than the wheelbase is a unit slip (mm for m); the wrap tries
+        // every shoe count that closes within the travel, so it also bounds that work.
+        let reach = distance(&self.sprocket.centre_m, &id.centre_m);
+        if id.travel_max_m - id.travel_min_m >= reach {
+            c.fail(
+                "idler.travel_max_m",
+                format!(
+                    "the travel [{}, {}] m must be shorter than the idler's distance to the sprocket, {reach:.3} m",
+                    id.travel_min_m, id.travel_max_m
+                ),
+            );
         }
         c.non_negative("idler.tensioner.force_n", id.tensioner.force_n);
         if let TensionerKind::Spring {
@@ -543,10 +665,19 @@ impl VehicleSpec {
             "road_wheel.arm.tilt_inertia_kg_m2",
             rw.arm.tilt_inertia_kg_m2,
         );
-        c.non_negative(
-            "road_wheel.spring.stiffness_nm_per_rad",
-            rw.spring.stiffness_nm_per_rad,
-        );
+        // The builder sets the bar's unloaded angle at −preload/k below the design angle:
+        // at k = 0 that is infinitely far (a NaN torque at the first step), and without
+        // preload a free arm holds nothing up.
+        if !(rw.spring.stiffness_nm_per_rad.is_finite() && rw.spring.stiffness_nm_per_rad > 0.0) {
+            c.fail(
+                "road_wheel.spring.stiffness_nm_per_rad",
+                format!(
+                    "must be a positive number: a torsion bar of zero rate cannot hold the wheel down \
+                     (its unloaded angle is −preload/k), got {}",
+                    rw.spring.stiffness_nm_per_rad
+                ),
+            );
+        }
         c.finite("road_wheel.spring.preload_nm", rw.spring.preload_nm);
         c.non_negative("road_wheel.damper_nms_per_rad", rw.damper_nms_per_rad);
         if self.stations.is_empty() {
@@ -562,8 +693,27 @@ impl VehicleSpec {
         }
 
         self.track.shoe.check(c, "track.shoe");
-        self.track.link.check(c, "track.link");
+        let si = &self.track.shoe.inertia_kg_m2;
+        check_triangle(
+            c,
+            "track.shoe.inertia_kg_m2",
+            [
+                ("pin", si.pin),
+                ("along_track", si.along_track),
+                ("normal", si.normal),
+            ],
+        );
         let pad = &self.track.pad;
+        let horn = pad.guide_horn.map_or(0.0, |h| h.width_m * h.height_m);
+        check_density(
+            c,
+            "track.shoe.mass_kg",
+            self.track.shoe.mass_kg,
+            self.track.shoe.pitch_m
+                * (pad.width_m * (pad.wheel_face_offset_m + pad.ground_face_offset_m) + horn),
+            "its pitch × pad width × the pad's faces (guide horn included)",
+        );
+        self.track.link.check(c, "track.link");
         c.positive("track.pad.width_m", pad.width_m);
         c.non_negative("track.pad.wheel_face_offset_m", pad.wheel_face_offset_m);
         c.non_negative("track.pad.ground_face_offset_m", pad.ground_face_offset_m);
@@ -594,8 +744,11 @@ impl VehicleSpec {
             ("ground_samples_along", pad.ground_samples_along),
             ("ground_samples_across", pad.ground_samples_across),
         ] {
-            if n == 0 {
-                c.fail(format!("track.pad.{name}"), "must be at least 1");
+            if !(1..=MAX_GROUND_SAMPLES).contains(&n) {
+                c.fail(
+                    format!("track.pad.{name}"),
+                    format!("must be 1 to {MAX_GROUND_SAMPLES}, got {n}"),
+                );
             }
         }
         if let ShoeCount::Count(n) = self.track.shoes
@@ -606,6 +759,15 @@ impl VehicleSpec {
                 format!("a closed track needs more than a handful of shoes, got Count({n})"),
             );
         }
+        if let ShoeCount::Count(n) = self.track.shoes
+            && n > MAX_SHOES
+        {
+            c.fail(
+                "track.shoes",
+                format!("at most {MAX_SHOES} shoes a side, got Count({n})"),
+            );
+        }
+        self.check_extent(c);
 
         let j = &self.joints;
         c.positive("joints.stiffness_n_per_m", j.stiffness_n_per_m);
@@ -624,8 +786,10 @@ impl VehicleSpec {
             ("shoe_support_roll", &k.shoe_support_roll),
             ("shoe_ground", &k.shoe_ground),
         ] {
-            check_pair(c, &format!("contact.{name}"), p);
+            check_pair(c, &format!("contact.{name}"), p, name == "shoe_ground");
         }
+        c.positive("contact.prediction_m", k.prediction_m);
+        c.positive("contact.pair_period_s", k.pair_period_s);
         c.non_negative("contact.guide.clearance_m", k.guide.clearance_m);
         c.non_negative("contact.guide.stiffness_n_per_m", k.guide.stiffness_n_per_m);
         c.non_negative("contact.guide.damping_ns_per_m", k.guide.damping_ns_per_m);
@@ -638,8 +802,8 @@ impl VehicleSpec {
         self.check_clearances(c);
     }
 
-    /// Wheels that overlap each other cannot be assembled.
-    fn check_clearances(&self, c: &mut Checker) {
+    /// The wheels' centres and radii (sprocket teeth included), named by their fields.
+    fn wheels(&self) -> Vec<(String, PointXz, f64)> {
         let mut wheels: Vec<(String, PointXz, f64)> = vec![
             (
                 "sprocket".into(),
@@ -666,6 +830,42 @@ impl VehicleSpec {
                 self.support_roll.radius_m,
             ));
         }
+        wheels
+    }
+
+    /// A track round the wheels is about as long as the box around them at most (a convex
+    /// loop inside a rectangle is shorter than its perimeter; the pins run a few cm outside
+    /// the wheels); more than [`MAX_SHOES`] pitches of it is a unit slip (mm for m), or a
+    /// wrap that would not end.
+    fn check_extent(&self, c: &mut Checker) {
+        let (mut x0, mut x1, mut z0, mut z1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for (_, p, r) in self.wheels() {
+            (x0, x1) = (x0.min(p.x - r), x1.max(p.x + r));
+            (z0, z1) = (z0.min(p.z - r), z1.max(p.z + r));
+        }
+        let perimeter = 2.0 * ((x1 - x0) + (z1 - z0));
+        let pitch = self.track.shoe.pitch_m;
+        if pitch > 0.0 && perimeter / pitch > MAX_SHOES as f64 {
+            c.fail(
+                "track.shoe.pitch_m",
+                format!(
+                    "the wheels span {:.3} × {:.3} m: a track round them could take up to {:.0} shoes of pitch {pitch} m, at most {MAX_SHOES}",
+                    x1 - x0,
+                    z1 - z0,
+                    perimeter / pitch
+                ),
+            );
+        }
+    }
+
+    /// Wheels that overlap each other cannot be assembled.
+    fn check_clearances(&self, c: &mut Checker) {
+        let wheels = self.wheels();
         for a in 0..wheels.len() {
             for b in a + 1..wheels.len() {
                 let (na, pa, ra) = &wheels[a];

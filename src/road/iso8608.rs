@@ -202,13 +202,14 @@ impl IsoSpec {
             );
         }
         if self.length_m > 0.0 && self.spacing_m > 0.0 {
-            if self.length_m / self.spacing_m > MAX_SAMPLES {
+            // The lead-in is laid out on the same grid.
+            let covered_m = self.length_m + self.lead_in_m.max(0.0);
+            if covered_m / self.spacing_m > MAX_SAMPLES {
                 c.fail(
                     format!("{f}.spacing_m"),
                     format!(
-                        "gives {:.0} samples over {} m (at most {MAX_SAMPLES:.0})",
-                        self.length_m / self.spacing_m,
-                        self.length_m
+                        "gives {:.0} samples over {covered_m} m of lead-in and length (at most {MAX_SAMPLES:.0})",
+                        covered_m / self.spacing_m,
                     ),
                 );
             }

@@ -9,7 +9,7 @@
 //!     track_width_m: 2.54,            // track centre lines at y = ±1.27 m (default 2.54)
 //!     kind: Iso8608(class: E, band_cpm: (0.01, 10.0), length_m: 307.5, spacing_m: 0.02,
 //!                   seed: 8608, tracks: Isotropic, lead_in_m: 10.0),
-//!     trend: Some((grade: -0.0074)),  // optional: z += grade·x
+//!     trend: (grade: -0.0074),        // optional: z += grade·x
 //! )
 //! ```
 //!
@@ -265,7 +265,16 @@ impl Road {
     /// Reads, checks and builds a road file (a CSV relative to the file's folder).
     pub fn load(path: &Path) -> Result<Road, InputError> {
         let spec = RoadSpec::load(path)?;
+        // Only a profile's CSV can fail here: its error (CSV file, line, column) is named
+        // under the road file that refers to it.
         spec.build(path.parent().unwrap_or(Path::new(".")))
+            .map_err(|e| InputError::Invalid {
+                path: path.to_owned(),
+                violations: vec![crate::input::Violation {
+                    field: "kind.Profile.csv".into(),
+                    rule: e.to_string(),
+                }],
+            })
     }
 
     pub fn name(&self) -> &str {

@@ -9,6 +9,7 @@ pub mod ride;
 pub mod run;
 pub mod runner;
 pub mod settle;
+pub mod step_rule;
 pub mod study;
 pub mod sweep;
 pub mod target;
@@ -280,19 +281,30 @@ impl Scenario {
             }
             Rig::StraightChain(_) => {}
             Rig::Vehicle(rig) => {
-                let model_path = path.parent().unwrap_or(Path::new(".")).join(&rig.model);
-                let spec: VehicleSpec = parse_ron(&model_path)?;
-                let spec = overrides::apply(&spec, &model, &model_path)?;
-                spec.validate(&model_path)?;
+                let dir = path.parent().unwrap_or(Path::new("."));
+                let model_path = dir.join(&rig.model);
+                let spec = (|| {
+                    let spec: VehicleSpec = parse_ron(&model_path)?;
+                    let spec = overrides::apply(&spec, &model, &model_path)?;
+                    spec.validate(&model_path)?;
+                    Ok(spec)
+                })()
+                .map_err(|e| referred(path, "rig.Vehicle.model", e))?;
                 let mut c = Checker::default();
                 rig.check_against(&spec, &mut c);
+                let (step_field, dt_s) = step_field_and_dt(&s.step);
+                step_rule::check(&mut c, step_field, dt_s, &spec.contact, s.drive.as_ref());
                 c.finish(path)?;
-                rig.spec = Some((model_path, spec));
                 if let Some(road) = &rig.road {
-                    let road_path = path.parent().unwrap_or(Path::new(".")).join(road);
-                    rig.road_built =
-                        Some(std::sync::Arc::new(crate::road::Road::load(&road_path)?));
+                    let road_path = dir.join(road);
+                    let built = crate::road::Road::load(&road_path)
+                        .map_err(|e| referred(path, "rig.Vehicle.road", e))?;
+                    let mut c = Checker::default();
+                    check_track_width(&mut c, &built, &road_path, &spec, &model_path);
+                    c.finish(path)?;
+                    rig.road_built = Some(std::sync::Arc::new(built));
                 }
+                rig.spec = Some((model_path, spec));
             }
         }
         Ok(s)
@@ -411,9 +423,74 @@ impl Scenario {
     }
 }
 
+/// The step's field path and its value (`None`: the default explicit step).
+fn step_field_and_dt(step: &crate::engine::integrator::StepSection) -> (&'static str, Option<f64>) {
+    use crate::engine::integrator::StepSection;
+    match *step {
+        StepSection::Explicit { dt_s } => ("step.Explicit.dt_s", dt_s),
+        StepSection::Implicit { dt_s, .. } => ("step.Implicit.dt_s", Some(dt_s)),
+    }
+}
+
+/// An error in a file the scenario at `path` refers to by `field`, named with both.
+fn referred(path: &Path, field: &str, e: InputError) -> InputError {
+    InputError::Invalid {
+        path: path.to_owned(),
+        violations: vec![crate::input::Violation {
+            field: field.into(),
+            rule: e.to_string(),
+        }],
+    }
+}
+
+/// How far the road's track width may be from the vehicle's [m]: a width given to the
+/// millimetre. The road's profiles are what its track centre lines carry; a vehicle whose
+/// tracks run elsewhere rides a blend of the two (at 0.3 m off a centre line of a 2.54 m
+/// road, 4 % of the other track's profile), not the road it was given.
+pub const TRACK_WIDTH_TOLERANCE_M: f64 = 1e-3;
+
+/// The road's track centre lines (±track_width_m/2) must be the vehicle's (±|track_y_m|).
+fn check_track_width(
+    c: &mut Checker,
+    road: &crate::road::Road,
+    road_path: &Path,
+    spec: &VehicleSpec,
+    model_path: &Path,
+) {
+    let (road_w, vehicle_w) = (2.0 * road.half_track_width_m(), 2.0 * spec.track_y_m.abs());
+    if (road_w - vehicle_w).abs() > TRACK_WIDTH_TOLERANCE_M {
+        c.fail(
+            "rig.Vehicle.road",
+            format!(
+                "the road's track_width_m {road_w} m ({}) must equal the vehicle's track spacing \
+                 2·|track_y_m| = {vehicle_w} m ({}) within {} mm",
+                road_path.display(),
+                model_path.display(),
+                1e3 * TRACK_WIDTH_TOLERANCE_M
+            ),
+        );
+    }
+}
+
+/// How far the ground may lie from the shoes' ground face at the design position, where
+/// the settle starts [m]: farther below, the vehicle falls (0.25 m take 0.23 s); above, the
+/// track starts buried. Beyond it a length in millimetres, or the wrong sign.
+pub const GROUND_GAP_LIMIT_M: f64 = 0.25;
+
 impl VehicleRig {
     /// The rig's choices that depend on its model.
     fn check_against(&self, spec: &VehicleSpec, c: &mut Checker) {
+        let design = spec.design_ground_z_m();
+        if (self.ground_z_m - design).abs() > GROUND_GAP_LIMIT_M {
+            c.fail(
+                "rig.Vehicle.ground_z_m",
+                format!(
+                    "must lie within {GROUND_GAP_LIMIT_M} m of the shoes' ground face at the design \
+                     position, z = {design:.4} m (the settle starts there), got {}",
+                    self.ground_z_m
+                ),
+            );
+        }
         let kind = self.tensioner.unwrap_or(spec.idler.tensioner.kind);
         match self.tensioner {
             Some(TensionerKind::DesignLength { stroke_m: Some(s) }) => {

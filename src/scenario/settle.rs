@@ -159,7 +159,18 @@ fn idler_wrap(mech: &Mechanism, state: &State, side: &TrackSide) -> (usize, usiz
     let wrapped: Vec<usize> = (0..n)
         .filter(|&k| side.wrap.shoes[k].on == circle)
         .collect();
-    let seed = wrapped[wrapped.len() / 2];
+    // An idler wrapped by less than a pitch may carry no shoe centre: start from the shoe
+    // nearest it then.
+    let seed = match wrapped.get(wrapped.len() / 2) {
+        Some(&k) => k,
+        None => (0..n)
+            .min_by(|&a, &b| {
+                let d =
+                    |k: usize| (state.bodies[side.shoes[k].0].position_m - ib.position_m).norm();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap_or(0),
+    };
     let (mut first, mut last) = (seed, seed);
     while on_idler((first + n - 1) % n) && (first + n - 1) % n != last {
         first = (first + n - 1) % n;

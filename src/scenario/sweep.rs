@@ -23,6 +23,9 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
+/// Cases of one sweep, at most (each is a whole run).
+pub const MAX_CASES: usize = 10_000;
+
 /// The `sweep` section of a scenario file.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -106,6 +109,21 @@ impl SweepSection {
         }
         if self.max_harmonic == 0 {
             c.fail("sweep.max_harmonic", "must be at least 1");
+        }
+        // A grid multiplies its lists: bound it before anything counts or lists the cases.
+        let grid = self
+            .parameters
+            .iter()
+            .try_fold(1usize, |n, p| n.checked_mul(p.values.len()));
+        if self.combine == Combine::Grid && grid.is_none_or(|n| n > MAX_CASES) {
+            c.fail(
+                "sweep.combine",
+                format!(
+                    "a Grid of {} cases, at most {MAX_CASES}",
+                    grid.map_or("more than usize::MAX".to_string(), |n| n.to_string())
+                ),
+            );
+            return;
         }
         let n = self.count();
         if !self.names.is_empty() && self.names.len() != n {

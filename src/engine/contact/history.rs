@@ -61,7 +61,7 @@ impl ContactHistory {
     ) -> f64 {
         let mut h = std::mem::take(&mut state.contact);
         let since = h.since_pairs_s.map(|s| s + dt_s);
-        if since.is_none_or(|s| s + 0.5 * dt_s >= model.pair_period_s) {
+        if since.is_none_or(|s| pairs_due(s, dt_s, model.pair_period_s)) {
             finder.find(&model.colliders, state, &mut h.pairs);
             h.since_pairs_s = Some(0.0);
         } else {
@@ -74,5 +74,45 @@ impl ContactHistory {
         };
         state.contact = h;
         released
+    }
+}
+
+/// Pairs are found again at a step boundary `since_s` after the last finding once the
+/// period is reached within half a step (so a period that is a whole number of steps is
+/// met despite rounding).
+fn pairs_due(since_s: f64, dt_s: f64, pair_period_s: f64) -> bool {
+    since_s + 0.5 * dt_s >= pair_period_s
+}
+
+/// The time between two pair findings at the step `dt_s` [s]: the first whole number of
+/// steps, at least one, at which [`pairs_due`] holds, `max(1, ⌈period/dt − ½⌉)·dt`.
+pub fn pair_interval_s(pair_period_s: f64, dt_s: f64) -> f64 {
+    (pair_period_s / dt_s - 0.5).ceil().max(1.0) * dt_s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The closed form counts the steps `sync` takes between findings.
+    #[test]
+    fn pair_interval_counts_the_steps_between_findings() {
+        for dt in [
+            1e-5, 2e-5, 3e-5, 7e-5, 1e-4, 1.3e-4, 2e-4, 2.5e-4, 5e-4, 2e-3,
+        ] {
+            let (mut since, mut steps) = (0.0, 0);
+            loop {
+                since += dt;
+                steps += 1;
+                if pairs_due(since, dt, 2e-4) {
+                    break;
+                }
+            }
+            let interval = pair_interval_s(2e-4, dt);
+            assert!(
+                (interval - steps as f64 * dt).abs() < 1e-12 * dt,
+                "dt {dt}: {steps} steps, closed form {interval}"
+            );
+        }
     }
 }
