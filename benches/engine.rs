@@ -50,7 +50,7 @@ fn step_and_modes(c: &mut Criterion, name: &str, p: &Prepared, samples: usize) {
         })
     });
     g.bench_function(format!("eigen_{}", a.nrows()), |b| {
-        b.iter(|| eigen::solve(black_box(&a)).unwrap())
+        b.iter(|| eigen::solve(black_box(&a), Some(250.0 * std::f64::consts::TAU)).unwrap())
     });
     g.finish();
 }

@@ -1,35 +1,78 @@
 //! Complex eigen-solution of the state matrix with faer (nalgebra has no eigenvectors
-//! for general matrices and is 4–8× slower; ECOSYSTEM.md §9).
+//! for general matrices and is 4–8× slower; ECOSYSTEM.md §9): all eigenvalues densely,
+//! then the right eigenvectors of the band asked for only ([`super::inverse_iteration`]),
+//! with faer's dense vectors as the fallback.
 
+use super::inverse_iteration::BodyBlocks;
 use nalgebra::Complex;
 
-/// Eigenvalues `λ` and right eigenvectors of a real square matrix; the vectors stay in
-/// faer's storage (for the full tank a copy would be 69 MB) and are read per mode.
+/// Eigenvalues `λ` (one per complex-conjugate pair, `Im λ > 0`, and the real ones) up to
+/// a modulus, with their unit right eigenvectors.
 #[derive(Debug)]
 pub struct EigenSolution {
     pub values: Vec<Complex<f64>>,
-    evd: faer::linalg::solvers::Eigen<f64>,
-}
-
-impl EigenSolution {
-    /// The right eigenvector of `values[j]`.
-    pub fn vector(&self, j: usize) -> Vec<Complex<f64>> {
-        self.evd.U().col(j).iter().copied().collect()
-    }
+    pub vectors: Vec<Vec<Complex<f64>>>,
+    /// The largest `|λ|` of the whole spectrum (1 at least): the scale of "small".
+    pub scale: f64,
+    /// The vectors came from faer's dense eigen-solution: the inverse iteration was refused
+    /// (not a state matrix's layout) or missed its residual.
+    pub dense_vectors: bool,
 }
 
 #[derive(Debug, thiserror::Error)]
 #[error("the eigen-solution did not converge ({0:?})")]
 pub struct EigenError(faer::linalg::evd::EvdError);
 
-/// Solves `A v = λ v`, sequentially (faer is built without its rayon feature), so the
-/// result is bit-identical whatever the machine's thread count.
-pub fn solve(a: &faer::Mat<f64>) -> Result<EigenSolution, EigenError> {
+/// An eigenvalue whose imaginary part is below this fraction of `max|λ|` is real.
+pub const REAL_FRACTION: f64 = 1e-12;
+
+/// The eigenvalues of `a` with `|λ| ≤ max_modulus` (all without a bound), one per
+/// conjugate pair, and their vectors. Sequential (faer is built without its rayon
+/// feature), so the result is bit-identical whatever the machine's thread count.
+///
+/// Dense vectors cost 4 n² more doubles (the full tank's 2076 states: 138 MB beside `a`)
+/// and ~60 % more time than the eigenvalues alone; the inverse iteration needs neither.
+pub fn solve(a: &faer::Mat<f64>, max_modulus: Option<f64>) -> Result<EigenSolution, EigenError> {
+    let all = a.eigenvalues();
+    clear_upper_vector_state();
+    let all = all.map_err(EigenError)?;
+    let scale = all.iter().fold(1.0_f64, |m, l| m.max(l.norm()));
+    let values = wanted(&all, scale, max_modulus);
+    if let Some(vectors) = BodyBlocks::new(a).and_then(|b| b.vectors(&values, scale)) {
+        return Ok(EigenSolution {
+            values,
+            vectors,
+            scale,
+            dense_vectors: false,
+        });
+    }
     let evd = a.eigen();
     clear_upper_vector_state();
     let evd = evd.map_err(EigenError)?;
-    let values = evd.S().column_vector().iter().copied().collect();
-    Ok(EigenSolution { values, evd })
+    let all: Vec<Complex<f64>> = evd.S().column_vector().iter().copied().collect();
+    let picked: Vec<usize> = (0..all.len())
+        .filter(|&j| is_wanted(all[j], scale, max_modulus))
+        .collect();
+    Ok(EigenSolution {
+        values: picked.iter().map(|&j| all[j]).collect(),
+        vectors: picked
+            .iter()
+            .map(|&j| evd.U().col(j).iter().copied().collect())
+            .collect(),
+        scale,
+        dense_vectors: true,
+    })
+}
+
+fn is_wanted(l: Complex<f64>, scale: f64, max_modulus: Option<f64>) -> bool {
+    (l.im > 0.0 || l.im.abs() <= REAL_FRACTION * scale) && max_modulus.is_none_or(|m| l.norm() <= m)
+}
+
+fn wanted(all: &[Complex<f64>], scale: f64, max_modulus: Option<f64>) -> Vec<Complex<f64>> {
+    all.iter()
+        .copied()
+        .filter(|&l| is_wanted(l, scale, max_modulus))
+        .collect()
 }
 
 /// faer's dense kernels return with the upper halves of the vector registers in use, and
@@ -55,24 +98,30 @@ mod tests {
     use super::*;
     use nalgebra::DMatrix;
 
-    /// The defining identity A·V = V·Λ to within √n·ε of ‖A‖ (faer's own test criterion).
+    /// The defining identity A·v = λ·v to within √n·ε of ‖A‖ (faer's own test criterion),
+    /// on a matrix without the state layout: the dense fallback.
     #[test]
     fn eigenpairs_satisfy_definition() {
         let n = 24;
         let a = DMatrix::from_fn(n, n, |i, j| {
             ((i * 7 + j * 13) % 11) as f64 - 5.0 + if i == j { 3.0 } else { 0.0 }
         });
-        let sol = solve(&faer::Mat::from_fn(n, n, |i, j| a[(i, j)])).unwrap();
+        let sol = solve(&faer::Mat::from_fn(n, n, |i, j| a[(i, j)]), None).unwrap();
+        assert!(sol.dense_vectors);
         let ac = a.map(|x| Complex::new(x, 0.0));
-        let vectors = DMatrix::from_fn(n, n, |i, j| sol.vector(j)[i]);
-        let lam = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(sol.values.clone()));
-        let r = &ac * &vectors - &vectors * lam;
         let tol = (n as f64).sqrt() * f64::EPSILON * a.norm() * 10.0;
-        assert!(
-            r.norm() < tol * vectors.norm(),
-            "residual {} > {}",
-            r.norm(),
-            tol
-        );
+        for (l, v) in sol.values.iter().zip(&sol.vectors) {
+            let v = nalgebra::DVector::from_column_slice(v);
+            let r = (&ac * &v - &v * *l).norm();
+            assert!(r < tol * v.norm(), "residual {r} > {tol}");
+        }
+        // One per conjugate pair: n minus the pairs' second members (a pair within
+        // REAL_FRACTION of the axis counts as two real eigenvalues).
+        let pairs = sol
+            .values
+            .iter()
+            .filter(|l| l.im > REAL_FRACTION * sol.scale)
+            .count();
+        assert_eq!(sol.values.len() + pairs, n);
     }
 }

@@ -4,11 +4,12 @@
 
 pub mod classify;
 pub mod eigen;
+pub mod inverse_iteration;
 pub mod linearize;
 pub mod track;
 
 pub use classify::{ChainLayout, ClassifyOptions, Label, ModeClass, Span};
-pub use linearize::{DifferenceSteps, STATES_PER_BODY, state_matrix};
+pub use linearize::{DifferenceSteps, STATES_PER_BODY, state_matrix, state_matrix_by_body};
 
 use crate::engine::{Mechanism, State};
 use nalgebra::Complex;
@@ -78,18 +79,12 @@ pub fn analyze(
     let a = state_matrix(mech, state, &opts.steps);
     let n_states = a.nrows();
     let t1 = Instant::now();
-    let sol = eigen::solve(&a)?;
+    let sol = eigen::solve(&a, opts.max_freq_hz.map(|f| f * TAU))?;
     drop(a);
     let t2 = Instant::now();
 
-    let scale = sol.values.iter().fold(1.0_f64, |m, l| m.max(l.norm()));
-    // One entry per conjugate pair; eigenvalues with a negligible imaginary part are real.
-    let picked: Vec<usize> = (0..sol.values.len())
-        .filter(|&j| sol.values[j].im > 0.0 || sol.values[j].im.abs() <= 1e-12 * scale)
-        .collect();
-    let shapes: Vec<Vec<Complex<f64>>> = picked.iter().map(|&j| sol.vector(j)).collect();
-    let values: Vec<Complex<f64>> = picked.iter().map(|&j| sol.values[j]).collect();
-    drop(sol);
+    let scale = sol.scale;
+    let (values, shapes) = (sol.values, sol.vectors);
     let mut labels: Vec<Label> = values
         .iter()
         .zip(&shapes)
@@ -97,7 +92,7 @@ pub fn analyze(
             let label =
                 classify::classify(mech, state, layout, &opts.classify, l.norm() / TAU, shape);
             // A real eigenvalue is an overdamped motion, not a chain vibration.
-            let oscillates = l.im.abs() > 1e-12 * scale;
+            let oscillates = l.im.abs() > eigen::REAL_FRACTION * scale;
             if oscillates || label.class == ModeClass::RigidBody {
                 label
             } else {
@@ -120,7 +115,9 @@ pub fn analyze(
             // the chain does with it (a moving track couples into the hull's bounce).
             let hull = layout
                 .hull
-                .filter(|_| label.class != ModeClass::RigidBody && l.im.abs() > 1e-12 * scale)
+                .filter(|_| {
+                    label.class != ModeClass::RigidBody && l.im.abs() > eigen::REAL_FRACTION * scale
+                })
                 .map(|h| classify::hull_motion(mech, state, h, &shape))
                 .filter(|&(share, _)| share >= opts.classify.hull_share);
             Mode {
@@ -148,7 +145,6 @@ pub fn analyze(
                 shape,
             }
         })
-        .filter(|m| opts.max_freq_hz.is_none_or(|f| m.freq_hz <= f))
         .collect();
     modes.sort_by(|a, b| {
         a.freq_hz

@@ -67,6 +67,10 @@ impl McapLog {
         let writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .chunk_size(Some(1 << 20))
+            // zstd in the writing thread: its multithreaded mode (mcap's default, a worker
+            // per physical core) held a 42 MB context per log and spawned threads per
+            // sweep case; a 1 MiB chunk compresses in a few ms.
+            .compression_threads(0)
             .profile("")
             .create(BufWriter::new(file))?;
         Ok(Self {
