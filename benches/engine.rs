@@ -50,7 +50,14 @@ fn step_and_modes(c: &mut Criterion, name: &str, p: &Prepared, samples: usize) {
         })
     });
     g.bench_function(format!("eigen_{}", a.nrows()), |b| {
-        b.iter(|| eigen::solve(black_box(&a), Some(250.0 * std::f64::consts::TAU)).unwrap())
+        b.iter(|| {
+            eigen::solve(
+                black_box(a.clone()),
+                Some(250.0 * std::f64::consts::TAU),
+                || unreachable!("the tank's matrix has the state layout"),
+            )
+            .unwrap()
+        })
     });
     g.finish();
 }

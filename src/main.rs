@@ -45,7 +45,7 @@ fn bad_input(e: &anyhow::Error) -> bool {
         })
         || e.downcast_ref::<RunError>().is_some_and(run)
         || e.downcast_ref::<BenchError>().is_some_and(|b| match b {
-            BenchError::Input(_) => true,
+            BenchError::Input(_) | BenchError::RideDuration(_) => true,
             BenchError::Run(r) => run(r),
             _ => false,
         })

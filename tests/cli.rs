@@ -322,7 +322,8 @@ fn unconverged_settle_exits_1() {
 /// steps, steps/s and real-time factor (the values are the machine's, not checked).
 #[test]
 fn bench_json_lists_the_timed_work() {
-    let out = trackdyn(&["bench", "--quick", "--format", "json"]);
+    // Rides of 0.2 s: the rows' shape, not the machine's speed, is what this checks.
+    let out = trackdyn(&["bench", "--quick", "--ride-s", "0.2", "--format", "json"]);
     assert!(
         out.status.success(),
         "{}",

@@ -50,7 +50,10 @@ fn modal_shortcuts_match_the_plain_methods() {
     assert_eq!(differing, 0, "entries of the coloured A that differ");
     drop(reference);
 
-    let band = eigen::solve(&a, Some(250.0 * TAU)).unwrap();
+    let band = eigen::solve(a.clone(), Some(250.0 * TAU), || {
+        panic!("the inverse iteration missed its residual")
+    })
+    .unwrap();
     assert!(!band.dense_vectors, "the inverse iteration was refused");
     assert!(band.values.len() > 150);
     let dense = a.eigen().unwrap();

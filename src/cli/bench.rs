@@ -3,12 +3,12 @@
 use super::*;
 use trackdyn::output::Table;
 
-pub(super) fn bench(quick: bool, format: Format) -> Result<()> {
+pub(super) fn bench(quick: bool, ride_s: Option<f64>, format: Format) -> Result<()> {
     eprintln!(
         "timing the standard work{} …",
         if quick { " (quick)" } else { "" }
     );
-    let rows = trackdyn::scenario::bench::bench(Path::new("."), quick)?;
+    let rows = trackdyn::scenario::bench::bench(Path::new("."), quick, ride_s)?;
     if format == Format::Json {
         return print_json(&rows);
     }

@@ -204,6 +204,9 @@ enum Command {
         /// One run each, the half tank only.
         #[arg(long)]
         quick: bool,
+        /// Simulated seconds of the two rides (default: `smoke_short`'s 4 s).
+        #[arg(long, value_name = "S")]
+        ride_s: Option<f64>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
@@ -226,7 +229,11 @@ enum Command {
 
 pub fn run() -> Result<()> {
     match Cli::parse().command {
-        Command::Bench { quick, format } => bench(quick, format),
+        Command::Bench {
+            quick,
+            ride_s,
+            format,
+        } => bench(quick, ride_s, format),
         Command::Modal {
             scenario,
             at,

@@ -32,20 +32,41 @@ pub const REAL_FRACTION: f64 = 1e-12;
 ///
 /// Dense vectors cost 4 n² more doubles (the full tank's 2076 states: 138 MB beside `a`)
 /// and ~60 % more time than the eigenvalues alone; the inverse iteration needs neither.
-pub fn solve(a: &faer::Mat<f64>, max_modulus: Option<f64>) -> Result<EigenSolution, EigenError> {
+///
+/// `a` is dropped once its blocks are taken (34.5 MB for the full tank), and `rebuild`
+/// gives it again for the dense fallback only.
+pub fn solve(
+    a: faer::Mat<f64>,
+    max_modulus: Option<f64>,
+    rebuild: impl FnOnce() -> faer::Mat<f64>,
+) -> Result<EigenSolution, EigenError> {
+    let blocks = BodyBlocks::new(&a);
     let all = a.eigenvalues();
     clear_upper_vector_state();
     let all = all.map_err(EigenError)?;
     let scale = all.iter().fold(1.0_f64, |m, l| m.max(l.norm()));
     let values = wanted(&all, scale, max_modulus);
-    if let Some(vectors) = BodyBlocks::new(a).and_then(|b| b.vectors(&values, scale)) {
-        return Ok(EigenSolution {
+    let Some(blocks) = blocks else {
+        return dense(&a, scale, max_modulus);
+    };
+    drop(a);
+    match blocks.vectors(&values, scale) {
+        Some(vectors) => Ok(EigenSolution {
             values,
             vectors,
             scale,
             dense_vectors: false,
-        });
+        }),
+        None => dense(&rebuild(), scale, max_modulus),
     }
+}
+
+/// faer's dense eigen-solution, its vectors picked as [`solve`] picks them.
+fn dense(
+    a: &faer::Mat<f64>,
+    scale: f64,
+    max_modulus: Option<f64>,
+) -> Result<EigenSolution, EigenError> {
     let evd = a.eigen();
     clear_upper_vector_state();
     let evd = evd.map_err(EigenError)?;
@@ -106,7 +127,8 @@ mod tests {
         let a = DMatrix::from_fn(n, n, |i, j| {
             ((i * 7 + j * 13) % 11) as f64 - 5.0 + if i == j { 3.0 } else { 0.0 }
         });
-        let sol = solve(&faer::Mat::from_fn(n, n, |i, j| a[(i, j)]), None).unwrap();
+        let m = || faer::Mat::from_fn(n, n, |i, j| a[(i, j)]);
+        let sol = solve(m(), None, m).unwrap();
         assert!(sol.dense_vectors);
         let ac = a.map(|x| Complex::new(x, 0.0));
         let tol = (n as f64).sqrt() * f64::EPSILON * a.norm() * 10.0;

@@ -79,8 +79,9 @@ pub fn analyze(
     let a = state_matrix(mech, state, &opts.steps);
     let n_states = a.nrows();
     let t1 = Instant::now();
-    let sol = eigen::solve(&a, opts.max_freq_hz.map(|f| f * TAU))?;
-    drop(a);
+    let sol = eigen::solve(a, opts.max_freq_hz.map(|f| f * TAU), || {
+        state_matrix(mech, state, &opts.steps)
+    })?;
     let t2 = Instant::now();
 
     let scale = sol.scale;

@@ -39,6 +39,8 @@ pub enum BenchError {
     Run(#[from] super::runner::RunError),
     #[error("the bench ride `{0}` did not complete: {1}")]
     Ride(String, String),
+    #[error("--ride-s {0}: expected a positive number of seconds")]
+    RideDuration(f64),
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -129,8 +131,9 @@ fn timed_ride(ride: &Scenario, work: &str, repeats: usize) -> Result<BenchRow, B
 }
 
 /// Runs the benchmark from the project folder `root` (its `scenarios/`); `quick`: one run
-/// each, the half tank only.
-pub fn bench(root: &Path, quick: bool) -> Result<Vec<BenchRow>, BenchError> {
+/// each, the half tank only; `ride_s`: the rides' simulated seconds, their modal instant
+/// at the end (default: `smoke_short`'s).
+pub fn bench(root: &Path, quick: bool, ride_s: Option<f64>) -> Result<Vec<BenchRow>, BenchError> {
     let repeats = if quick { 1 } else { 3 };
     let load = |name: &str| Scenario::load(&root.join("scenarios").join(name));
     let mut rows = Vec::new();
@@ -144,7 +147,14 @@ pub fn bench(root: &Path, quick: bool) -> Result<Vec<BenchRow>, BenchError> {
         }
         statics(&full, "full tank", repeats, &mut rows)?;
     }
-    let explicit = load("smoke_short.ron")?;
+    let mut explicit = load("smoke_short.ron")?;
+    if let Some(s) = ride_s {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(BenchError::RideDuration(s));
+        }
+        explicit.duration_s = s;
+        explicit.modal.instants_s = vec![s];
+    }
     let mut implicit = explicit.clone();
     implicit.step = crate::engine::integrator::StepSection::Implicit {
         dt_s: 5e-4,

@@ -364,7 +364,9 @@ fn instant_report(
 }
 
 /// The modes of `mech` linearized at `state` (a run's modal instant), with the span
-/// tensions there.
+/// tensions there. A run keeps the modes' signatures for tracking but not their shapes
+/// (12 complex states per body: 14 MB per instant of the full tank), which only
+/// `modal --animate` draws.
 pub fn modal_instant(
     scenario: &Scenario,
     mech: &Mechanism,
@@ -372,5 +374,9 @@ pub fn modal_instant(
     p: &Prepared,
 ) -> Result<InstantReport, modal::eigen::EigenError> {
     let result = modal::analyze(mech, state, &p.layout, &scenario.modal.options())?;
-    Ok(instant_report(scenario, mech, state, p, result).0)
+    let mut report = instant_report(scenario, mech, state, p, result).0;
+    for m in &mut report.modes {
+        m.shape = Vec::new();
+    }
+    Ok(report)
 }

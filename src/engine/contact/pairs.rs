@@ -48,7 +48,17 @@ pub struct PairFinder {
     handles: Vec<ColliderHandle>,
     /// Gaps up to this distance are reported as pairs [m].
     prediction_m: f64,
+    /// Pair findings since rapier's phases were last built afresh ([`RESET_EVERY`]).
+    finds: u32,
 }
+
+/// rapier 0.36's narrow phase records, at every step, each moved collider's contact-graph
+/// edges in a list that only its physics pipeline clears (`force_event_flagged`), so with
+/// the collision pipeline alone it grew without end: 2.4 MB per simulated second of the
+/// full tank's ride, 100 MB over a 40 s ride. Building the phases afresh every this many
+/// findings bounds it (a fresh finder finds the same pairs: the smoke ride's log is
+/// byte-identical).
+const RESET_EVERY: u32 = 1000;
 
 impl std::fmt::Debug for PairFinder {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -113,6 +123,7 @@ impl PairFinder {
             set,
             handles,
             prediction_m,
+            finds: 0,
         }
     }
 
@@ -120,6 +131,13 @@ impl PairFinder {
     /// pairs as indices into the collider list, sorted (rapier's own order depends on its
     /// internal storage).
     pub fn find(&mut self, colliders: &[Collider], state: &State, out: &mut Vec<(usize, usize)>) {
+        self.finds += 1;
+        if self.finds > RESET_EVERY {
+            self.finds = 1;
+            self.islands = IslandManager::new();
+            self.broad = BroadPhaseBvh::new();
+            self.narrow = NarrowPhase::new();
+        }
         for (c, h) in colliders.iter().zip(&self.handles) {
             let b = &state.bodies[c.body.0];
             let pose = Pose::from_parts(b.position_m.into(), b.orientation) * c.offset;
