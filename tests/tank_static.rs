@@ -210,3 +210,47 @@ fn modified_tank_three_spans() {
     let idler = &s.settle.as_ref().unwrap().idlers[0];
     assert!(idler.relative_error < 0.01);
 }
+
+/// The full vehicle's classification finds the half vehicle's families: each track's
+/// upper run has the half tank's modes, the two coupled only through the hull (its
+/// symmetry-plane joint in the half tank). The twins of the two tracks share their weight
+/// between the runs, which a share test against the whole vehicle used to miss (of the
+/// required labels below it found three). Within 1 % (measured worst: −0.56 %, span 1's
+/// first harmonic, whose ends the wheels hold).
+#[test]
+fn full_vehicle_finds_the_half_vehicles_families() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
+    let half = Scenario::load(&path).unwrap();
+    let mut full = half.clone();
+    if let trackdyn::scenario::Rig::Vehicle(rig) = &mut full.rig {
+        rig.half_vehicle = false;
+    }
+    let (half, full) = (
+        modal_study(&half, &[]).unwrap(),
+        modal_study(&full, &[]).unwrap(),
+    );
+    let (h, f) = (
+        &half.report.instants[0].modes,
+        &full.report.instants[0].modes,
+    );
+    let required = [
+        (ModeClass::VerticalBending, Some(1), 1..=7),
+        (ModeClass::VerticalBending, Some(2), 1..=5),
+        (ModeClass::LateralBending, None, 2..=6),
+        (ModeClass::Torsion, None, 1..=4),
+    ];
+    for (class, span, harmonics) in required {
+        for n in harmonics {
+            let (a, b) = (find(h, class, span, n), find(f, class, span, n));
+            let d = b.freq_hz / a.freq_hz - 1.0;
+            assert!(
+                d.abs() <= 0.01,
+                "{class:?} span {span:?} h{n}: full {:.4} Hz, half {:.4} Hz ({:+.2} %)",
+                b.freq_hz,
+                a.freq_hz,
+                100.0 * d
+            );
+        }
+    }
+}

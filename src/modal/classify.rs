@@ -80,6 +80,10 @@ pub struct ChainLayout {
     pub run_span: Option<usize>,
     /// The hull, whose own modes (bounce, pitch, ...) are named by [`hull_motion`].
     pub hull: Option<BodyId>,
+    /// The full vehicle's other upper run. Its weight does not count against this run's
+    /// share: the two tracks' twin modes (left and right in and out of phase) carry half
+    /// their weight on each run, and a 50 % share test would label them by rounding.
+    pub mirror_run: Vec<BodyId>,
 }
 
 /// The rigid motion of the hull that dominates a hull mode (world axes at the hull:
@@ -387,7 +391,12 @@ pub fn classify(
     let disp = realize(shape, mech.n_bodies());
     let total: f64 = (0..mech.n_bodies())
         .map(|i| body_weight(mech, state, BodyId(i), &disp[i]))
-        .sum();
+        .sum::<f64>()
+        - layout
+            .mirror_run
+            .iter()
+            .map(|&id| body_weight(mech, state, id, &disp[id.0]))
+            .sum::<f64>();
     let run = &layout.run;
     let run_w: Vec<[f64; 6]> = run
         .shoes

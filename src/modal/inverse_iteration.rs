@@ -13,8 +13,8 @@
 //!
 //! `S(σ)` has 6×6 complex blocks on the element graph (half tank: 87 bodies, 0.2 % of the
 //! dense matrix) and is factored by block elimination in a minimum-degree order found once
-//! for all shifts, without pivoting between blocks. Two solves from a fixed start at `σ` =
-//! the eigenvalue give the vector; a vector is accepted only if its residual
+//! for all shifts, without pivoting between blocks. Solves from a fixed start at `σ` =
+//! the eigenvalue (one, two if the first misses) give the vector; it is accepted only if its residual
 //! `‖A x − λ x‖` is within [`RESIDUAL_TOLERANCE`] of `max|λ|`, so an ill-conditioned pivot
 //! is caught, not reported (the caller then solves densely).
 
@@ -22,11 +22,15 @@ use nalgebra::{Complex, SMatrix, SVector};
 
 type C6 = SMatrix<Complex<f64>, 6, 6>;
 type V6 = SVector<Complex<f64>, 6>;
+type R6 = SMatrix<f64, 6, 6>;
 
 /// Residual of an accepted vector, relative to `max|λ|` and the vector's norm (dense
 /// eigen-solutions reach ~1e-13; two inverse iterations on an isolated eigenvalue reach
 /// the same).
 pub const RESIDUAL_TOLERANCE: f64 = 1e-7;
+
+/// A residual this small after the first solve needs no second one.
+const EARLY_RESIDUAL: f64 = 1e-11;
 
 /// Eigenvalues closer than this fraction of `max|λ|` are one cluster: inverse iteration
 /// cannot tell their vectors apart in two steps, so each later member is kept orthogonal
@@ -38,13 +42,31 @@ const CLUSTER_FRACTION: f64 = 1e-9;
 /// Jordan block): never orthogonalized.
 const ZERO_FRACTION: f64 = 1e-9;
 
+/// One body's pose rows, `ṗ = P p + V v`, and the real parts of `D(σ) = V⁻¹P − σ V⁻¹`.
+struct PoseRows {
+    p: R6,
+    v: R6,
+    v_inv: R6,
+    v_inv_p: R6,
+}
+
+/// The velocity rows of body `i` on body `j`, and the real parts of `S(σ)_ij`:
+/// `S_ij = R0 + σ R1` (`R0 = A_vp − A_vv V_j⁻¹P_j`, `R1 = A_vv V_j⁻¹`), plus
+/// `σ V_j⁻¹P_j − σ² V_j⁻¹` on the diagonal.
+struct Coupling {
+    j: usize,
+    vp: R6,
+    vv: R6,
+    r0: R6,
+    r1: R6,
+}
+
 /// The state matrix in body blocks, with the elimination order of its pose system.
 pub struct BodyBlocks {
     n_bodies: usize,
-    /// Per body: `P_j`, `V_j`, `V_j⁻¹`.
-    pose: Vec<(C6, C6, C6)>,
-    /// Per body row `i`: `(j, A_vp,ij, A_vv,ij)` over the element graph.
-    rows: Vec<Vec<(usize, C6, C6)>>,
+    pose: Vec<PoseRows>,
+    /// Per body row `i`, over the element graph.
+    rows: Vec<Vec<Coupling>>,
     /// Elimination order and, per eliminated body, its later neighbours (fill included).
     order: Vec<usize>,
     later: Vec<Vec<usize>>,
@@ -53,8 +75,19 @@ pub struct BodyBlocks {
     n_slots: usize,
 }
 
-fn block(a: &faer::Mat<f64>, r0: usize, c0: usize) -> C6 {
-    C6::from_fn(|r, c| Complex::from(a[(r0 + r, c0 + c)]))
+fn block(a: &faer::Mat<f64>, r0: usize, c0: usize) -> R6 {
+    R6::from_fn(|r, c| a[(r0 + r, c0 + c)])
+}
+
+/// `r x` for a real block and a complex vector (half the work of a complex block).
+fn real_times(r: &R6, x: &V6) -> V6 {
+    let (re, im) = (r * x.map(|c| c.re), r * x.map(|c| c.im));
+    V6::from_fn(|k, _| Complex::new(re[k], im[k]))
+}
+
+/// `σ r` as a complex block.
+fn scaled(r: &R6, sigma: Complex<f64>) -> C6 {
+    r.map(|x| sigma * x)
 }
 
 impl BodyBlocks {
@@ -75,30 +108,38 @@ impl BodyBlocks {
                     }
                 }
             }
-            let v = block(a, 12 * j, 12 * j + 6);
-            pose.push((block(a, 12 * j, 12 * j), v, v.try_inverse()?));
+            let (p, v) = (block(a, 12 * j, 12 * j), block(a, 12 * j, 12 * j + 6));
+            let v_inv = v.try_inverse()?;
+            pose.push(PoseRows {
+                p,
+                v,
+                v_inv,
+                v_inv_p: v_inv * p,
+            });
         }
-        let rows: Vec<Vec<(usize, C6, C6)>> = (0..nb)
+        let rows: Vec<Vec<Coupling>> = (0..nb)
             .map(|i| {
                 (0..nb)
-                    .map(|j| {
-                        (
+                    .filter_map(|j| {
+                        let vp = block(a, 12 * i + 6, 12 * j);
+                        let vv = block(a, 12 * i + 6, 12 * j + 6);
+                        let coupled = i == j || vp.iter().chain(vv.iter()).any(|&x| x != 0.0);
+                        coupled.then(|| Coupling {
                             j,
-                            block(a, 12 * i + 6, 12 * j),
-                            block(a, 12 * i + 6, 12 * j + 6),
-                        )
-                    })
-                    .filter(|(j, vp, vv)| {
-                        i == *j || vp.iter().chain(vv.iter()).any(|x| x.re != 0.0)
+                            r0: vp - vv * pose[j].v_inv_p,
+                            r1: vv * pose[j].v_inv,
+                            vp,
+                            vv,
+                        })
                     })
                     .collect()
             })
             .collect();
         let mut adj = vec![vec![false; nb]; nb];
         for (i, row) in rows.iter().enumerate() {
-            for &(j, ..) in row {
-                adj[i][j] = true;
-                adj[j][i] = true;
+            for c in row {
+                adj[i][c.j] = true;
+                adj[c.j][i] = true;
             }
         }
         let (order, later) = minimum_degree(adj);
@@ -111,7 +152,7 @@ impl BodyBlocks {
             }
         };
         for (i, row) in rows.iter().enumerate() {
-            row.iter().for_each(|&(j, ..)| add(i, j));
+            row.iter().for_each(|c| add(i, c.j));
         }
         for &k in &order {
             add(k, k);
@@ -142,7 +183,7 @@ impl BodyBlocks {
     fn d_blocks(&self, sigma: Complex<f64>) -> Vec<C6> {
         self.pose
             .iter()
-            .map(|(p, _, v_inv)| v_inv * (p - C6::identity() * sigma))
+            .map(|b| b.v_inv_p.map(Complex::from) - scaled(&b.v_inv, sigma))
             .collect()
     }
 
@@ -150,12 +191,12 @@ impl BodyBlocks {
     fn factor(&self, sigma: Complex<f64>, d: &[C6]) -> Option<Vec<C6>> {
         let mut s = vec![C6::zeros(); self.n_slots];
         for (i, row) in self.rows.iter().enumerate() {
-            for (j, vp, vv) in row {
-                let mut vv = *vv;
-                if i == *j {
-                    vv -= C6::identity() * sigma;
+            for c in row {
+                let mut block = c.r0.map(Complex::from) + scaled(&c.r1, sigma);
+                if i == c.j {
+                    block += d[i] * sigma;
                 }
-                s[self.at(i, *j)] = vp - vv * d[*j];
+                s[self.at(i, c.j)] = block;
             }
         }
         for &k in &self.order {
@@ -196,15 +237,13 @@ impl BodyBlocks {
     fn shifted_solve(&self, s: &[C6], d: &[C6], sigma: Complex<f64>, b: &mut [Complex<f64>]) {
         let nb = self.n_bodies;
         let part = |b: &[Complex<f64>], j: usize, o: usize| V6::from_fn(|r, _| b[12 * j + o + r]);
-        let g: Vec<V6> = (0..nb).map(|j| self.pose[j].2 * part(b, j, 0)).collect();
-        let mut rhs: Vec<V6> = (0..nb).map(|i| part(b, i, 6)).collect();
+        let g: Vec<V6> = (0..nb)
+            .map(|j| real_times(&self.pose[j].v_inv, &part(b, j, 0)))
+            .collect();
+        let mut rhs: Vec<V6> = (0..nb).map(|i| part(b, i, 6) + g[i] * sigma).collect();
         for (i, row) in self.rows.iter().enumerate() {
-            for (j, _, vv) in row {
-                let mut vv = *vv;
-                if i == *j {
-                    vv -= C6::identity() * sigma;
-                }
-                rhs[i] -= vv * g[*j];
+            for c in row {
+                rhs[i] -= real_times(&c.vv, &g[c.j]);
             }
         }
         self.solve(s, &mut rhs);
@@ -222,12 +261,12 @@ impl BodyBlocks {
         let part = |j: usize, o: usize| V6::from_fn(|r, _| x[12 * j + o + r]);
         let mut sum = 0.0;
         for (i, row) in self.rows.iter().enumerate() {
-            let (p, v, _) = &self.pose[i];
-            let pose_rate = p * part(i, 0) + v * part(i, 6);
+            let b = &self.pose[i];
+            let pose_rate = real_times(&b.p, &part(i, 0)) + real_times(&b.v, &part(i, 6));
             sum += (pose_rate - part(i, 0) * lambda).norm_squared();
             let mut acc = -part(i, 6) * lambda;
-            for (j, vp, vv) in row {
-                acc += vp * part(*j, 0) + vv * part(*j, 6);
+            for c in row {
+                acc += real_times(&c.vp, &part(c.j, 0)) + real_times(&c.vv, &part(c.j, 6));
             }
             sum += acc.norm_squared();
         }
@@ -261,15 +300,28 @@ impl BodyBlocks {
                     )
                 };
             }
-            // Each earlier member taken out leaves less of the start to amplify.
-            for _ in 0..2 + c {
+            // An isolated eigenvalue, σ = λ to rounding, is usually resolved by one solve;
+            // each earlier cluster member taken out leaves less of the start to amplify.
+            let mut accepted = false;
+            for iteration in 1..=2 + c {
                 self.shifted_solve(&s, &d, lambda, &mut x);
                 for &k in &cluster {
                     orthogonalize(&mut x, &out[k]);
                 }
                 normalize(&mut x)?;
+                // Done early only when as good as dense vectors, at the last try when
+                // within the tolerance.
+                let bound = if iteration == 2 + c {
+                    RESIDUAL_TOLERANCE
+                } else {
+                    EARLY_RESIDUAL
+                };
+                if iteration > c && self.residual(&x, lambda) <= bound * scale {
+                    accepted = true;
+                    break;
+                }
             }
-            if self.residual(&x, lambda) > RESIDUAL_TOLERANCE * scale {
+            if !accepted {
                 return None;
             }
             out.push(x.clone());

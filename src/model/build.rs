@@ -648,6 +648,7 @@ fn upper_run_layout(
         run,
         run_span: None,
         hull: None,
+        mirror_run: Vec::new(),
     }
 }
 
@@ -690,6 +691,7 @@ impl VehicleSpec {
         sides[0].layout.hull = Some(hull);
         if !opts.half {
             sides.push(b.side(hull, "right", -self.track_y_m)?);
+            sides[0].layout.mirror_run = sides[1].layout.run.shoes.clone();
         }
         let c = &self.contact;
         let pair = |p: &super::vehicle::PairSpec| PairLaw {

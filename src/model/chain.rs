@@ -173,6 +173,7 @@ impl StraightChainSpec {
             run: span,
             run_span: Some(1),
             hull: None,
+            mirror_run: Vec::new(),
         };
         StraightChain {
             mechanism: mech,
