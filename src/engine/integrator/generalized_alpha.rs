@@ -68,7 +68,12 @@
 //! from 137 to 46, but it changes the lower run's damping in the modal analysis (not
 //! done); extrapolating the predictor (7.0–7.6), ρ∞ 0.5–1.0, Newton tolerances ×10, a
 //! refresh rate of 0.15 or 0.5, 15 iterations or a 1e-3 s step (12.8 iterations a step)
-//! do not help.
+//! do not help. Nor does the symmetrization: the unsymmetric matrix by sparse LU took
+//! 5.55 iterations a step against 5.95 (2 s of `smoke_short`), and refresh rates of 0.6
+//! and 0.9 took 12.2 and 18.2. In every iterate sampled (t = 3.00–3.02 s of that ride)
+//! the largest correction is the pitch rate of a lower-run shoe (47–67), often holding
+//! its size for 3–4 iterates before it falls: a kink the iterate sits across, most likely
+//! the ground friction's band 88.5 mm below the pin.
 
 use super::sparse::{FactorError, SparseCholesky};
 use super::{Integrator, IntegratorStats, StepError};
