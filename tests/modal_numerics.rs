@@ -6,7 +6,9 @@
 //!   1 − 1e-6 for every mode above the rigid-body band (0.01 Hz) (six orders inside what the
 //!   classification's shares and the tracking's 0.8 break could notice), the eigenvalues
 //!   to 1e-9 of max|λ|. Measured worst MAC: 1 − 7e-10 parked, 1 − 3.6e-8 moving (a real,
-//!   overdamped eigenvalue at −10.2 1/s).
+//!   overdamped eigenvalue at −10.2 1/s);
+//! - the band's vectors, solved cluster by cluster in parallel, are the same bits on one
+//!   thread and on two.
 
 use nalgebra::Complex;
 use std::f64::consts::TAU;
@@ -50,10 +52,28 @@ fn modal_shortcuts_match_the_plain_methods() {
     assert_eq!(differing, 0, "entries of the coloured A that differ");
     drop(reference);
 
-    let band = eigen::solve(a.clone(), Some(250.0 * TAU), || {
-        panic!("the inverse iteration missed its residual")
-    })
-    .unwrap();
+    let in_pool = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                eigen::solve(a.clone(), Some(250.0 * TAU), || {
+                    panic!("the inverse iteration missed its residual")
+                })
+                .unwrap()
+            })
+    };
+    let (band, two) = (in_pool(1), in_pool(2));
+    let bits = |s: &eigen::EigenSolution| -> Vec<u64> {
+        s.vectors
+            .iter()
+            .flatten()
+            .chain(&s.values)
+            .flat_map(|c| [c.re.to_bits(), c.im.to_bits()])
+            .collect()
+    };
+    assert!(bits(&band) == bits(&two), "one thread and two differ");
     assert!(!band.dense_vectors, "the inverse iteration was refused");
     assert!(band.values.len() > 150);
     let dense = a.eigen().unwrap();

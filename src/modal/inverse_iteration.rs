@@ -23,6 +23,8 @@ use nalgebra::{Complex, SMatrix, SVector};
 type C6 = SMatrix<Complex<f64>, 6, 6>;
 type V6 = SVector<Complex<f64>, 6>;
 type R6 = SMatrix<f64, 6, 6>;
+/// A state vector, 12 complex states per body.
+type Vector = Vec<Complex<f64>>;
 
 /// Residual of an accepted vector, relative to `max|λ|` and the vector's norm (dense
 /// eigen-solutions reach ~1e-13; two inverse iterations on an isolated eigenvalue reach
@@ -275,58 +277,109 @@ impl BodyBlocks {
 
     /// Unit right eigenvectors of `values` (eigenvalues of the matrix this was built
     /// from), or `None` if one of them does not meet [`RESIDUAL_TOLERANCE`] of `scale`
-    /// (`max|λ|`).
+    /// (`max|λ|`). Clusters are solved one task each, their members in order, the tasks
+    /// in parallel: a vector depends on its eigenvalue and its cluster's earlier members
+    /// only, so the result is bit-identical whatever the thread count.
     pub fn vectors(&self, values: &[Complex<f64>], scale: f64) -> Option<Vec<Vec<Complex<f64>>>> {
-        let n = 12 * self.n_bodies;
-        let mut out: Vec<Vec<Complex<f64>>> = Vec::with_capacity(values.len());
-        let mut x = vec![Complex::new(0.0, 0.0); n];
-        for (m, &lambda) in values.iter().enumerate() {
-            let cluster: Vec<usize> = (0..m)
-                .filter(|&k| (values[k] - lambda).norm() <= CLUSTER_FRACTION * scale)
-                .filter(|_| lambda.norm() > ZERO_FRACTION * scale)
-                .collect();
-            let d = self.d_blocks(lambda);
-            let s = self.factor(lambda, &d)?;
-            // A fixed start in the velocity states, another one per cluster member: no pose
-            // content, nothing random.
-            let c = cluster.len();
-            for (i, xi) in x.iter_mut().enumerate() {
-                *xi = if i % 12 < 6 {
+        use rayon::prelude::*;
+        let related = |k: usize, m: usize| {
+            values[m].norm() > ZERO_FRACTION * scale
+                && (values[k] - values[m]).norm() <= CLUSTER_FRACTION * scale
+        };
+        // Union–find over the related pairs: a cluster is a connected set.
+        let mut root: Vec<usize> = (0..values.len()).collect();
+        fn find(root: &mut [usize], mut i: usize) -> usize {
+            while root[i] != i {
+                root[i] = root[root[i]];
+                i = root[i];
+            }
+            i
+        }
+        for m in 0..values.len() {
+            for k in (0..m).filter(|&k| related(k, m)) {
+                let (a, b) = (find(&mut root, k), find(&mut root, m));
+                root[a.max(b)] = a.min(b);
+            }
+        }
+        let mut clusters: Vec<Vec<usize>> = Vec::new();
+        let mut cluster_of = vec![usize::MAX; values.len()];
+        for m in 0..values.len() {
+            let r = find(&mut root, m);
+            if cluster_of[r] == usize::MAX {
+                cluster_of[r] = clusters.len();
+                clusters.push(Vec::new());
+            }
+            clusters[cluster_of[r]].push(m);
+        }
+        let solved: Vec<Option<Vec<(usize, Vector)>>> = clusters
+            .par_iter()
+            .map(|members| {
+                let mut done: Vec<(usize, Vector)> = Vec::with_capacity(members.len());
+                for &m in members {
+                    let earlier: Vec<&[Complex<f64>]> = done
+                        .iter()
+                        .filter(|(k, _)| related(*k, m))
+                        .map(|(_, v)| v.as_slice())
+                        .collect();
+                    let x = self.vector(values[m], scale, &earlier)?;
+                    done.push((m, x));
+                }
+                Some(done)
+            })
+            .collect();
+        let mut out = vec![Vec::new(); values.len()];
+        for cluster in solved {
+            for (m, x) in cluster? {
+                out[m] = x;
+            }
+        }
+        Some(out)
+    }
+
+    /// The vector of `lambda`, orthogonal to `earlier` (its cluster's members before it).
+    fn vector(
+        &self,
+        lambda: Complex<f64>,
+        scale: f64,
+        earlier: &[&[Complex<f64>]],
+    ) -> Option<Vec<Complex<f64>>> {
+        let d = self.d_blocks(lambda);
+        let s = self.factor(lambda, &d)?;
+        // A fixed start in the velocity states, another one per cluster member: no pose
+        // content, nothing random.
+        let c = earlier.len();
+        let mut x: Vec<Complex<f64>> = (0..12 * self.n_bodies)
+            .map(|i| {
+                if i % 12 < 6 {
                     Complex::new(0.0, 0.0)
                 } else {
                     Complex::new(
                         1.0 + 0.1 * ((i + 3 * c) % 7) as f64,
                         0.05 * ((i + c) % 5) as f64,
                     )
-                };
-            }
-            // An isolated eigenvalue, σ = λ to rounding, is usually resolved by one solve;
-            // each earlier cluster member taken out leaves less of the start to amplify.
-            let mut accepted = false;
-            for iteration in 1..=2 + c {
-                self.shifted_solve(&s, &d, lambda, &mut x);
-                for &k in &cluster {
-                    orthogonalize(&mut x, &out[k]);
                 }
-                normalize(&mut x)?;
-                // Done early only when as good as dense vectors, at the last try when
-                // within the tolerance.
-                let bound = if iteration == 2 + c {
-                    RESIDUAL_TOLERANCE
-                } else {
-                    EARLY_RESIDUAL
-                };
-                if iteration > c && self.residual(&x, lambda) <= bound * scale {
-                    accepted = true;
-                    break;
-                }
+            })
+            .collect();
+        // An isolated eigenvalue, σ = λ to rounding, is usually resolved by one solve;
+        // each earlier cluster member taken out leaves less of the start to amplify.
+        for iteration in 1..=2 + c {
+            self.shifted_solve(&s, &d, lambda, &mut x);
+            for v in earlier {
+                orthogonalize(&mut x, v);
             }
-            if !accepted {
-                return None;
+            normalize(&mut x)?;
+            // Done early only when as good as dense vectors, at the last try when within
+            // the tolerance.
+            let bound = if iteration == 2 + c {
+                RESIDUAL_TOLERANCE
+            } else {
+                EARLY_RESIDUAL
+            };
+            if iteration > c && self.residual(&x, lambda) <= bound * scale {
+                return Some(x);
             }
-            out.push(x.clone());
         }
-        Some(out)
+        None
     }
 }
 
