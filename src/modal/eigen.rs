@@ -27,8 +27,9 @@ pub struct EigenError(faer::linalg::evd::EvdError);
 pub const REAL_FRACTION: f64 = 1e-12;
 
 /// The eigenvalues of `a` with `|λ| ≤ max_modulus` (all without a bound), one per
-/// conjugate pair, and their vectors. Sequential (faer is built without its rayon
-/// feature), so the result is bit-identical whatever the machine's thread count.
+/// conjugate pair, and their vectors. faer runs sequentially (built without its rayon
+/// feature) and the vectors' clusters in parallel without sharing a sum, so the result is
+/// bit-identical whatever the machine's thread count.
 ///
 /// Dense vectors cost 4 n² more doubles (the full tank's 2076 states: 138 MB beside `a`)
 /// and ~60 % more time than the eigenvalues alone; the inverse iteration needs neither.
@@ -45,7 +46,10 @@ pub fn solve(
     clear_upper_vector_state();
     let all = all.map_err(EigenError)?;
     let scale = all.iter().fold(1.0_f64, |m, l| m.max(l.norm()));
-    let values = wanted(&all, scale, max_modulus);
+    let values: Vec<Complex<f64>> = all
+        .into_iter()
+        .filter(|&l| is_wanted(l, scale, max_modulus))
+        .collect();
     let Some(blocks) = blocks else {
         return dense(&a, scale, max_modulus);
     };
@@ -87,13 +91,6 @@ fn dense(
 
 fn is_wanted(l: Complex<f64>, scale: f64, max_modulus: Option<f64>) -> bool {
     (l.im > 0.0 || l.im.abs() <= REAL_FRACTION * scale) && max_modulus.is_none_or(|m| l.norm() <= m)
-}
-
-fn wanted(all: &[Complex<f64>], scale: f64, max_modulus: Option<f64>) -> Vec<Complex<f64>> {
-    all.iter()
-        .copied()
-        .filter(|&l| is_wanted(l, scale, max_modulus))
-        .collect()
 }
 
 /// faer's dense kernels return with the upper halves of the vector registers in use, and
