@@ -36,6 +36,23 @@ pub enum InputError {
     },
 }
 
+impl InputError {
+    /// The file at `path` breaks one rule, at `field`.
+    pub fn invalid(
+        path: impl Into<PathBuf>,
+        field: impl Into<String>,
+        rule: impl Into<String>,
+    ) -> Self {
+        Self::Invalid {
+            path: path.into(),
+            violations: vec![Violation {
+                field: field.into(),
+                rule: rule.into(),
+            }],
+        }
+    }
+}
+
 struct Violations<'a>(&'a [Violation]);
 
 impl fmt::Display for Violations<'_> {

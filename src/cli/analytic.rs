@@ -2,7 +2,6 @@
 
 use super::*;
 use trackdyn::input::InputError;
-use trackdyn::input::Violation;
 use trackdyn::model::vehicle::VehicleSpec;
 use trackdyn::output::Table;
 use trackdyn::scenario::study::analytic_study;
@@ -26,13 +25,7 @@ pub(super) fn analytic(
             .collect();
         let spec = trackdyn::scenario::overrides::apply(&VehicleSpec::load(path)?, &sets, path)?;
         spec.validate(path)?;
-        let tension = tension_n.ok_or_else(|| InputError::Invalid {
-            path: path.to_owned(),
-            violations: vec![Violation {
-                field: "--tension-n".into(),
-                rule: "a model file has no settled tension: give --tension-n, or run analytic on a scenario".into(),
-            }],
-        })?;
+        let tension = tension_n.ok_or_else(|| InputError::invalid(path, "--tension-n", "a model file has no settled tension: give --tension-n, or run analytic on a scenario"))?;
         (
             spec.name.clone(),
             trackdyn::scenario::study::model_analytic(&spec, tension),

@@ -34,7 +34,7 @@ mod sweep;
 use anyhow::Result;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
-use trackdyn::input::{InputError, Violation};
+use trackdyn::input::InputError;
 use trackdyn::scenario::Scenario;
 use trackdyn::scenario::overrides::Override;
 use trackdyn::scenario::sweep::Shard;
@@ -317,11 +317,5 @@ fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
 
 /// Bad analysis input (a window longer than the record, a negative overlap): exit 2.
 fn usage(field: &str, rule: String) -> InputError {
-    InputError::Invalid {
-        path: PathBuf::from("command line"),
-        violations: vec![Violation {
-            field: field.into(),
-            rule,
-        }],
-    }
+    InputError::invalid("command line", field, rule)
 }

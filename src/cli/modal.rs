@@ -2,7 +2,6 @@
 
 use super::*;
 use trackdyn::input::InputError;
-use trackdyn::input::Violation;
 use trackdyn::modal::ModeClass;
 use trackdyn::output::AnalyticReport;
 use trackdyn::output::Table;
@@ -19,14 +18,9 @@ pub(super) fn modal(
 ) -> Result<()> {
     let scenario = load_scenario(path, args)?;
     if let Some(t) = at.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
-        return Err(InputError::Invalid {
-            path: path.to_owned(),
-            violations: vec![Violation {
-                field: "--at".into(),
-                rule: format!("instants must be ≥ 0 s, got {t}"),
-            }],
-        }
-        .into());
+        return Err(
+            InputError::invalid(path, "--at", format!("instants must be ≥ 0 s, got {t}")).into(),
+        );
     }
     let study =
         super::progress::with_bar(args.quiet, &scenario.name, || modal_study(&scenario, at))?;
@@ -46,16 +40,13 @@ pub(super) fn modal(
         let chosen = animate
             .iter()
             .map(|&i| {
-                modes
-                    .iter()
-                    .find(|m| m.index == i)
-                    .ok_or_else(|| InputError::Invalid {
-                        path: path.to_owned(),
-                        violations: vec![Violation {
-                            field: "--animate".into(),
-                            rule: format!("no mode {i} (the listing has 0..{})", modes.len()),
-                        }],
-                    })
+                modes.iter().find(|m| m.index == i).ok_or_else(|| {
+                    InputError::invalid(
+                        path,
+                        "--animate",
+                        format!("no mode {i} (the listing has 0..{})", modes.len()),
+                    )
+                })
             })
             .collect::<Result<Vec<_>, _>>()?;
         trackdyn::output::animate::write(

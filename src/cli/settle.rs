@@ -2,7 +2,6 @@
 
 use super::*;
 use trackdyn::input::InputError;
-use trackdyn::input::Violation;
 use trackdyn::output::Table;
 use trackdyn::scenario::settle::SettleReport;
 use trackdyn::scenario::study::starting_state;
@@ -47,15 +46,11 @@ pub(super) fn settle(path: &Path, args: &ScenarioArgs, format: Format) -> Result
     })?;
     let p = scenario.prepare()?;
     if p.vehicle.is_none() {
-        return Err(InputError::Invalid {
-            path: path.to_owned(),
-            violations: vec![Violation {
-                field: "rig".into(),
-                rule:
-                    "settle needs a Vehicle rig (a StraightChain starts at its exact equilibrium)"
-                        .into(),
-            }],
-        }
+        return Err(InputError::invalid(
+            path,
+            "rig",
+            "settle needs a Vehicle rig (a StraightChain starts at its exact equilibrium)",
+        )
         .into());
     }
     let (_, report) =

@@ -14,9 +14,9 @@
 //! `S(σ)` has 6×6 complex blocks on the element graph (half tank: 87 bodies, 0.2 % of the
 //! dense matrix) and is factored by block elimination in a minimum-degree order found once
 //! for all shifts, without pivoting between blocks. Solves from a fixed start at `σ` =
-//! the eigenvalue (one, two if the first misses) give the vector; it is accepted only if its residual
-//! `‖A x − λ x‖` is within [`RESIDUAL_TOLERANCE`] of `max|λ|`, so an ill-conditioned pivot
-//! is caught, not reported (the caller then solves densely).
+//! the eigenvalue (one, two if the first misses) give the vector; it is accepted only if
+//! its residual `‖A x − λ x‖` is within [`RESIDUAL_TOLERANCE`] of `max|λ|`, so an
+//! ill-conditioned pivot is caught, not reported (the caller then solves densely).
 
 use nalgebra::{Complex, SMatrix, SVector};
 
@@ -36,7 +36,8 @@ const EARLY_RESIDUAL: f64 = 1e-11;
 
 /// Eigenvalues closer than this fraction of `max|λ|` are one cluster: inverse iteration
 /// cannot tell their vectors apart in two steps, so each later member is kept orthogonal
-/// to the earlier ones (left/right twins of the full vehicle, rigid-body zeros).
+/// to the earlier ones (exactly repeated eigenvalues, near-identical left/right twins of
+/// the full vehicle).
 const CLUSTER_FRACTION: f64 = 1e-9;
 
 /// Eigenvalues below this fraction of `max|λ|` are the rigid-body zeros, split by the

@@ -165,42 +165,10 @@ fn nominal(mech: &Mechanism, x0: &State, ws: &mut Workspace) -> State {
 
 /// The state matrix `A` (12 states per body) at `x0`, by coloured central differences.
 pub fn state_matrix(mech: &Mechanism, x0: &State, steps: &DifferenceSteps) -> faer::Mat<f64> {
-    let n_bodies = mech.n_bodies();
-    let n = STATES_PER_BODY * n_bodies;
-    let mut a = faer::Mat::zeros(n, n);
     let mut ws = Workspace::new(mech);
     let x0 = nominal(mech, x0, &mut ws);
     let adj = neighbours(mech, &x0);
-    let mut x = x0.clone();
-    let mut moved = vec![false; n_bodies];
-    let mut dphi = vec![Vec3::zeros(); n_bodies];
-    let mut plus = vec![0.0; n];
-    let mut minus = vec![0.0; n];
-    for group in colours(&adj) {
-        group.iter().for_each(|&b| moved[b] = true);
-        for k in 0..STATES_PER_BODY {
-            let h = steps.for_coordinate(k);
-            for (sign, out) in [(1.0, &mut plus), (-1.0, &mut minus)] {
-                x.clone_from(&x0);
-                group
-                    .iter()
-                    .for_each(|&b| perturb(&mut x, &mut dphi, b, k, sign * h));
-                tangent_rates(mech, &x, &moved, &dphi, &mut ws, out);
-                group.iter().for_each(|&b| dphi[b] = Vec3::zeros());
-            }
-            for &b in &group {
-                let col = STATES_PER_BODY * b + k;
-                for r in adj[b]
-                    .iter()
-                    .flat_map(|&r| STATES_PER_BODY * r..STATES_PER_BODY * (r + 1))
-                {
-                    a[(r, col)] = (plus[r] - minus[r]) / (2.0 * h);
-                }
-            }
-        }
-        group.iter().for_each(|&b| moved[b] = false);
-    }
-    a
+    differences(mech, &x0, steps, &colours(&adj), &adj, &mut ws)
 }
 
 /// [`state_matrix`] one body at a time: the reference its colouring must reproduce bit
@@ -210,32 +178,55 @@ pub fn state_matrix_by_body(
     x0: &State,
     steps: &DifferenceSteps,
 ) -> faer::Mat<f64> {
+    let mut ws = Workspace::new(mech);
+    let x0 = nominal(mech, x0, &mut ws);
+    let n_bodies = mech.n_bodies();
+    let every: Vec<usize> = (0..n_bodies).collect();
+    let groups: Vec<Vec<usize>> = every.iter().map(|&b| vec![b]).collect();
+    differences(mech, &x0, steps, &groups, &vec![every; n_bodies], &mut ws)
+}
+
+/// Central differences perturbing each group's bodies together; column `(b, k)` takes the
+/// rows of the bodies `reach[b]`, the rest of `A` stays zero.
+fn differences(
+    mech: &Mechanism,
+    x0: &State,
+    steps: &DifferenceSteps,
+    groups: &[Vec<usize>],
+    reach: &[Vec<usize>],
+    ws: &mut Workspace,
+) -> faer::Mat<f64> {
     let n_bodies = mech.n_bodies();
     let n = STATES_PER_BODY * n_bodies;
     let mut a = faer::Mat::zeros(n, n);
-    let mut ws = Workspace::new(mech);
-    let x0 = nominal(mech, x0, &mut ws);
     let mut x = x0.clone();
     let mut moved = vec![false; n_bodies];
     let mut dphi = vec![Vec3::zeros(); n_bodies];
     let mut plus = vec![0.0; n];
     let mut minus = vec![0.0; n];
-    for body in 0..n_bodies {
-        moved[body] = true;
+    for group in groups {
+        group.iter().for_each(|&b| moved[b] = true);
         for k in 0..STATES_PER_BODY {
             let h = steps.for_coordinate(k);
             for (sign, out) in [(1.0, &mut plus), (-1.0, &mut minus)] {
-                x.clone_from(&x0);
-                perturb(&mut x, &mut dphi, body, k, sign * h);
-                tangent_rates(mech, &x, &moved, &dphi, &mut ws, out);
-                dphi[body] = Vec3::zeros();
+                x.clone_from(x0);
+                group
+                    .iter()
+                    .for_each(|&b| perturb(&mut x, &mut dphi, b, k, sign * h));
+                tangent_rates(mech, &x, &moved, &dphi, ws, out);
+                group.iter().for_each(|&b| dphi[b] = Vec3::zeros());
             }
-            let col = STATES_PER_BODY * body + k;
-            for r in 0..n {
-                a[(r, col)] = (plus[r] - minus[r]) / (2.0 * h);
+            for &b in group {
+                let col = STATES_PER_BODY * b + k;
+                for r in reach[b]
+                    .iter()
+                    .flat_map(|&r| STATES_PER_BODY * r..STATES_PER_BODY * (r + 1))
+                {
+                    a[(r, col)] = (plus[r] - minus[r]) / (2.0 * h);
+                }
             }
         }
-        moved[body] = false;
+        group.iter().for_each(|&b| moved[b] = false);
     }
     a
 }

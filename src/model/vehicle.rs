@@ -9,7 +9,7 @@ use super::track::{LinkSpec, ShoeSpec};
 use crate::engine::contact::friction::FrictionLaw;
 use crate::engine::contact::guide::GuideLaw;
 use crate::engine::contact::law::NormalLaw;
-use crate::input::{Checker, InputError, Violation, parse_ron};
+use crate::input::{Checker, InputError, parse_ron};
 use serde::{Deserialize, Serialize};
 
 /// A point in the track plane (model x, z) [m].
@@ -541,13 +541,8 @@ impl VehicleSpec {
         self.check(&mut c);
         c.finish(path)?;
         let opts = super::build::BuildOptions::design(self);
-        self.build(&opts).map_err(|e| InputError::Invalid {
-            path: path.to_owned(),
-            violations: vec![Violation {
-                field: "track.shoes".into(),
-                rule: e.to_string(),
-            }],
-        })?;
+        self.build(&opts)
+            .map_err(|e| InputError::invalid(path, "track.shoes", e.to_string()))?;
         Ok(())
     }
 
@@ -751,21 +746,18 @@ impl VehicleSpec {
                 );
             }
         }
-        if let ShoeCount::Count(n) = self.track.shoes
-            && n < 8
-        {
-            c.fail(
-                "track.shoes",
-                format!("a closed track needs more than a handful of shoes, got Count({n})"),
-            );
-        }
-        if let ShoeCount::Count(n) = self.track.shoes
-            && n > MAX_SHOES
-        {
-            c.fail(
-                "track.shoes",
-                format!("at most {MAX_SHOES} shoes a side, got Count({n})"),
-            );
+        if let ShoeCount::Count(n) = self.track.shoes {
+            if n < 8 {
+                c.fail(
+                    "track.shoes",
+                    format!("a closed track needs more than a handful of shoes, got Count({n})"),
+                );
+            } else if n > MAX_SHOES {
+                c.fail(
+                    "track.shoes",
+                    format!("at most {MAX_SHOES} shoes a side, got Count({n})"),
+                );
+            }
         }
         self.check_extent(c);
 

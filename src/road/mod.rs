@@ -268,13 +268,7 @@ impl Road {
         // Only a profile's CSV can fail here: its error (CSV file, line, column) is named
         // under the road file that refers to it.
         spec.build(path.parent().unwrap_or(Path::new(".")))
-            .map_err(|e| InputError::Invalid {
-                path: path.to_owned(),
-                violations: vec![crate::input::Violation {
-                    field: "kind.Profile.csv".into(),
-                    rule: e.to_string(),
-                }],
-            })
+            .map_err(|e| InputError::invalid(path, "kind.Profile.csv", e.to_string()))
     }
 
     pub fn name(&self) -> &str {

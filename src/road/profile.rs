@@ -4,7 +4,7 @@
 //! writes); blank lines and lines starting with `#` are skipped. Errors name the CSV file,
 //! line and column.
 
-use crate::input::{InputError, Violation};
+use crate::input::InputError;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -119,13 +119,11 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<ProfileData, InputError> {
         rows.push(row);
     }
     if rows.len() < 2 {
-        return Err(InputError::Invalid {
-            path: path.to_owned(),
-            violations: vec![Violation {
-                field: "rows".into(),
-                rule: format!("a profile needs at least 2 data rows, got {}", rows.len()),
-            }],
-        });
+        return Err(InputError::invalid(
+            path,
+            "rows",
+            format!("a profile needs at least 2 data rows, got {}", rows.len()),
+        ));
     }
     let col = |j: usize| rows.iter().map(|r| r[j]).collect::<Vec<f64>>();
     Ok(ProfileData {

@@ -434,13 +434,7 @@ fn step_field_and_dt(step: &crate::engine::integrator::StepSection) -> (&'static
 
 /// An error in a file the scenario at `path` refers to by `field`, named with both.
 fn referred(path: &Path, field: &str, e: InputError) -> InputError {
-    InputError::Invalid {
-        path: path.to_owned(),
-        violations: vec![crate::input::Violation {
-            field: field.into(),
-            rule: e.to_string(),
-        }],
-    }
+    InputError::invalid(path, field, e.to_string())
 }
 
 /// How far the road's track width may be from the vehicle's [m]: a width given to the

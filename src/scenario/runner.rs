@@ -313,12 +313,12 @@ pub fn simulate(
     out_dir: &Path,
     stop: &AtomicBool,
 ) -> Result<(RunSummary, Option<State>), RunError> {
-    let output = scenario.output.clone().ok_or_else(|| InputError::Invalid {
-        path: scenario.file.clone(),
-        violations: vec![crate::input::Violation {
-            field: "output".into(),
-            rule: "`trackdyn run` needs an output section, e.g. `output: (rate_hz: 100.0)`".into(),
-        }],
+    let output = scenario.output.clone().ok_or_else(|| {
+        InputError::invalid(
+            &scenario.file,
+            "output",
+            "`trackdyn run` needs an output section, e.g. `output: (rate_hz: 100.0)`",
+        )
     })?;
     let scenario = &super::target::resolve(scenario)?;
     let p = scenario.prepare()?;

@@ -8,7 +8,7 @@ use crate::engine::contact::ground::Raised;
 use crate::engine::energy::Ledger;
 use crate::engine::integrator::{GeneralizedAlpha, Integrator, StepSection};
 use crate::engine::{Mechanism, SemiImplicitEuler, State, default_step};
-use crate::input::{InputError, Violation};
+use crate::input::InputError;
 use crate::modal::{self, ChainLayout, Span};
 use crate::model::build::VehicleParts;
 use crate::model::chain_models::{ChainModels, ChainSpan};
@@ -46,13 +46,7 @@ impl Scenario {
                 let (path, spec) = rig.model();
                 let v = spec
                     .build(&rig.build_options(self.gravity_mps2))
-                    .map_err(|e| InputError::Invalid {
-                        path: path.clone(),
-                        violations: vec![Violation {
-                            field: "track.shoes".into(),
-                            rule: e.to_string(),
-                        }],
-                    })?;
+                    .map_err(|e| InputError::invalid(path, "track.shoes", e.to_string()))?;
                 let layout = v.parts.sides[0].layout.clone();
                 let mut mechanism = v.mechanism;
                 if let (Some(road), Some(ground)) = (

@@ -323,13 +323,7 @@ pub fn run(
 ) -> Result<(Scenario, Vec<CaseOutcome>), SweepError> {
     let base = Scenario::load_with(path, sets)?;
     let Some(sweep) = base.sweep.clone() else {
-        return Err(InputError::Invalid {
-            path: path.to_owned(),
-            violations: vec![crate::input::Violation {
-                field: "sweep".into(),
-                rule: "`trackdyn sweep` needs a sweep section: `sweep: (parameters: [(path: \"..\", values: [..])])`".into(),
-            }],
-        }
+        return Err(InputError::invalid(path, "sweep", "`trackdyn sweep` needs a sweep section: `sweep: (parameters: [(path: \"..\", values: [..])])`")
         .into());
     };
     let cases: Vec<Case> = sweep
