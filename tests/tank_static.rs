@@ -10,7 +10,8 @@
 //! Modes: every required (family, span, harmonic) is found by the classification alone,
 //! and the vertical bending harmonics 2–10 (span 1) and 2–6 (span 2) lie within 5 % of
 //! the discrete vertical model at the simulated span tension (harmonic 1 depends on how
-//! the wheels hold the span ends; its difference is printed).
+//! the wheels hold the span ends; its difference is printed); torsion harmonics 1–10
+//! within 3 % of the loop on its contacts' roll springs.
 
 use std::path::Path;
 use trackdyn::modal::{Mode, ModeClass};
@@ -141,11 +142,64 @@ fn default_tank_at_15_kn() {
             find(modes, ModeClass::LateralBending, None, h).freq_hz
         );
     }
+    // The run's torsion against the loop on its contacts' roll springs (the wheels and
+    // the ground hold the shoes they touch; `torsion_on_wheels_hz`): within 3 % for
+    // h1–h10 (measured +0.03 … +2.4 %; the held run chain alone is 46 % off at h1, where
+    // the support roll holds the run's middle).
     for h in 1..=10 {
+        let f = find(modes, ModeClass::Torsion, None, h).freq_hz;
+        let model = a.torsion_on_wheels_hz[h - 1].expect("the loop has the harmonic");
+        let err = f / model - 1.0;
         eprintln!(
-            "torsion h{h}: {:.3} Hz",
-            find(modes, ModeClass::Torsion, None, h).freq_hz
+            "torsion h{h}: {f:.3} Hz, loop on wheels {model:.3} Hz, {:+.2} %",
+            100.0 * err
         );
+        assert!(err.abs() < 0.03, "torsion h{h}: {f} Hz vs {model} Hz");
+    }
+}
+
+/// At the span tension ATV reports for its 15 kN case (11 850 N, Table 2.8), solved for
+/// by `target_tension_n`, span 1's vertical harmonics 2–5 lie within 3 % of the discrete
+/// vertical model at that tension (issue 10's equal-tension comparison). Span 2's are
+/// printed, not bounded: its 12-pitch length shifts by up to ±l/2 with where its end
+/// shoes sit on the roll and idler (the polygon), which the model's integer shoe count
+/// does not see, and at this roll position that puts h2–h5 2.7–4.7 % high.
+#[test]
+fn at_the_study_span_tension_span_1_follows_the_discrete_model() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
+    let mut s = Scenario::load(&path).unwrap();
+    if let trackdyn::scenario::Rig::Vehicle(rig) = &mut s.rig {
+        rig.target_tension_n = Some(11_850.0);
+    }
+    let s = modal_study(&s, &[]).unwrap();
+    let inst = &s.report.instants[0];
+    let span1 = inst.spans[0].tension_n;
+    assert!((span1 / 11_850.0 - 1.0).abs() < 1e-3, "span 1 at {span1} N");
+    for span in [1usize, 2] {
+        let model = &s.analytic[0]
+            .spans
+            .iter()
+            .find(|x| x.index == span)
+            .unwrap()
+            .discrete_vertical_hz;
+        for h in 2..=5 {
+            let f = find(&inst.modes, ModeClass::VerticalBending, Some(span), h).freq_hz;
+            let err = f / model[h - 1] - 1.0;
+            eprintln!(
+                "span {span} at {:.1} N, h{h}: {f:.3} Hz, discrete {:.3} Hz, {:+.2} %",
+                inst.spans[span - 1].tension_n,
+                model[h - 1],
+                100.0 * err
+            );
+            if span == 1 {
+                assert!(
+                    err.abs() < 0.03,
+                    "span 1 h{h}: {f} Hz vs {} Hz",
+                    model[h - 1]
+                );
+            }
+        }
     }
 }
 

@@ -9,7 +9,8 @@
 //!   springs, tension geometric stiffness and lumped supports; vertical bending (Tables 2.9,
 //!   2.10) and lateral bending (Table 2.15).
 //! * [`torsion`]: the study's continuous shaft, `f_i = (i/2)·sqrt(k_t/(n²·I))`
-//!   (Table 2.11), and the exact discrete fixed–fixed torsion chain.
+//!   (Table 2.11), the exact discrete fixed–fixed torsion chain, and the chain (or loop)
+//!   on roll springs.
 //! * [`irvine`]: the sagging span whose ends hold its length (a spring tensioner): the
 //!   first symmetric mode of Irvine's cable theory.
 //! * [`beam`]: a pinned–pinned Euler–Bernoulli beam under tension (Tables 2.13, 2.15) and
@@ -26,4 +27,6 @@ pub mod torsion;
 pub use beam::{beam_hz, chain_bending_stiffness_n_m2};
 pub use discrete::{DiscreteChain, LumpedSupport};
 pub use string::string_hz;
-pub use torsion::{torsion_chain_end_springs_hz, torsion_chain_hz, torsion_shaft_hz};
+pub use torsion::{
+    torsion_chain_end_springs_hz, torsion_chain_hz, torsion_chain_on_springs, torsion_shaft_hz,
+};

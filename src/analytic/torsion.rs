@@ -26,6 +26,11 @@
 //!   diagonal and `2k_t` on it but `k_t + k_e` at both ends; its eigenvalues `ω²·I`. As
 //!   `k_e → ∞` the end shoes stand still and the fixed–fixed chain remains; at `k_e = 0`
 //!   the free–free chain, `ω_r = 2·sqrt(k_t/I)·sin(rπ/(2n))`, `r = 0..n−1`.
+//! * [`torsion_chain_on_springs`]: the general case both of those are: every shoe `j` on
+//!   its own roll spring `k_j` (zero where nothing holds it), the chain open or closed
+//!   into a loop (a vehicle's track, the last shoe joined to the first), with the mode
+//!   shapes. A vehicle's loop, each shoe on what its wheel and ground contacts give it,
+//!   is the reference for its upper run's torsion modes.
 
 use nalgebra::{DMatrix, SymmetricEigen};
 use std::f64::consts::PI;
@@ -67,27 +72,56 @@ pub fn torsion_chain_end_springs_hz(
     shoes: usize,
     k_end_nm_per_rad: f64,
 ) -> Vec<f64> {
-    let n = shoes;
-    let k = DMatrix::from_fn(n, n, |r, c| match r.abs_diff(c) {
-        0 => {
-            let neighbours = (r > 0) as u8 + (r + 1 < n) as u8;
-            let end = if r == 0 || r + 1 == n {
+    let springs: Vec<f64> = (0..shoes)
+        .map(|j| {
+            if j == 0 || j + 1 == shoes {
                 k_end_nm_per_rad
             } else {
                 0.0
-            };
-            f64::from(neighbours) * k_rot_nm_per_rad + end
-        }
-        1 => -k_rot_nm_per_rad,
-        _ => 0.0,
-    });
-    let mut hz: Vec<f64> = SymmetricEigen::new(k / inertia_kg_m2)
+            }
+        })
+        .collect();
+    torsion_chain_on_springs(k_rot_nm_per_rad, inertia_kg_m2, &springs, false)
+        .into_iter()
+        .map(|m| m.0)
+        .collect()
+}
+
+/// The modes `(Hz, roll of each shoe)`, ascending, of the torsion chain whose shoe `j`
+/// sits on the roll spring `springs_nm_per_rad[j]` to the ground: `I·θ̈ = −K·θ` with `k_t`
+/// between neighbours, the last shoe joined to the first if `closed` (see the module doc).
+pub fn torsion_chain_on_springs(
+    k_rot_nm_per_rad: f64,
+    inertia_kg_m2: f64,
+    springs_nm_per_rad: &[f64],
+    closed: bool,
+) -> Vec<(f64, Vec<f64>)> {
+    let n = springs_nm_per_rad.len();
+    let mut k = DMatrix::zeros(n, n);
+    let joints = if closed && n > 2 {
+        n
+    } else {
+        n.saturating_sub(1)
+    };
+    for j in 0..joints {
+        let (a, b) = (j, (j + 1) % n);
+        k[(a, a)] += k_rot_nm_per_rad;
+        k[(b, b)] += k_rot_nm_per_rad;
+        k[(a, b)] -= k_rot_nm_per_rad;
+        k[(b, a)] -= k_rot_nm_per_rad;
+    }
+    for (j, &kj) in springs_nm_per_rad.iter().enumerate() {
+        k[(j, j)] += kj;
+    }
+    let eig = SymmetricEigen::new(k / inertia_kg_m2);
+    let mut modes: Vec<(f64, Vec<f64>)> = eig
         .eigenvalues
         .iter()
-        .map(|&w2| w2.max(0.0).sqrt() / (2.0 * PI))
+        .zip(eig.eigenvectors.column_iter())
+        .map(|(&w2, v)| (w2.max(0.0).sqrt() / (2.0 * PI), v.iter().copied().collect()))
         .collect();
-    hz.sort_by(f64::total_cmp);
-    hz
+    modes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    modes
 }
 
 #[cfg(test)]
@@ -114,6 +148,30 @@ mod tests {
             );
         }
         assert!(free[0].abs() < 1e-6);
+    }
+
+    /// A free ring of `n` shoes has `ω = 2·sqrt(k_t/I)·sin(rπ/n)`, `r = 0..n−1` (each
+    /// `r ≠ 0, n/2` twice; to 1e-9), and the held shoes of a ring on one stiff spring
+    /// leave the fixed–fixed chain of `n + 1` shoes (1e9·k_t: to 1e-6).
+    #[test]
+    fn closed_loop_is_the_ring() {
+        let n = 20;
+        let ring = torsion_chain_on_springs(K_T, I, &vec![0.0; n], true);
+        let mut closed: Vec<f64> = (0..n)
+            .map(|r| 2.0 * (K_T / I).sqrt() * (r as f64 * PI / n as f64).sin() / (2.0 * PI))
+            .collect();
+        closed.sort_by(f64::total_cmp);
+        for ((f, _), c) in ring.iter().zip(&closed).skip(1) {
+            assert!((f / c - 1.0).abs() < 1e-9, "{f} against {c}");
+        }
+        let mut springs = vec![0.0; n];
+        springs[0] = 1e9 * K_T;
+        let held = torsion_chain_hz(K_T, I, n + 1);
+        let pinned = torsion_chain_on_springs(K_T, I, &springs, true);
+        for (h, (p, shape)) in held.iter().zip(&pinned) {
+            assert!((p / h - 1.0).abs() < 1e-6, "{p} against {h}");
+            assert!(shape[0].abs() < 1e-6, "the held shoe rolls: {shape:?}");
+        }
     }
 
     const K_T: f64 = 171_887.338_539_246_96;

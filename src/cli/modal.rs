@@ -90,6 +90,12 @@ pub(super) fn reference_hz(
             .discrete_lateral_hz
             .get(h)
             .map(|f| ("discrete lateral", *f)),
+        ModeClass::Torsion if !analytic.torsion_on_wheels_hz.is_empty() => analytic
+            .torsion_on_wheels_hz
+            .get(h)
+            .copied()
+            .flatten()
+            .map(|f| ("torsion on wheels", f)),
         ModeClass::Torsion => analytic
             .torsion_chain_hz
             .get(h)

@@ -280,6 +280,21 @@ fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut
     }
 }
 
+/// The contacts' blocks alone at `state` (its contact history frozen), into `out`
+/// (cleared first): what the wheels and the ground hold each body with.
+pub fn assemble_contacts(
+    mech: &Mechanism,
+    state: &State,
+    scratch: &mut JacobianScratch,
+    out: &mut Vec<BlockEntry>,
+) {
+    out.clear();
+    scratch.state.clone_from(state);
+    if let Some(model) = &mech.contact {
+        contact_blocks(model, scratch, out);
+    }
+}
+
 /// Every element's blocks at `state` (its contact history frozen), into `out` (cleared
 /// first). Several entries may name the same body pair; they add up.
 pub fn assemble(

@@ -126,6 +126,7 @@ impl ChainModels<'_> {
             spans,
             torsion_shaft_hz: analytic::torsion_shaft_hz(kt_roll, i_roll, n, n.saturating_sub(2)),
             torsion_chain_hz: analytic::torsion_chain_hz(kt_roll, i_roll, n),
+            torsion_on_wheels_hz: Vec::new(),
             beam_hz: analytic::beam_hz(
                 run_length_m,
                 ej,

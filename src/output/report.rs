@@ -68,6 +68,11 @@ pub struct AnalyticReport {
     /// Exact discrete torsion chain with the end rolls held (a straight rig: its end shoes
     /// on their anchors' roll springs).
     pub torsion_chain_hz: Vec<f64>,
+    /// A vehicle's upper-run torsion reference at the instant: the loop on its contacts'
+    /// roll springs, by harmonic (index h − 1; `None` where no loop mode has harmonic h).
+    /// Empty for a rig and at the design position.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub torsion_on_wheels_hz: Vec<Option<f64>>,
     /// Pinned–pinned beam under tension, `EJ = k_t·l` (lateral bending continuum).
     pub beam_hz: Vec<f64>,
     pub beam_ej_n_m2: f64,

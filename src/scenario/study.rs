@@ -4,10 +4,12 @@
 use super::run::{SimError, advance};
 use super::settle::{SettleReport, settle};
 use super::{Rig, Scenario};
+use crate::analytic;
 use crate::engine::contact::ground::Raised;
 use crate::engine::energy::Ledger;
 use crate::engine::integrator::{GeneralizedAlpha, Integrator, StepSection};
-use crate::engine::{Mechanism, SemiImplicitEuler, State, default_step};
+use crate::engine::jacobian::{self, JacobianScratch};
+use crate::engine::{BodyId, Mechanism, SemiImplicitEuler, State, default_step};
 use crate::input::InputError;
 use crate::modal::{self, ChainLayout, Span};
 use crate::model::build::VehicleParts;
@@ -332,9 +334,24 @@ fn instant_report(
         .iter()
         .map(|s| span_report(mech, state, s))
         .collect();
-    let models = match &scenario.rig {
-        Rig::StraightChain(spec) => spec.analytic(spans[0].tension_n),
-        Rig::Vehicle(rig) => vehicle_analytic(&rig.model().1, &spans, p.layout.run.shoes.len()),
+    let models = match (&scenario.rig, &p.vehicle) {
+        (Rig::Vehicle(rig), Some(parts)) => {
+            let spec = &rig.model().1;
+            let mut models = vehicle_analytic(spec, &spans, p.layout.run.shoes.len());
+            models.torsion_on_wheels_hz = torsion_on_wheels_hz(
+                mech,
+                state,
+                &parts.sides[0].shoes,
+                &p.layout.run.shoes,
+                spec.track.link.rot_stiffness_nm_per_rad.x,
+                spec.track.shoe.inertia_kg_m2.along_track,
+            );
+            models
+        }
+        (Rig::StraightChain(spec), _) => spec.analytic(spans[0].tension_n),
+        (Rig::Vehicle(rig), None) => {
+            vehicle_analytic(&rig.model().1, &spans, p.layout.run.shoes.len())
+        }
     };
     let mut modes = result.modes;
     for m in &mut modes {
@@ -355,6 +372,51 @@ fn instant_report(
         spans,
     };
     (report, models)
+}
+
+/// The upper run's torsion reference at `state`: the whole loop as a closed torsion
+/// chain (`analytic::torsion_chain_on_springs`), each shoe on the roll stiffness its wheel
+/// and ground contacts give it there (the roll entry of its contact blocks, the wheels
+/// held), `k_t` the links' roll stiffness [N·m/rad], `inertia` a shoe's roll inertia
+/// [kg·m²]. A loop mode that puts over half its weight on the run is numbered as the
+/// classification numbers torsion (sign changes of the roll along the run), the purest
+/// per harmonic; index h − 1 holds harmonic h.
+fn torsion_on_wheels_hz(
+    mech: &Mechanism,
+    state: &State,
+    loop_shoes: &[BodyId],
+    run: &[BodyId],
+    k_t: f64,
+    inertia: f64,
+) -> Vec<Option<f64>> {
+    let mut blocks = Vec::new();
+    jacobian::assemble_contacts(mech, state, &mut JacobianScratch::new(mech), &mut blocks);
+    let mut roll = vec![0.0; mech.n_bodies()];
+    for b in blocks.iter().filter(|b| b.row == b.col) {
+        // Shoe axes: x along the track, so index 3 is the roll.
+        roll[b.row] += b.stiffness[(3, 3)];
+    }
+    let springs: Vec<f64> = loop_shoes.iter().map(|s| roll[s.0]).collect();
+    let at_run: Vec<usize> = run
+        .iter()
+        .filter_map(|r| loop_shoes.iter().position(|s| s == r))
+        .collect();
+    let mut best: Vec<Option<(f64, f64)>> = Vec::new();
+    for (hz, shape) in analytic::torsion_chain_on_springs(k_t, inertia, &springs, true) {
+        let along: Vec<f64> = at_run.iter().map(|&j| shape[j]).collect();
+        let share = along.iter().map(|v| v * v).sum::<f64>();
+        if share <= 0.5 {
+            continue;
+        }
+        let h = modal::classify::harmonic_from_signs(&along);
+        if best.len() < h {
+            best.resize(h, None);
+        }
+        if best[h - 1].is_none_or(|(s, _)| share > s) {
+            best[h - 1] = Some((share, hz));
+        }
+    }
+    best.into_iter().map(|b| b.map(|(_, hz)| hz)).collect()
 }
 
 /// The modes of `mech` linearized at `state` (a run's modal instant), with the span
