@@ -54,6 +54,7 @@ fn step_and_modes(c: &mut Criterion, name: &str, p: &Prepared, samples: usize) {
             eigen::solve(
                 black_box(a.clone()),
                 Some(250.0 * std::f64::consts::TAU),
+                None,
                 || unreachable!("the tank's matrix has the state layout"),
             )
             .unwrap()

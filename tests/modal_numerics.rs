@@ -58,7 +58,7 @@ fn modal_shortcuts_match_the_plain_methods() {
             .build()
             .unwrap()
             .install(|| {
-                eigen::solve(a.clone(), Some(250.0 * TAU), || {
+                eigen::solve(a.clone(), Some(250.0 * TAU), None, || {
                     panic!("the inverse iteration missed its residual")
                 })
                 .unwrap()
@@ -109,4 +109,76 @@ fn modal_shortcuts_match_the_plain_methods() {
         worst.1,
         worst.0
     );
+}
+
+/// The full tank parked is its own mirror (left and right tracks), and its state matrix
+/// splits into symmetric and antisymmetric halves:
+/// - `A` commutes with the mirror to the central differences' rounding (measured
+///   max|PAPᵀ − A| = 1.7e-10 of max|A|, the split's bound 1e-8);
+/// - the halves' eigenvalues in the 250 Hz band are `A`'s, each paired with its own, to
+///   1e-5 of |λ| (measured 2.1e-6). That is the dense solver's own scatter on this matrix
+///   (max|A| = 1.6e9, 1e6 times the band's largest |λ|): the eigenvalues of `PAPᵀ`, `A` relabelled,
+///   differ from `A`'s by 3.4e-6.
+///
+/// The half tank, and the full tank with one shoe nudged 1 µm, are not mirrors and are
+/// solved whole.
+#[test]
+fn mirror_halves_have_the_whole_eigenvalues() {
+    use trackdyn::modal::mirror::Mirror;
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
+    let mut scenario = Scenario::load(&path).unwrap();
+    let half = scenario.prepare().unwrap();
+    assert!(Mirror::of(&half.mechanism, &half.initial).is_none());
+    if let trackdyn::scenario::Rig::Vehicle(rig) = &mut scenario.rig {
+        rig.half_vehicle = false;
+    }
+    let p = scenario.prepare().unwrap();
+    let (state, _) = trackdyn::scenario::settle::settle("test", &p, &scenario.settle).unwrap();
+    let mech = &p.mechanism;
+    let mut nudged = state.clone();
+    nudged.bodies[mech.n_bodies() - 1].position_m.x += 1e-6;
+    assert!(Mirror::of(mech, &nudged).is_none(), "a nudged shoe");
+    let mirror = Mirror::of(mech, &state).expect("the parked full tank is its own mirror");
+
+    let a = state_matrix(mech, &state, &DifferenceSteps::default());
+    let image = mirror.image(&a);
+    let max = |m: &faer::Mat<f64>| {
+        (0..m.ncols())
+            .flat_map(|c| (0..m.nrows()).map(move |r| (r, c)))
+            .fold(0.0_f64, |x, (r, c)| x.max(m[(r, c)].abs()))
+    };
+    let asymmetry = max(&(&image - &a)) / max(&a);
+    let (plus, minus) = mirror.split(&a).expect("A commutes with the mirror");
+    assert_eq!(plus.nrows() + minus.nrows(), a.nrows());
+    let mut halves = plus.eigenvalues().unwrap();
+    halves.extend(minus.eigenvalues().unwrap());
+    let rigid = TAU * ClassifyOptions::default().rigid_below_hz;
+    let whole = a.eigenvalues().unwrap();
+    // Each of `values` paired with its nearest unused whole eigenvalue: the worst
+    // difference in the 250 Hz band, relative to |λ|.
+    let worst_against_whole = |values: &[Complex<f64>]| {
+        assert_eq!(values.len(), whole.len());
+        let mut used = vec![false; whole.len()];
+        let mut worst = 0.0_f64;
+        for &l in values {
+            let j = (0..whole.len())
+                .filter(|&j| !used[j])
+                .min_by(|&x, &y| (whole[x] - l).norm().total_cmp(&(whole[y] - l).norm()))
+                .unwrap();
+            used[j] = true;
+            if l.norm() >= rigid && l.norm() <= TAU * 250.0 {
+                worst = worst.max((whole[j] - l).norm() / l.norm());
+            }
+        }
+        worst
+    };
+    let split = worst_against_whole(&halves);
+    let relabelled = worst_against_whole(&image.eigenvalues().unwrap());
+    println!(
+        "max|PAPᵀ − A| {asymmetry:.1e} of max|A|; in the band, the halves' eigenvalues \
+         {split:.1e} of |λ| from A's, PAPᵀ's {relabelled:.1e}"
+    );
+    assert!(asymmetry <= trackdyn::modal::mirror::MATRIX_TOLERANCE);
+    assert!(split <= 1e-5, "{split:.2e} of |λ|");
 }

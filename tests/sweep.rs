@@ -125,14 +125,16 @@ fn three_shards_merge_into_the_unsharded_table() {
 /// followed through every case with MAC ≥ 0.9 (the acceptance), and each tracked
 /// frequency scales with the square root of span 1's tension within 2 %, as the string
 /// model f_n = (n/2L)·√(T/m') says at fixed length and mass (the span's length changes by
-/// the idler's travel, well under 1 %).
+/// the idler's travel, well under 1 %). The study's 20 s of free dynamics after the static
+/// settle are cut to 2 s here to keep the suite short (4× less wall time); the check holds
+/// either way (at 2 s the worst ratio is 0.9 % off).
 #[test]
 fn tension_sweep_follows_span1_harmonics() {
     let out = dir("tension");
     sweep(
         "scenarios/studies/static_tension_sweep5.ron",
         &out,
-        &["--jobs", "2"],
+        &["--jobs", "2", "--set", "settle.dynamics_s=2"],
     );
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();

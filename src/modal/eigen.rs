@@ -4,6 +4,7 @@
 //! with faer's dense vectors as the fallback.
 
 use super::inverse_iteration::BodyBlocks;
+use super::mirror::Mirror;
 use nalgebra::Complex;
 
 /// Eigenvalues `λ` (one per complex-conjugate pair, `Im λ > 0`, and the real ones) up to
@@ -36,13 +37,24 @@ pub const REAL_FRACTION: f64 = 1e-12;
 ///
 /// `a` is dropped once its blocks are taken (34.5 MB for the full tank), and `rebuild`
 /// gives it again for the dense fallback only.
+///
+/// With a `mirror` of the state whose halves `a` splits into ([`Mirror::split`]), the
+/// eigenvalues come from the two halves (the symmetric half's first): about ¼ of the
+/// work. The vectors are the whole system's either way.
 pub fn solve(
     a: faer::Mat<f64>,
     max_modulus: Option<f64>,
+    mirror: Option<&Mirror>,
     rebuild: impl FnOnce() -> faer::Mat<f64>,
 ) -> Result<EigenSolution, EigenError> {
     let blocks = BodyBlocks::new(&a);
-    let all = a.eigenvalues();
+    let all = match mirror.and_then(|m| m.split(&a)) {
+        Some((plus, minus)) => plus.eigenvalues().and_then(|mut values| {
+            values.extend(minus.eigenvalues()?);
+            Ok(values)
+        }),
+        None => a.eigenvalues(),
+    };
     clear_upper_vector_state();
     let all = all.map_err(EigenError)?;
     let scale = all.iter().fold(1.0_f64, |m, l| m.max(l.norm()));
@@ -125,7 +137,7 @@ mod tests {
             ((i * 7 + j * 13) % 11) as f64 - 5.0 + if i == j { 3.0 } else { 0.0 }
         });
         let m = || faer::Mat::from_fn(n, n, |i, j| a[(i, j)]);
-        let sol = solve(m(), None, m).unwrap();
+        let sol = solve(m(), None, None, m).unwrap();
         assert!(sol.dense_vectors);
         let ac = a.map(|x| Complex::new(x, 0.0));
         let tol = (n as f64).sqrt() * f64::EPSILON * a.norm() * 10.0;

@@ -6,6 +6,7 @@ pub mod classify;
 pub mod eigen;
 pub mod inverse_iteration;
 pub mod linearize;
+pub mod mirror;
 pub mod track;
 
 pub use classify::{ChainLayout, ClassifyOptions, Label, ModeClass, Span};
@@ -79,9 +80,13 @@ pub fn analyze(
     let a = state_matrix(mech, state, &opts.steps);
     let n_states = a.nrows();
     let t1 = Instant::now();
-    let sol = eigen::solve(a, opts.max_freq_hz.map(|f| f * TAU), || {
-        state_matrix(mech, state, &opts.steps)
-    })?;
+    let mirror = mirror::Mirror::of(mech, state);
+    let sol = eigen::solve(
+        a,
+        opts.max_freq_hz.map(|f| f * TAU),
+        mirror.as_ref(),
+        || state_matrix(mech, state, &opts.steps),
+    )?;
     let t2 = Instant::now();
 
     let scale = sol.scale;
