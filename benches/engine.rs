@@ -53,7 +53,10 @@ fn step_and_modes(c: &mut Criterion, name: &str, p: &Prepared, samples: usize) {
         b.iter(|| {
             eigen::solve(
                 black_box(a.clone()),
-                Some(250.0 * std::f64::consts::TAU),
+                eigen::Band {
+                    max_modulus: Some(250.0 * std::f64::consts::TAU),
+                    rigid_modulus: 0.01 * std::f64::consts::TAU,
+                },
                 None,
                 || unreachable!("the tank's matrix has the state layout"),
             )

@@ -5,7 +5,7 @@
 //! - the band's eigenvectors by inverse iteration agree with faer's dense ones: MAC ≥
 //!   1 − 1e-6 for every mode above the rigid-body band (0.01 Hz) (six orders inside what the
 //!   classification's shares and the tracking's 0.8 break could notice), the eigenvalues
-//!   to 1e-9 of max|λ|. Measured worst MAC: 1 − 7e-10 parked, 1 − 3.6e-8 moving (a real,
+//!   to 1e-9 of max|λ|. Measured worst MAC: 1 − 7e-10 parked, 1 − 3.1e-7 moving (a real,
 //!   overdamped eigenvalue at −10.2 1/s);
 //! - the band's vectors, solved cluster by cluster in parallel, are the same bits on one
 //!   thread and on two.
@@ -52,13 +52,17 @@ fn modal_shortcuts_match_the_plain_methods() {
     assert_eq!(differing, 0, "entries of the coloured A that differ");
     drop(reference);
 
+    let band = eigen::Band {
+        max_modulus: Some(250.0 * TAU),
+        rigid_modulus: TAU * ClassifyOptions::default().rigid_below_hz,
+    };
     let in_pool = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap()
             .install(|| {
-                eigen::solve(a.clone(), Some(250.0 * TAU), None, || {
+                eigen::solve(a.clone(), band, None, || {
                     panic!("the inverse iteration missed its residual")
                 })
                 .unwrap()

@@ -24,10 +24,20 @@ pub struct EigenSolution {
 #[error("the eigen-solution did not converge ({0:?})")]
 pub struct EigenError(faer::linalg::evd::EvdError);
 
+/// The eigenvalues a solution is for, as moduli [1/s].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Band {
+    /// The largest `|λ|` wanted (`None`: all).
+    pub max_modulus: Option<f64>,
+    /// `|λ|` up to this is a rigid-body motion, whose vector is not unique (see
+    /// [`BodyBlocks::vectors`]).
+    pub rigid_modulus: f64,
+}
+
 /// An eigenvalue whose imaginary part is below this fraction of `max|λ|` is real.
 pub const REAL_FRACTION: f64 = 1e-12;
 
-/// The eigenvalues of `a` with `|λ| ≤ max_modulus` (all without a bound), one per
+/// The eigenvalues of `a` in the `band` (`|λ| ≤ max_modulus`; all without a bound), one per
 /// conjugate pair, and their vectors. faer runs sequentially (built without its rayon
 /// feature) and the vectors' clusters in parallel without sharing a sum, so the result is
 /// bit-identical whatever the machine's thread count.
@@ -43,7 +53,7 @@ pub const REAL_FRACTION: f64 = 1e-12;
 /// work. The vectors are the whole system's either way.
 pub fn solve(
     a: faer::Mat<f64>,
-    max_modulus: Option<f64>,
+    band: Band,
     mirror: Option<&Mirror>,
     rebuild: impl FnOnce() -> faer::Mat<f64>,
 ) -> Result<EigenSolution, EigenError> {
@@ -60,20 +70,20 @@ pub fn solve(
     let scale = all.iter().fold(1.0_f64, |m, l| m.max(l.norm()));
     let values: Vec<Complex<f64>> = all
         .into_iter()
-        .filter(|&l| is_wanted(l, scale, max_modulus))
+        .filter(|&l| is_wanted(l, scale, band.max_modulus))
         .collect();
     let Some(blocks) = blocks else {
-        return dense(&a, scale, max_modulus);
+        return dense(&a, scale, band.max_modulus);
     };
     drop(a);
-    match blocks.vectors(&values, scale) {
+    match blocks.vectors(&values, scale, band.rigid_modulus) {
         Some(vectors) => Ok(EigenSolution {
             values,
             vectors,
             scale,
             dense_vectors: false,
         }),
-        None => dense(&rebuild(), scale, max_modulus),
+        None => dense(&rebuild(), scale, band.max_modulus),
     }
 }
 
@@ -137,7 +147,11 @@ mod tests {
             ((i * 7 + j * 13) % 11) as f64 - 5.0 + if i == j { 3.0 } else { 0.0 }
         });
         let m = || faer::Mat::from_fn(n, n, |i, j| a[(i, j)]);
-        let sol = solve(m(), None, None, m).unwrap();
+        let band = Band {
+            max_modulus: None,
+            rigid_modulus: 0.0,
+        };
+        let sol = solve(m(), band, None, m).unwrap();
         assert!(sol.dense_vectors);
         let ac = a.map(|x| Complex::new(x, 0.0));
         let tol = (n as f64).sqrt() * f64::EPSILON * a.norm() * 10.0;

@@ -40,11 +40,6 @@ const EARLY_RESIDUAL: f64 = 1e-11;
 /// the full vehicle).
 const CLUSTER_FRACTION: f64 = 1e-9;
 
-/// Eigenvalues below this fraction of `max|λ|` are the rigid-body zeros, split by the
-/// linearization's differences into pairs whose vectors are rightly near-parallel (a
-/// Jordan block): never orthogonalized.
-const ZERO_FRACTION: f64 = 1e-9;
-
 /// One body's pose rows, `ṗ = P p + V v`, and the real parts of `D(σ) = V⁻¹P − σ V⁻¹`.
 struct PoseRows {
     p: R6,
@@ -281,10 +276,21 @@ impl BodyBlocks {
     /// (`max|λ|`). Clusters are solved one task each, their members in order, the tasks
     /// in parallel: a vector depends on its eigenvalue and its cluster's earlier members
     /// only, so the result is bit-identical whatever the thread count.
-    pub fn vectors(&self, values: &[Complex<f64>], scale: f64) -> Option<Vec<Vec<Complex<f64>>>> {
+    ///
+    /// Eigenvalues with `|λ| ≤ rigid_modulus` are the rigid-body zeros, split by the
+    /// linearization's differences into near-defective clusters (Jordan blocks) whose
+    /// vectors are rightly near-parallel and not unique: they are never orthogonalized,
+    /// and each gets its iterate of least residual, unchecked (on the moving half tank
+    /// two of them, at 0.0004 Hz, stall at 1.5e-7 of `max|λ|`).
+    pub fn vectors(
+        &self,
+        values: &[Complex<f64>],
+        scale: f64,
+        rigid_modulus: f64,
+    ) -> Option<Vec<Vec<Complex<f64>>>> {
         use rayon::prelude::*;
         let related = |k: usize, m: usize| {
-            values[m].norm() > ZERO_FRACTION * scale
+            values[m].norm() > rigid_modulus
                 && (values[k] - values[m]).norm() <= CLUSTER_FRACTION * scale
         };
         // Union–find over the related pairs: a cluster is a connected set.
@@ -322,7 +328,12 @@ impl BodyBlocks {
                         .filter(|(k, _)| related(*k, m))
                         .map(|(_, v)| v.as_slice())
                         .collect();
-                    let x = self.vector(values[m], scale, &earlier)?;
+                    let x = self.vector(
+                        values[m],
+                        scale,
+                        values[m].norm() <= rigid_modulus,
+                        &earlier,
+                    )?;
                     done.push((m, x));
                 }
                 Some(done)
@@ -337,11 +348,13 @@ impl BodyBlocks {
         Some(out)
     }
 
-    /// The vector of `lambda`, orthogonal to `earlier` (its cluster's members before it).
+    /// The vector of `lambda`, orthogonal to `earlier` (its cluster's members before it);
+    /// of a `rigid` one, the iterate of least residual whatever its residual.
     fn vector(
         &self,
         lambda: Complex<f64>,
         scale: f64,
+        rigid: bool,
         earlier: &[&[Complex<f64>]],
     ) -> Option<Vec<Complex<f64>>> {
         let d = self.d_blocks(lambda);
@@ -363,6 +376,7 @@ impl BodyBlocks {
             .collect();
         // An isolated eigenvalue, σ = λ to rounding, is usually resolved by one solve;
         // each earlier cluster member taken out leaves less of the start to amplify.
+        let mut best: Option<(f64, Vector)> = None;
         for iteration in 1..=2 + c {
             self.shifted_solve(&s, &d, lambda, &mut x);
             for v in earlier {
@@ -376,11 +390,15 @@ impl BodyBlocks {
             } else {
                 EARLY_RESIDUAL
             };
-            if iteration > c && self.residual(&x, lambda) <= bound * scale {
+            let residual = self.residual(&x, lambda);
+            if iteration > c && residual <= bound * scale {
                 return Some(x);
             }
+            if rigid && best.as_ref().is_none_or(|(r, _)| residual < *r) {
+                best = Some((residual, x.clone()));
+            }
         }
-        None
+        best.map(|(_, x)| x)
     }
 }
 
@@ -466,7 +484,7 @@ mod tests {
         let scale = values.iter().fold(1.0_f64, |m, l| m.max(l.norm()));
         let blocks = BodyBlocks::new(&a).expect("the layout");
         // Six identical directions: every eigenvalue is sixfold, the cluster path.
-        let vectors = blocks.vectors(&values, scale).expect("vectors");
+        let vectors = blocks.vectors(&values, scale, 0.0).expect("vectors");
         for (l, x) in values.iter().zip(&vectors) {
             let r: f64 = (0..n)
                 .map(|i| {

@@ -81,12 +81,13 @@ pub fn analyze(
     let n_states = a.nrows();
     let t1 = Instant::now();
     let mirror = mirror::Mirror::of(mech, state);
-    let sol = eigen::solve(
-        a,
-        opts.max_freq_hz.map(|f| f * TAU),
-        mirror.as_ref(),
-        || state_matrix(mech, state, &opts.steps),
-    )?;
+    let band = eigen::Band {
+        max_modulus: opts.max_freq_hz.map(|f| f * TAU),
+        rigid_modulus: opts.classify.rigid_below_hz * TAU,
+    };
+    let sol = eigen::solve(a, band, mirror.as_ref(), || {
+        state_matrix(mech, state, &opts.steps)
+    })?;
     let t2 = Instant::now();
 
     let scale = sol.scale;

@@ -202,10 +202,12 @@ pub fn check_finite(mech: &Mechanism, state: &State) -> Result<(), SimError> {
 /// each window of [`WINDOW_STEPS`] steps that needed no halving and at most
 /// [`QUIET_ITERATIONS`] Newton iterations a step: the relaxation's end state is what
 /// matters, not its path, and once the wrap's contact transient has passed, large steps
-/// relax the slow hull and span modes in fewer of them.
-const MAX_GROWTH: f64 = 8.0;
-const WINDOW_STEPS: u64 = 100;
-const QUIET_ITERATIONS: f64 = 2.0;
+/// relax the slow hull and span modes in fewer of them. On the 15 kN tank 16× / 25 / 3
+/// take 1407 steps where 8× / 100 / 2 took 2850, to the same state after Newton (span
+/// tensions within 2e-6; at 60 kN and on the modified tank within 1e-6).
+const MAX_GROWTH: f64 = 16.0;
+const WINDOW_STEPS: u64 = 25;
+const QUIET_ITERATIONS: f64 = 3.0;
 
 /// The integrator's counters at the start of a window of steps.
 struct Window {
