@@ -3,7 +3,7 @@
 //! by the ride report. The long studies (40 s on class E, meshing on a flat road) are in
 //! `tests/ride_studies.rs`, behind `--ignored`.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::sync::atomic::AtomicBool;

@@ -1,5 +1,5 @@
 //! The long ride studies of issue 5, each minutes of wall time: run with
-//! `cargo test --release --test ride_studies -- --ignored`.
+//! `cargo test --release --test suite ride_studies:: -- --ignored`.
 //! - meshing_flat: on a flat road the largest PSD peak of the CG vertical acceleration
 //!   above 5 Hz is the tooth meshing, 11·Ω/2π (REFERENCE.md §5), within 2 %;
 //! - ride_iso_e (half and full vehicle): 40 s on class E without divergence, the mean

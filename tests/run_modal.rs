@@ -3,7 +3,7 @@
 //! one give the same modes — every eigenvalue equal to 1e-9 relative (the two reach the
 //! instant with the same integrator, steps and clock; measured: equal to the last bit).
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::sync::atomic::AtomicBool;

@@ -1,0 +1,32 @@
+//! The integration tests in one binary: one link instead of one per file, and the test
+//! harness runs every file's tests side by side on all cores (`cargo test --release`; one
+//! file's tests: `cargo test --release --test suite tank_static::`). Only
+//! `tests/allocation.rs` stays its own binary: its counting global allocator must not see
+//! other tests.
+
+mod common;
+
+mod analytic_thesis;
+mod bad_input;
+mod chain_modes;
+mod cli;
+mod cli_road;
+mod contact_width;
+mod default_step;
+mod energy_balance;
+mod implicit;
+mod implicit_settle;
+mod jacobian;
+mod mcap_log;
+mod modal_numerics;
+mod model_check;
+mod ride;
+mod ride_studies;
+mod rigid_body;
+mod road_iso8608;
+mod run_modal;
+mod signal_scipy;
+mod sweep;
+mod tank_static;
+mod tensioner;
+mod track_wrap;
