@@ -55,7 +55,7 @@ impl Mirror {
     /// partner of the same mass and inertia at the mirrored pose and velocity).
     pub fn of(mech: &Mechanism, state: &State) -> Option<Self> {
         let s = |v: &Vec3| Vec3::new(v.x, -v.y, v.z);
-        let mirrored = |b: &crate::engine::BodyState| {
+        let reflect = |b: &crate::engine::BodyState| {
             let w = b.angular_velocity_world();
             let q = b.orientation.quaternion();
             // S R S for R = rotation(q): the rotation axis is a pseudovector.
@@ -70,7 +70,7 @@ impl Mirror {
         let n = state.bodies.len();
         let partner: Option<Vec<usize>> = (0..n)
             .map(|i| {
-                let (p, q, v, w) = mirrored(&state.bodies[i]);
+                let (p, q, v, w) = reflect(&state.bodies[i]);
                 (0..n).find(|&j| {
                     let b = &state.bodies[j];
                     let (bi, bj) = (&mech.bodies[i], &mech.bodies[j]);
@@ -95,13 +95,15 @@ impl Mirror {
         self.partner.iter().enumerate().all(|(i, &m)| i == m)
     }
 
+    /// `(PAPᵀ)_rc`: entry `(r, c)` of `a` seen in the mirror.
+    fn mirrored(&self, a: &Mat<f64>, r: usize, c: usize) -> f64 {
+        let image = |r: usize| 12 * self.partner[r / 12] + r % 12;
+        SIGNS[r % 12] * SIGNS[c % 12] * a[(image(r), image(c))]
+    }
+
     /// `PAPᵀ`: `a` seen in the mirror (`a` of the state layout, 12 coordinates a body).
     pub fn image(&self, a: &Mat<f64>) -> Mat<f64> {
-        let image = |r: usize| 12 * self.partner[r / 12] + r % 12;
-        let sign = |r: usize| SIGNS[r % 12];
-        Mat::from_fn(a.nrows(), a.ncols(), |r, c| {
-            sign(r) * sign(c) * a[(image(r), image(c))]
-        })
+        Mat::from_fn(a.nrows(), a.ncols(), |r, c| self.mirrored(a, r, c))
     }
 
     /// `(A₊, A₋)`, the state matrix on the mirror's symmetric and antisymmetric spaces,
@@ -113,16 +115,11 @@ impl Mirror {
         if self.trivial() || n != 12 * self.partner.len() || a.ncols() != n {
             return None;
         }
-        let image = |r: usize| 12 * self.partner[r / 12] + r % 12;
-        let sign = |r: usize| SIGNS[r % 12];
         let max = (0..n)
             .flat_map(|c| (0..n).map(move |r| (r, c)))
             .fold(0.0_f64, |m, (r, c)| m.max(a[(r, c)].abs()));
         let commutes = (0..n).all(|c| {
-            (0..n).all(|r| {
-                let mirrored = sign(r) * sign(c) * a[(image(r), image(c))];
-                (mirrored - a[(r, c)]).abs() <= MATRIX_TOLERANCE * max
-            })
+            (0..n).all(|r| (self.mirrored(a, r, c) - a[(r, c)]).abs() <= MATRIX_TOLERANCE * max)
         });
         if !commutes {
             return None;

@@ -334,23 +334,22 @@ fn instant_report(
         .iter()
         .map(|s| span_report(mech, state, s))
         .collect();
-    let models = match (&scenario.rig, &p.vehicle) {
-        (Rig::Vehicle(rig), Some(parts)) => {
+    let models = match &scenario.rig {
+        Rig::StraightChain(spec) => spec.analytic(spans[0].tension_n),
+        Rig::Vehicle(rig) => {
             let spec = &rig.model().1;
             let mut models = vehicle_analytic(spec, &spans, p.layout.run.shoes.len());
-            models.torsion_on_wheels_hz = torsion_on_wheels_hz(
-                mech,
-                state,
-                &parts.sides[0].shoes,
-                &p.layout.run.shoes,
-                spec.track.link.rot_stiffness_nm_per_rad.x,
-                spec.track.shoe.inertia_kg_m2.along_track,
-            );
+            if let Some(parts) = &p.vehicle {
+                models.torsion_on_wheels_hz = torsion_on_wheels_hz(
+                    mech,
+                    state,
+                    &parts.sides[0].shoes,
+                    &p.layout.run.shoes,
+                    spec.track.link.rot_stiffness_nm_per_rad.x,
+                    spec.track.shoe.inertia_kg_m2.along_track,
+                );
+            }
             models
-        }
-        (Rig::StraightChain(spec), _) => spec.analytic(spans[0].tension_n),
-        (Rig::Vehicle(rig), None) => {
-            vehicle_analytic(&rig.model().1, &spans, p.layout.run.shoes.len())
         }
     };
     let mut modes = result.modes;
