@@ -56,8 +56,8 @@ fn smoke_ride_tracks_its_speed_and_reports() {
     let log = Log::open(&summary.mcap).unwrap();
     // After the ramp (ride time ≥ 1 s, log time ≥ 3 s): the controller holds the speed it
     // measures, sprocket spin × 0.26633 m, within the steady error of its P-dominated law
-    // (the integral gain is small: measured −1.6 %, bound 3 %); the hull runs 3 % faster
-    // than its chain (measured +1.9 % of target: the lower run creeps on the ground, see
+    // (the integral gain is small: measured −1.9 %, bound 3 %); the hull runs 3 % faster
+    // than its chain (measured +0.7 % of target: the lower run creeps on the ground, see
     // engine/contact/stick.rs), bound 3 %.
     let omega = log
         .series("/drive", "sprockets.0.omega_radps")
@@ -67,6 +67,7 @@ fn smoke_ride_tracks_its_speed_and_reports() {
     let target = 2.0;
     let measured = signal::mean(&omega.values).unwrap() * 0.26633;
     let hull_mean = signal::mean(&hull.values).unwrap();
+    eprintln!("controller {measured:.4} m/s, hull {hull_mean:.4} m/s (target {target} m/s)");
     assert!(
         (measured / target - 1.0).abs() < 0.03,
         "controller speed {measured}"
@@ -79,7 +80,7 @@ fn smoke_ride_tracks_its_speed_and_reports() {
     // Energy over the ride: the drive's work equals the change of kinetic, elastic
     // (bushings, torsion bars, tensioner), gravity and contact-spring energy plus what the
     // dampers, friction and the sliding or lifted ground anchors dissipated. Measured
-    // +15.6 J of 41 066 J of drive work (0.038 %; +0.33 % while the stick springs' power
+    // +29.9 J of 42 712 J of drive work (0.070 %; +0.33 % while the stick springs' power
     // was integrated instead of their energy taken back exactly); bound 0.5 %, the
     // issue's acceptance for a ride's ledger.
     let (drive_work, drift) = ledger(&log, 2.0 + 0.5 * summary.dt);
@@ -98,7 +99,11 @@ fn smoke_ride_tracks_its_speed_and_reports() {
         r.from_s
     );
     // Parseval on a 3 s record in 1.5 s Hann segments: ∫PSD within 5 % of the time-domain
-    // RMS (measured 1.7 %).
+    // RMS (measured −0.9 %).
+    eprintln!(
+        "RMS {:.4} m/s², ∫PSD {:.4} m/s²",
+        r.accel_z_rms, r.accel_z_rms_psd
+    );
     assert!(
         (r.accel_z_rms_psd / r.accel_z_rms - 1.0).abs() < 0.05,
         "RMS {} vs ∫PSD {}",
@@ -133,7 +138,7 @@ fn smoke_ride_tracks_its_speed_and_reports() {
 
 /// The same ride on the implicit engine (generalized-α at 5e-4 s), its first 2 s (the ramp
 /// and 1 s at speed): the energy ledger closes as the explicit one does, within 0.5 % of
-/// the drive work (measured +108 J of 35 819 J, 0.30 %; before the step's start power was
+/// the drive work (measured +99 J of 36 004 J, 0.28 %; before the step's start power was
 /// evaluated under the step's own torque and contact history, −5.9 % over 4 s). Over the
 /// whole 4 s it is +0.65 / +0.29 / +0.10 % at 5e-4 / 2.5e-4 / 1.25e-4 s: the scheme's
 /// own error, converging.

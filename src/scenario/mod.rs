@@ -159,6 +159,11 @@ pub struct SettleSection {
     /// it, the static solution before holds the sprockets (`sprocket` then applies to the
     /// dynamics and what follows).
     pub dynamics_s: f64,
+    /// The relaxation's own integrator (default: the scenario's `step`). An implicit
+    /// relaxation before an explicit ride settles in a fraction of the time to the same
+    /// equilibrium after Newton (`smoke_short`: 0.9 s against 4.7 s). The dynamics after
+    /// it keep the scenario's step.
+    pub step: Option<crate::engine::integrator::StepSection>,
 }
 
 impl Default for SettleSection {
@@ -170,6 +175,7 @@ impl Default for SettleSection {
             newton_iterations: 40,
             newton_tolerance: 1e-6,
             dynamics_s: 0.0,
+            step: None,
         }
     }
 }

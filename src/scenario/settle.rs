@@ -268,11 +268,15 @@ pub fn settle_observed(
     // The ground's friction without sticking state while relaxing (as the study's ATV
     // contact): the lower run settles where the chain puts it, not where it touched down.
     state.contact.anchoring = Anchoring::Released;
-    let mut integ = p.integrator();
+    let (step, dt0) = match section.step {
+        Some(step) => super::study::resolved(step, mech, &state),
+        None => (p.step, p.dt_s),
+    };
+    let mut integ = super::study::integrator_of(&step, dt0);
     let t_end = state.t_s + section.duration_s;
-    let mut dt = p.dt_s;
+    let mut dt = dt0;
     let (mut steps, mut window) = (0u64, Window::start(&integ.stats()));
-    while state.t_s < t_end - 1e-9 * p.dt_s {
+    while state.t_s < t_end - 1e-9 * dt0 {
         // The last step lands on the end, so what follows starts at the same instant
         // however the step grew.
         let h = dt.min(t_end - state.t_s);
@@ -290,7 +294,7 @@ pub fn settle_observed(
         observe(&state, &ws, power)?;
         super::progress::report("settle", state.t_s, t_end);
         let stats = integ.stats();
-        if window.is_quiet(&stats) && dt < MAX_GROWTH * p.dt_s && integ.set_dt_s(2.0 * dt) {
+        if window.is_quiet(&stats) && dt < MAX_GROWTH * dt0 && integ.set_dt_s(2.0 * dt) {
             dt *= 2.0;
             window = Window::start(&stats);
         } else if window.is_over(&stats) {
@@ -368,7 +372,7 @@ pub fn settle_observed(
         lower_run: lower_run(&at_rest, &parts.sides[0], &loop_links),
         loop_tensions: loop_links,
         steps,
-        dt: p.dt_s,
+        dt: dt0,
         dt_max: dt,
         converged: residual_force_n / total_weight_n <= section.residual_tolerance,
         residual_tolerance: section.residual_tolerance,

@@ -63,16 +63,7 @@ impl Scenario {
                 (mechanism, v.initial, layout, Some(v.parts))
             }
         };
-        let step = match self.step {
-            StepSection::Explicit { dt_s: None } => StepSection::Explicit {
-                dt_s: Some(default_step(&mechanism, &initial).dt_s),
-            },
-            s => s,
-        };
-        let dt_s = match step {
-            StepSection::Explicit { dt_s } => dt_s.expect("resolved above"),
-            StepSection::Implicit { dt_s, .. } => dt_s,
-        };
+        let (step, dt_s) = resolved(self.step, &mechanism, &initial);
         Ok(Prepared {
             mechanism,
             initial,
@@ -91,14 +82,29 @@ impl Scenario {
 impl Prepared {
     /// A fresh integrator of the scenario's kind and step.
     pub fn integrator(&self) -> Box<dyn Integrator> {
-        match self.step {
-            StepSection::Explicit { .. } => Box::new(SemiImplicitEuler::new(self.dt_s)),
-            StepSection::Implicit {
-                dt_s,
-                rho_inf,
-                newton,
-            } => Box::new(GeneralizedAlpha::new(dt_s, rho_inf, newton)),
+        integrator_of(&self.step, self.dt_s)
+    }
+}
+
+/// `step` with an explicit step's `dt_s` resolved (0.9 of the stability estimate of `mech`
+/// at `state`), and its step [s].
+pub fn resolved(step: StepSection, mech: &Mechanism, state: &State) -> (StepSection, f64) {
+    match step {
+        StepSection::Explicit { dt_s } => {
+            let dt_s = dt_s.unwrap_or_else(|| default_step(mech, state).dt_s);
+            (StepSection::Explicit { dt_s: Some(dt_s) }, dt_s)
         }
+        s @ StepSection::Implicit { dt_s, .. } => (s, dt_s),
+    }
+}
+
+/// A fresh integrator of a resolved `step`'s kind at `dt_s`.
+pub fn integrator_of(step: &StepSection, dt_s: f64) -> Box<dyn Integrator> {
+    match *step {
+        StepSection::Explicit { .. } => Box::new(SemiImplicitEuler::new(dt_s)),
+        StepSection::Implicit {
+            rho_inf, newton, ..
+        } => Box::new(GeneralizedAlpha::new(dt_s, rho_inf, newton)),
     }
 }
 
