@@ -161,7 +161,7 @@ pub struct SettleSection {
     pub dynamics_s: f64,
     /// The relaxation's own integrator (default: the scenario's `step`). An implicit
     /// relaxation before an explicit ride settles in a fraction of the time to the same
-    /// equilibrium after Newton (`smoke_short`: 0.9 s against 4.7 s). The dynamics after
+    /// equilibrium after Newton (`smoke_short`: 1.1 s against 4.7 s). The dynamics after
     /// it keep the scenario's step.
     pub step: Option<crate::engine::integrator::StepSection>,
 }
