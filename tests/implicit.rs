@@ -10,6 +10,11 @@
 //!   11 850 N) started along its first torsion mode (24.35 Hz, ζ 0.51 %; its first vertical
 //!   bending mode has ζ < 1e-5, too little to measure): frequency and damping ratio from
 //!   the time history agree with the eigenvalue within 1 % and 5 % (the acceptance).
+//! - The energy ledger of a damped oscillator is the scheme's discrete balance: at ρ∞ = 1
+//!   (the trapezoidal rule, which conserves `½mv² + ½kx²` of a linear system up to the
+//!   damper's `h c v̄²` a step) kinetic + elastic + dissipated stays at its start to 1e-9
+//!   at 80 Hz (ζ 5 %) and at 4.2 kHz (ζ 0.9, h·ω = 13); the trapezoid of the end powers
+//!   books `h c (Δv)²/4` a step more than that (measured +1.6 % and +44 × E₀).
 //! - Reruns are bit-identical.
 
 use nalgebra::{Complex, Matrix3};
@@ -77,8 +82,8 @@ fn recurrence_fit(x: &[f64]) -> (f64, f64) {
     (rho, (c1 / (2.0 * rho)).acos())
 }
 
-/// One body of 1 kg on a ground bushing of `k` N/m along x.
-fn oscillator(k: f64) -> Mechanism {
+/// One body of 1 kg on a ground bushing of `k` N/m and `c` N·s/m along x.
+fn oscillator(k: f64, c: f64) -> Mechanism {
     let body = Body {
         name: "mass".into(),
         mass_kg: 1.0,
@@ -91,7 +96,7 @@ fn oscillator(k: f64) -> Mechanism {
         frame2: Marker::on(BodyId(0), Pose::identity()),
         law: BushingLaw {
             stiffness_n_per_m: Vec3::new(k, 0.0, 0.0),
-            damping_ns_per_m: Vec3::zeros(),
+            damping_ns_per_m: Vec3::new(c, 0.0, 0.0),
             rot_stiffness_nm_per_rad: Vec3::zeros(),
             rot_damping_nms_per_rad: Vec3::zeros(),
             unload_angle_rad: 0.0,
@@ -113,7 +118,7 @@ fn tight() -> NewtonOptions {
 fn oscillator_follows_the_amplification_matrix() {
     for f_hz in [30.0, 80.0, 130.0, 4200.0] {
         let omega = TAU * f_hz;
-        let mech = oscillator(omega * omega);
+        let mech = oscillator(omega * omega, 0.0);
         let mut state = State::new(
             0.0,
             vec![BodyState::at_rest(
@@ -176,6 +181,53 @@ fn oscillator_follows_the_amplification_matrix() {
             // than 1.2 % of the amplitude is left.
             assert!(rho_th < 0.92, "{f_hz} Hz: theory rho {rho_th}");
             assert!(rho < 0.92, "{f_hz} Hz: rho {rho}");
+        }
+    }
+}
+
+/// The ledger's dissipation is the step's work at the midpoint state
+/// (`GeneralizedAlpha::midpoint_power`), the balance the trapezoidal rule itself keeps on a
+/// linear system: `E_n + D_n = E_0` to round-off (measured 7e-16 and 4e-15). The trapezoid
+/// of the end powers misses it (+1.6 % of `E_0` at 80 Hz; +44 × `E_0` at 4.2 kHz, where the
+/// velocity flips sign from step to step), checked at 4.2 kHz so the test tells them apart.
+#[test]
+fn ledger_of_a_damped_oscillator_is_the_discrete_balance() {
+    use trackdyn::engine::Energy;
+    use trackdyn::engine::energy::Ledger;
+    for (f_hz, zeta) in [(80.0, 0.05), (4200.0, 0.9)] {
+        let omega = TAU * f_hz;
+        let c = 2.0 * zeta * omega;
+        let mech = oscillator(omega * omega, c);
+        let mut state = State::new(
+            0.0,
+            vec![BodyState::at_rest(
+                Vec3::new(1e-3, 0.0, 0.0),
+                Quat::identity(),
+            )],
+        );
+        let mut integ = GeneralizedAlpha::new(H, 1.0, tight());
+        let mut ws = Workspace::new(&mech);
+        let mut ledger = Ledger::default();
+        let e0 = Energy::at(&mech, &state, &ledger).total_j();
+        let (mut trapezoid_j, mut worst) = (0.0, 0.0_f64);
+        for _ in 0..400 {
+            let v0 = state.bodies[0].velocity_mps.x;
+            let p = integ.step(&mech, &mut state, &mut ws).unwrap();
+            ledger.record(p, H);
+            let v1 = state.bodies[0].velocity_mps.x;
+            trapezoid_j += 0.5 * H * c * (v0 * v0 + v1 * v1);
+            let e = Energy::at(&mech, &state, &ledger);
+            worst = worst.max((e.total_j() - e0).abs() / e0);
+        }
+        let e = Energy::at(&mech, &state, &ledger);
+        let trapezoid_error = (e.mechanical_j() + trapezoid_j - e0) / e0;
+        eprintln!(
+            "{f_hz} Hz: ledger error {worst:.2e} of E0; the trapezoid's {trapezoid_error:+.3e}"
+        );
+        assert!(e.mechanical_j() < 1e-2 * e0, "{f_hz} Hz: it decayed");
+        assert!(worst < 1e-9, "{f_hz} Hz: ledger error {worst:e}");
+        if f_hz > 1000.0 {
+            assert!(trapezoid_error > 0.1, "{f_hz} Hz: {trapezoid_error}");
         }
     }
 }

@@ -8,7 +8,7 @@
 
 use std::path::Path;
 use trackdyn::engine::contact::dispatch::{ContactElement, ContactModel};
-use trackdyn::engine::force::{ForceElement, Wrenches};
+use trackdyn::engine::force::{Block12, ForceElement, Wrenches};
 use trackdyn::engine::jacobian::{self, BlockEntry, JacobianScratch};
 use trackdyn::engine::{BodyId, State, Vec3, Workspace, dynamics, evaluate, rotation};
 use trackdyn::scenario::Scenario;
@@ -271,6 +271,115 @@ fn bushing_blocks_match_their_differences() {
         }
     }
     assert!(checked > 500, "{checked} blocks compared");
+}
+
+/// An element's analytic `(K, C)` against central differences of its own `apply` in every
+/// coordinate of its bodies, per 3×3 part within 1e-6 of the part's largest entry plus
+/// 1e-8 of the element's largest (the differences' rounding, ≈ 1e-16·|Q|/h, is 1e-9 of
+/// it: a drive's wheel block is zero, its differences 4.5e-6 of 4.2e3). Returns the number
+/// of parts compared.
+fn check_element_blocks(
+    name: &str,
+    element: &dyn ForceElement,
+    (k, c): (Block12, Block12),
+    state: &State,
+    scratch: &mut Wrenches,
+) -> usize {
+    let mut fd = Vec::new();
+    let mut s = state.clone();
+    jacobian::element_blocks(
+        element.bodies(),
+        &mut s,
+        scratch,
+        &mut |st, w| {
+            element.apply(st, w);
+        },
+        false,
+        &mut fd,
+    );
+    let sides: Vec<usize> = element
+        .bodies()
+        .iter()
+        .enumerate()
+        .filter_map(|(side, b)| b.map(|_| side))
+        .collect();
+    let mut entries = fd.iter();
+    let mut compared = 0;
+    let largest = |m: &Block12| m.abs().max();
+    for &r in &sides {
+        for &q in &sides {
+            let e = entries.next().expect("one entry per body pair");
+            for (kind, analytic, fd) in [("K", &k, &e.stiffness), ("C", &c, &e.damping)] {
+                let a = analytic.fixed_view::<6, 6>(6 * r, 6 * q);
+                let whole = largest(analytic);
+                for (i, j) in [(0, 0), (0, 3), (3, 0), (3, 3)] {
+                    let (x, y) = (a.fixed_view::<3, 3>(i, j), fd.fixed_view::<3, 3>(i, j));
+                    let scale = x.abs().max().max(y.abs().max());
+                    let err = (x - y).abs().max();
+                    assert!(
+                        err <= 1e-6 * scale + 1e-8 * whole,
+                        "{name} ({r}, {q}) {kind}[{i}, {j}]: {err:.3e} of {scale:.3e}\n{x}\n{y}"
+                    );
+                    compared += 1;
+                }
+            }
+        }
+    }
+    compared
+}
+
+/// The tensioner's, the dead loads' and the drive's analytic blocks (their `blocks`)
+/// against differences of their own loads, on the wrapped tank with every body moving
+/// and turned off its design attitude (so the slide axis, the arms and the carrier's
+/// frame all turn): the tank's constant-force tensioner, the same with a spring
+/// (3e5 N/m) and a damper (2e4 N·s/m), and with its idler marker off the idler's centre;
+/// a load with a force, a torque and an arm; a drive torque between the hull and a wheel.
+#[test]
+fn tensioner_load_and_drive_blocks_match_their_differences() {
+    use trackdyn::engine::force::{ConstantLoad, DriveTorque};
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
+    let p = Scenario::load(&path).unwrap().prepare().unwrap();
+    let mech = &p.mechanism;
+    let mut state = p.initial.clone();
+    for (i, b) in state.bodies.iter_mut().enumerate() {
+        b.velocity_mps = Vec3::new(0.3 * (i % 3) as f64, -0.1, 0.05 * (i % 5) as f64);
+        b.angular_velocity_radps = Vec3::new(0.2, 2.0 * (i % 4) as f64 - 3.0, 0.1);
+        b.orientation *= rotation::exp(&Vec3::new(0.1, -0.2 * (i % 3) as f64, 0.15));
+    }
+    state.control.drive_torque_nm = vec![-4200.0];
+    let mut scratch = Wrenches::zeros(mech.n_bodies());
+    let mut compared = 0;
+    assert!(!mech.tensioners.is_empty());
+    for t in &mech.tensioners {
+        let mut sprung = t.clone();
+        sprung.stiffness_n_per_m = 3e5;
+        sprung.damping_ns_per_m = 2e4;
+        let mut offset = sprung.clone();
+        offset.frame2.pose.translation.vector += Vec3::new(0.05, -0.03, 0.02);
+        for (name, e) in [("tensioner", t), ("sprung", &sprung), ("offset", &offset)] {
+            compared += check_element_blocks(name, e, e.blocks(&state), &state, &mut scratch);
+        }
+    }
+    let hull = mech.body_id("hull").expect("a hull");
+    let wheel = BodyId(hull.0 + 1);
+    let load = ConstantLoad {
+        name: "load".into(),
+        body: wheel,
+        point_body_m: Vec3::new(0.2, -0.1, 0.3),
+        force_world_n: Vec3::new(300.0, -150.0, -2000.0),
+        torque_world_nm: Vec3::new(40.0, 700.0, -90.0),
+    };
+    compared += check_element_blocks("load", &load, load.blocks(&state), &state, &mut scratch);
+    let drive = DriveTorque {
+        name: "drive".into(),
+        carrier: hull,
+        wheel,
+        axis_body: Vec3::new(0.0, 1.0, 0.0),
+        input: 0,
+    };
+    compared += check_element_blocks("drive", &drive, drive.blocks(&state), &state, &mut scratch);
+    assert!(compared >= 3 * 32 + 8 + 32, "{compared} parts compared");
 }
 
 /// The neglected terms of the pair blocks (the contact point sliding over the surfaces:

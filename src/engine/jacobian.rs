@@ -8,20 +8,21 @@
 //! world force and the body-frame torque about the centre of mass — so the body's mass
 //! matrix is the constant diagonal `diag(m, m, m, Ix, Iy, Iz)`.
 //!
-//! The bushings (every link and joint), the shoe–wheel pairs (rim, teeth and guide) and
-//! the ground points with stiction have analytic blocks (`force::bushing_blocks`,
-//! `contact::pair_blocks`, `contact::ground_blocks`); the rest — tensioner, loads, drives
-//! and ground points under the regularized friction — are central differences of each
-//! element's own `apply` with every other body fixed and the contact history frozen (an
-//! element touches at most two bodies, so that costs 48 evaluations of one element, not
-//! of `f`), which is also what `tests/jacobian.rs` checks the analytic ones against. They shape the
+//! Every force element has analytic blocks — the bushings (every link and joint,
+//! `force::bushing_blocks`), the tensioners, loads and drives (their `blocks`) — and so
+//! do the shoe–wheel pairs (rim, teeth and guide, `contact::pair_blocks`) and the ground
+//! points with stiction (`contact::ground_blocks`). Only ground points under the
+//! regularized friction are central differences of the element's own `apply` with every
+//! other body fixed and the contact history frozen (an element touches at most two
+//! bodies, so that costs 48 evaluations of one element, not of `f`), which is also what
+//! `tests/jacobian.rs` checks the analytic ones against. They shape the
 //! Newton iteration only: the residual is always `f` itself. The gyroscopic term `ω × Iω` is left out of
 //! the blocks (for the spinning wheels it is < 1 % of `M/(γ'h)` at 5e-4 s).
 
 use super::contact::dispatch::{ContactElement, ContactModel};
 use super::contact::ground_blocks::ground_point_blocks;
 use super::contact::pair_blocks::{PairBlocks, pair_blocks};
-use super::force::{Bushing, ForceElement, Wrenches};
+use super::force::{Block12, Bushing, ForceElement, Wrenches};
 use super::{BodyId, BodyState, Mechanism, State, Vec3, rotation};
 use nalgebra::{SMatrix, Vector6};
 
@@ -170,11 +171,13 @@ pub fn element_blocks(
     }
 }
 
-/// A bushing's blocks (analytic, `force::bushing_blocks`), appended in the order of
-/// [`element_blocks`].
-pub fn bushing_blocks(bushing: &Bushing, state: &State, out: &mut Vec<BlockEntry>) {
-    let (k, c) = super::force::bushing_blocks::bushing_blocks(bushing, state);
-    let bodies = bushing.bodies();
+/// An element's 12 × 12 blocks `(K, C)` (rows and columns `(p₁, θ₁, p₂, θ₂)` for its
+/// `bodies`) appended as the entries of its bodies, in the order of [`element_blocks`].
+fn push_element_blocks(
+    bodies: [Option<BodyId>; 2],
+    (k, c): (Block12, Block12),
+    out: &mut Vec<BlockEntry>,
+) {
     let sides = || {
         bodies
             .iter()
@@ -191,6 +194,13 @@ pub fn bushing_blocks(bushing: &Bushing, state: &State, out: &mut Vec<BlockEntry
             });
         }
     }
+}
+
+/// A bushing's blocks (analytic, `force::bushing_blocks`), appended in the order of
+/// [`element_blocks`].
+pub fn bushing_blocks(bushing: &Bushing, state: &State, out: &mut Vec<BlockEntry>) {
+    let blocks = super::force::bushing_blocks::bushing_blocks(bushing, state);
+    push_element_blocks(bushing.bodies(), blocks, out);
 }
 
 /// A pair's analytic blocks (`contact::pair_blocks`) as the four entries (wheel, wheel),
@@ -210,29 +220,6 @@ pub fn push_pair_blocks(blocks: &PairBlocks, out: &mut Vec<BlockEntry>) {
                 damping: blocks.damping.fixed_view::<6, 6>(6 * r, 6 * s).into_owned(),
             });
         }
-    }
-}
-
-fn elements_blocks<E: ForceElement>(
-    elements: &[E],
-    scratch: &mut JacobianScratch,
-    out: &mut Vec<BlockEntry>,
-) {
-    for e in elements {
-        let bodies = e.bodies();
-        if bodies.iter().all(Option::is_none) {
-            continue;
-        }
-        element_blocks(
-            bodies,
-            &mut scratch.state,
-            &mut scratch.wrenches,
-            &mut |s, w| {
-                e.apply(s, w);
-            },
-            false,
-            out,
-        );
     }
 }
 
@@ -308,9 +295,15 @@ pub fn assemble(
     for b in &mech.bushings {
         bushing_blocks(b, state, out);
     }
-    elements_blocks(&mech.loads, scratch, out);
-    elements_blocks(&mech.tensioners, scratch, out);
-    elements_blocks(&mech.drives, scratch, out);
+    for e in &mech.loads {
+        push_element_blocks(e.bodies(), e.blocks(state), out);
+    }
+    for e in &mech.tensioners {
+        push_element_blocks(e.bodies(), e.blocks(state), out);
+    }
+    for e in &mech.drives {
+        push_element_blocks(e.bodies(), e.blocks(state), out);
+    }
     if let Some(model) = &mech.contact {
         contact_blocks(model, scratch, out);
     }

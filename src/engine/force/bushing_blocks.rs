@@ -30,8 +30,7 @@ use crate::engine::rotation::{self, skew};
 use crate::engine::{Mat3, Quat, State, Vec3};
 use nalgebra::SMatrix;
 
-/// Both bodies' 12 × 12 stiffness or damping, columns and rows ordered `(p₁, θ₁, p₂, θ₂)`.
-pub type Block12 = SMatrix<f64, 12, 12>;
+pub use super::Block12;
 
 type Map3x12 = SMatrix<f64, 3, 12>;
 

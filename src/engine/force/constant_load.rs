@@ -1,7 +1,9 @@
 //! A dead load: a force of fixed world direction at a body-fixed point, and a torque of
-//! fixed world direction.
+//! fixed world direction. Its only block is the body-frame torque turning with the body,
+//! `τ_b = r × RᵀF + Rᵀτ_w` ([`ConstantLoad::blocks`]).
 
-use super::{ForceElement, Power, Wrenches};
+use super::{Block12, ForceElement, Power, Wrenches};
+use crate::engine::rotation::skew;
 use crate::engine::{BodyId, State, Vec3};
 
 /// Constant force at a body point plus a constant torque, both fixed in the world frame.
@@ -17,6 +19,20 @@ pub struct ConstantLoad {
     pub point_body_m: Vec3,
     pub force_world_n: Vec3,
     pub torque_world_nm: Vec3,
+}
+
+impl ConstantLoad {
+    /// The stiffness and damping blocks `(K, C)` at `state` (the body first, the second
+    /// body's rows and columns zero): `−∂τ_b/∂θ = −[r]×[RᵀF]× − [Rᵀτ_w]×`; no damping.
+    pub fn blocks(&self, state: &State) -> (Block12, Block12) {
+        let inv = state.bodies[self.body.0].orientation.inverse();
+        let mut k = Block12::zeros();
+        k.fixed_view_mut::<3, 3>(3, 3).copy_from(
+            &(-skew(&self.point_body_m) * skew(&(inv * self.force_world_n))
+                - skew(&(inv * self.torque_world_nm))),
+        );
+        (k, Block12::zeros())
+    }
 }
 
 impl ForceElement for ConstantLoad {

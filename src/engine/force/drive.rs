@@ -2,8 +2,13 @@
 //! carrying it (the hull), set by a controller once per step and held over the step — an
 //! input of the state (`State::control`), not of the element. The teeth pass it to the
 //! track; nothing here pushes the vehicle directly.
+//!
+//! **Blocks.** Held over the step, the torque has no rate dependence, and on the wheel it
+//! is fixed in the wheel's axes; only the carrier's body-frame reaction
+//! `−τ R_cᵀR_w a` turns, with both rotations ([`DriveTorque::blocks`]).
 
-use super::{ForceElement, Power, Wrenches};
+use super::{Block12, ForceElement, Power, Wrenches};
+use crate::engine::rotation::skew;
 use crate::engine::{BodyId, State, Vec3};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -38,6 +43,29 @@ impl DriveTorque {
     /// Spin of the wheel relative to its carrier about the axle [rad/s].
     pub fn relative_speed_radps(&self, state: &State) -> f64 {
         relative_spin_radps(state, self.wheel, self.carrier, &self.axis(state))
+    }
+}
+
+impl DriveTorque {
+    /// The stiffness and damping blocks `(K, C)` at `state`, bodies `[carrier, wheel]`
+    /// (`ForceElement::bodies`): `−∂τ_c/∂θ_c = −[R_cᵀt]×`, `−∂τ_c/∂θ_w = −τ R_cᵀ[R_w a]×R_w`
+    /// with `t = −τ R_w a` the carrier's world torque; no damping.
+    pub fn blocks(&self, state: &State) -> (Block12, Block12) {
+        let tau = self.torque_nm(state);
+        let rot = |id: BodyId| {
+            state.bodies[id.0]
+                .orientation
+                .to_rotation_matrix()
+                .into_inner()
+        };
+        let (rc, rw) = (rot(self.carrier), rot(self.wheel));
+        let axle = rw * self.axis_body;
+        let mut k = Block12::zeros();
+        k.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&-skew(&(rc.transpose() * (-tau * axle))));
+        k.fixed_view_mut::<3, 3>(3, 9)
+            .copy_from(&(-tau * rc.transpose() * skew(&axle) * rw));
+        (k, Block12::zeros())
     }
 }
 

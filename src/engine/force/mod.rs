@@ -17,6 +17,10 @@ pub use tensioner::Tensioner;
 
 use super::{BodyId, State, Vec3};
 
+/// Both bodies' 12 × 12 stiffness `−∂Q/∂ξ` or damping `−∂Q/∂ν` of an element, rows and
+/// columns `(p₁, θ₁, p₂, θ₂)` (`engine::jacobian`'s coordinates).
+pub type Block12 = nalgebra::SMatrix<f64, 12, 12>;
+
 /// Net world-frame force [N] and torque about the centre of mass [N·m] on each body.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Wrenches {

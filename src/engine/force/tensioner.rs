@@ -5,9 +5,19 @@
 //! position along it. The idler is pushed with `F = F₀ + k (s₀ − s) − c ṡ` along +x, the
 //! hull gets `−F` and the torque `−d × F` that closes the moment balance (as in the
 //! bushing; the slide bushing carries the cross-axis loads).
+//!
+//! **Blocks.** The hull takes `−F` as if at the idler's marker (arm `r₁ = p₂ − x₁`), so the
+//! loads are the virtual work of `F` through the stroke: `Q = F·gᵀ` with `g = ∂s/∂ξ =
+//! ∂ṡ/∂ν`, per body `(∂/∂δp, ∂/∂δθ)` = hull `(−e, R₁ᵀ(e × r₁))`, idler `(e, R₂ᵀ(a₂ × e))`
+//! (`e` the slide axis, `a₂` the idler marker's arm). Then `C = c·gᵀg` and
+//! `K = k·gᵀg + c·gᵀ(νᵀH) − F·H`, `H = ∂gᵀ/∂ξ` (the axis turning with the hull, the arms
+//! with their bodies), all closed-form ([`Tensioner::blocks`]; `tests/jacobian.rs` checks
+//! them against differences of [`ForceElement::apply`]).
 
-use super::{ForceElement, Power, Wrenches};
-use crate::engine::{Marker, State, Vec3};
+use super::{Block12, ForceElement, Power, Wrenches};
+use crate::engine::rotation::skew;
+use crate::engine::{Marker, Mat3, State, Vec3};
+use nalgebra::SMatrix;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tensioner {
@@ -81,6 +91,70 @@ impl Tensioner {
     fn force_at(&self, stroke: f64, rate: f64) -> f64 {
         self.force_n + self.stiffness_n_per_m * (self.free_stroke_m - stroke)
             - self.damping_ns_per_m * rate
+    }
+}
+
+impl Tensioner {
+    /// The stiffness and damping blocks `(K, C)` at `state`, rows and columns
+    /// `(p₁, θ₁, p₂, θ₂)` (module doc); a ground marker's rows and columns are zero.
+    pub fn blocks(&self, state: &State) -> (Block12, Block12) {
+        let g = self.geometry(state);
+        let force = self.force_at(g.stroke, g.rate);
+        let e = g.axis;
+        let rotation = |m: &Marker| {
+            m.body.map(|id| {
+                state.bodies[id.0]
+                    .orientation
+                    .to_rotation_matrix()
+                    .into_inner()
+            })
+        };
+        let (rot1, rot2) = (rotation(&self.frame1), rotation(&self.frame2));
+        let r1 = g.arm1 + g.d;
+        let (ex, ax2) = (skew(&e), skew(&g.arm2));
+        // g and H = ∂gᵀ/∂ξ by blocks of three.
+        let mut grad = SMatrix::<f64, 1, 12>::zeros();
+        let mut hess = Block12::zeros();
+        let mut put = |r: usize, c: usize, m: Mat3| hess.fixed_view_mut::<3, 3>(r, c).copy_from(&m);
+        if let Some(rot1) = rot1 {
+            let w1 = rot1.transpose() * e.cross(&r1);
+            grad.fixed_view_mut::<1, 3>(0, 0)
+                .copy_from(&(-e).transpose());
+            grad.fixed_view_mut::<1, 3>(0, 3).copy_from(&w1.transpose());
+            // δe = −[e]×R₁δθ₁; δr₁ = δp₂ − δp₁ − [a₂]×R₂δθ₂.
+            put(0, 3, ex * rot1);
+            put(3, 0, -rot1.transpose() * ex);
+            put(3, 3, skew(&w1) + rot1.transpose() * skew(&r1) * ex * rot1);
+            if let Some(rot2) = rot2 {
+                put(3, 6, rot1.transpose() * ex);
+                put(3, 9, -rot1.transpose() * ex * ax2 * rot2);
+            }
+        }
+        if let Some(rot2) = rot2 {
+            let w2 = rot2.transpose() * g.arm2.cross(&e);
+            grad.fixed_view_mut::<1, 3>(0, 6).copy_from(&e.transpose());
+            grad.fixed_view_mut::<1, 3>(0, 9).copy_from(&w2.transpose());
+            put(9, 9, skew(&w2) + rot2.transpose() * ex * ax2 * rot2);
+            if let Some(rot1) = rot1 {
+                put(6, 3, -ex * rot1);
+                put(9, 3, -rot2.transpose() * ax2 * ex * rot1);
+            }
+        }
+        // ν in the same order; ∂ṡ/∂ξ = νᵀH.
+        let mut nu = SMatrix::<f64, 12, 1>::zeros();
+        for (side, m) in [&self.frame1, &self.frame2].into_iter().enumerate() {
+            if let Some(id) = m.body {
+                let b = &state.bodies[id.0];
+                nu.fixed_view_mut::<3, 1>(6 * side, 0)
+                    .copy_from(&b.velocity_mps);
+                nu.fixed_view_mut::<3, 1>(6 * side + 3, 0)
+                    .copy_from(&b.angular_velocity_radps);
+            }
+        }
+        let (k, c) = (self.stiffness_n_per_m, self.damping_ns_per_m);
+        let ggt = grad.transpose() * grad;
+        let stiffness = k * ggt + c * grad.transpose() * (nu.transpose() * hess) - force * hess;
+        (stiffness, c * ggt)
     }
 }
 

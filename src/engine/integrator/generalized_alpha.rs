@@ -46,16 +46,18 @@
 //! **Where it stands** (measured on this 2-core machine, half tank): settling to static
 //! equilibrium it takes 1–3 iterations a step and, with the settle's step growth
 //! (`scenario::settle`), reaches the explicit scheme's state in 0.8 s instead of 8.5 s;
-//! a step of the parked, settled tank costs 100 µs (the start's evaluation and one
-//! iteration), the Jacobian blocks 0.22 ms (all analytic but the tensioner, loads and
-//! drives), gathering and factoring 0.15 ms and a solve 11 µs (`benches/engine.rs`). On a
+//! a step of the parked, settled tank costs 100 µs (one iteration and the midpoint's
+//! evaluation), the Jacobian blocks 0.22 ms (all analytic), gathering and factoring
+//! 0.15 ms and a solve 11 µs (`benches/engine.rs`). On a
 //! ride it is 1.35× faster than the explicit reference (`smoke_short`: 11.3 s against
 //! 15.2 s; 6.9 iterations and 1.6 refreshes a step, 489 of 8000 steps retaken in halves)
 //! and follows it on `ride_iso_e` within the ride's own sensitivity to its start (RMS
 //! +2.5 and +0.2 %, Wk-weighted +3.0 and −1.2 % from two settles 4e-4 of the weight apart;
 //! mean speed −0.2 %, meshing peak 16.04 Hz), but rides still default to the explicit
-//! scheme: its energy ledger is off by +2.0 % of the drive work over the 40 s at 5e-4 s
-//! (explicit +0.12 %), the scheme's error, which falls with the step (see the README).
+//! scheme: its energy ledger ([`GeneralizedAlpha::midpoint_power`]) is off by +0.74 % of
+//! the drive work over the 40 s at 5e-4 s (explicit +0.12 %), the scheme's error, which
+//! falls with the step to +0.47 % at 2.5e-4 s, where it is no faster than the explicit
+//! scheme (the README's table).
 //! Once running, a step allocates nothing outside rapier's pair finding
 //! (`tests/allocation.rs`). Measured causes of the iteration count: Newton refreshed at every
 //! iterate still takes 4.0 iterations a step (modified Newton 5.6 on the same ride), so
@@ -204,11 +206,12 @@ pub struct GeneralizedAlpha {
     /// `v̇_n` and `a_n`; empty before the first step.
     acc: Flat,
     aux: Flat,
-    /// Power at the start of the step [W], and the accelerations there (scratch).
-    power_start: Power,
-    start_acc: Flat,
     /// The stick springs' energy at the start of the (sub)step [J].
     stick_start_j: f64,
+    /// The step's midpoint state and its evaluation, for the step's work
+    /// ([`Self::midpoint_power`]).
+    mid: State,
+    mid_ws: Option<Workspace>,
     /// The step the factored matrix is for; `None`: no valid factorization.
     factored_for: Option<f64>,
     refresh_next: bool,
@@ -237,9 +240,9 @@ impl GeneralizedAlpha {
             newton,
             acc: Vec::new(),
             aux: Vec::new(),
-            power_start: Power::default(),
-            start_acc: Vec::new(),
             stick_start_j: 0.0,
+            mid: State::new(0.0, Vec::new()),
+            mid_ws: None,
             factored_for: None,
             refresh_next: false,
             fresh_matrix: false,
@@ -292,6 +295,33 @@ impl GeneralizedAlpha {
         Ok(())
     }
 
+    /// The elements' power at the step's midpoint — poses, velocities and time halfway
+    /// between `start` and the accepted `self.trial`, under the step's contact history
+    /// and input — whose product with the step is the step's work. For the trapezoidal
+    /// rule (ρ∞ = 1) on linear elements that is the discrete balance exactly: a damper's
+    /// force at the mean velocity times the step's displacement, `h c v̄²`, and a spring's
+    /// work, `k x̄ Δx`, its energy change. The trapezoid of the end powers,
+    /// `h c (v_n² + v_{n+1}²)/2`, books `h c (Δv)²/4` more per step: on `smoke_short`'s
+    /// ride, where the stiff contact and friction dampers ring between steps, +0.58 % of the
+    /// drive work over 4 s against +0.14 % (`ride_iso_e`: +0.74 %, the README's table). At
+    /// ρ∞ < 1 the midpoint is not the scheme's balance: on a 4.2 kHz oscillator with ζ 0.9
+    /// the ledger ends at +84 % of the start's energy at ρ∞ = 0.8 (+68 % with the damper's
+    /// force filtered as the scheme filters its accelerations), 4e-15 at ρ∞ = 1
+    /// (`tests/implicit.rs`); on the rides ρ∞ changes it little (`ride_iso_e` +0.71 %).
+    fn midpoint_power(&mut self, mech: &Mechanism, start: &State) -> Power {
+        self.mid.clone_from(start);
+        self.mid.t_s = 0.5 * (start.t_s + self.trial.t_s);
+        for (m, e) in self.mid.bodies.iter_mut().zip(&self.trial.bodies) {
+            m.position_m = 0.5 * (m.position_m + e.position_m);
+            m.orientation = m.orientation.nlerp(&e.orientation, 0.5);
+            m.velocity_mps = 0.5 * (m.velocity_mps + e.velocity_mps);
+            m.angular_velocity_radps = 0.5 * (m.angular_velocity_radps + e.angular_velocity_radps);
+        }
+        let ws = self.mid_ws.get_or_insert_with(|| Workspace::new(mech));
+        dynamics::evaluate(mech, &self.mid, ws);
+        ws.power
+    }
+
     /// The trial state at `start + h` for the accelerations `acc_new`; `aux_new` gets
     /// `a_{n+1}`.
     fn configure(&mut self, start: &State, h: f64, acc_new: &[f64], aux_new: &mut Flat) {
@@ -332,7 +362,7 @@ impl GeneralizedAlpha {
         start: &State,
         h: f64,
         ws: &mut Workspace,
-    ) -> Result<Power, Attempt> {
+    ) -> Result<(), Attempt> {
         let mut scratch = std::mem::take(&mut self.newton_scratch);
         let result = self.iterate(mech, start, h, ws, &mut scratch);
         self.newton_scratch = scratch;
@@ -347,7 +377,7 @@ impl GeneralizedAlpha {
         h: f64,
         ws: &mut Workspace,
         scratch: &mut NewtonScratch,
-    ) -> Result<Power, Attempt> {
+    ) -> Result<(), Attempt> {
         self.fresh_matrix = false;
         if self.factored_for != Some(h) || self.refresh_next {
             self.refresh_next = false;
@@ -445,7 +475,6 @@ impl GeneralizedAlpha {
                 }
                 // The accepted state takes the last correction (velocities and poses).
                 self.configure(start, h, acc_new, aux_new);
-                let power_end = ws.power;
                 for (i, _) in mech.bodies.iter().enumerate() {
                     ws.linear_acc[i] =
                         Vec3::new(acc_new[6 * i], acc_new[6 * i + 1], acc_new[6 * i + 2]);
@@ -454,7 +483,7 @@ impl GeneralizedAlpha {
                 }
                 std::mem::swap(&mut self.acc, acc_new);
                 std::mem::swap(&mut self.aux, aux_new);
-                return Ok(power_end);
+                return Ok(());
             }
             previous = Some(error);
         }
@@ -507,17 +536,16 @@ impl GeneralizedAlpha {
                 self.factored_for = None;
             }
             match self.attempt(mech, state, h, ws) {
-                Ok(end) => {
-                    // The step's work by the trapezoid of the start and end powers [J].
-                    let start = std::mem::replace(&mut self.power_start, end);
+                Ok(()) => {
+                    let mid = self.midpoint_power(mech, state);
                     std::mem::swap(state, &mut self.trial);
                     self.deepest = self.deepest.max(depth);
                     let stick_end_j = dynamics::sync_history(mech, state, ws, h);
                     let released_j = self.stick_start_j - stick_end_j;
                     self.stick_start_j = stick_end_j;
                     return Ok(Power {
-                        dissipated_w: 0.5 * (start.dissipated_w + end.dissipated_w) * h,
-                        external_w: 0.5 * (start.external_w + end.external_w) * h,
+                        dissipated_w: mid.dissipated_w * h,
+                        external_w: mid.external_w * h,
                         released_j,
                     });
                 }
@@ -565,19 +593,15 @@ impl Integrator for GeneralizedAlpha {
         ws: &mut Workspace,
     ) -> Result<Power, StepError> {
         dynamics::ensure_history(mech, state, ws);
-        // The power at the step's start, under the step's own input (the controller's
-        // torque) and the contact history synced after the last step. Carried over from
-        // the last step's end it had neither, and a ride's energy ledger lost O(h) of the
-        // drive work (smoke_short: −5.9 / −3.1 / −1.7 % at 5e-4 / 2.5e-4 / 1.25e-4 s; with
-        // it +0.5 % at 5e-4 s, where the explicit scheme gives +0.4 %).
-        let mut acc = std::mem::take(&mut self.start_acc);
-        self.power_start = Self::accelerations(mech, state, ws, &mut acc);
-        self.stick_start_j = ws.contact_totals.stick_energy_j;
-        if self.acc.len() != acc.len() {
+        if self.acc.len() != 6 * state.bodies.len() {
+            // The first step: `a₀ = v̇₀ = f(x₀)`; later steps start from the last one's
+            // synced end, whose stick energy `sync_history` returned.
+            let mut acc = Flat::new();
+            Self::accelerations(mech, state, ws, &mut acc);
+            self.stick_start_j = ws.contact_totals.stick_energy_j;
             self.aux.clone_from(&acc);
-            self.acc.clone_from(&acc);
+            self.acc = acc;
         }
-        self.start_acc = acc;
         let h = self.dt_s;
         // A step that needed halving starts the next one at the substep that worked and
         // grows back one level per step (no failed attempts at the full step while a
