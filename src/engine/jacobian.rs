@@ -267,31 +267,10 @@ fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut
     }
 }
 
-/// The contacts' blocks alone at `state` (its contact history frozen), into `out`
-/// (cleared first): what the wheels and the ground hold each body with.
-pub fn assemble_contacts(
-    mech: &Mechanism,
-    state: &State,
-    scratch: &mut JacobianScratch,
-    out: &mut Vec<BlockEntry>,
-) {
+/// The force elements' blocks at `state` — bushings, tensioners, dead loads, drives — into
+/// `out` (cleared first).
+pub fn assemble_elements(mech: &Mechanism, state: &State, out: &mut Vec<BlockEntry>) {
     out.clear();
-    scratch.state.clone_from(state);
-    if let Some(model) = &mech.contact {
-        contact_blocks(model, scratch, out);
-    }
-}
-
-/// Every element's blocks at `state` (its contact history frozen), into `out` (cleared
-/// first). Several entries may name the same body pair; they add up.
-pub fn assemble(
-    mech: &Mechanism,
-    state: &State,
-    scratch: &mut JacobianScratch,
-    out: &mut Vec<BlockEntry>,
-) {
-    out.clear();
-    scratch.state.clone_from(state);
     for b in &mech.bushings {
         bushing_blocks(b, state, out);
     }
@@ -304,7 +283,42 @@ pub fn assemble(
     for e in &mech.drives {
         push_element_blocks(e.bodies(), e.blocks(state), out);
     }
+}
+
+/// The contacts' blocks at `state` (its contact history frozen), appended to `out`: what
+/// the wheels and the ground hold each body with.
+pub fn append_contacts(
+    mech: &Mechanism,
+    state: &State,
+    scratch: &mut JacobianScratch,
+    out: &mut Vec<BlockEntry>,
+) {
+    scratch.state.clone_from(state);
     if let Some(model) = &mech.contact {
         contact_blocks(model, scratch, out);
     }
+}
+
+/// The contacts' blocks alone at `state`, into `out` (cleared first).
+pub fn assemble_contacts(
+    mech: &Mechanism,
+    state: &State,
+    scratch: &mut JacobianScratch,
+    out: &mut Vec<BlockEntry>,
+) {
+    out.clear();
+    append_contacts(mech, state, scratch, out);
+}
+
+/// Every element's blocks at `state` (its contact history frozen), into `out` (cleared
+/// first): the force elements', then the contacts'. Several entries may name the same
+/// body pair; they add up.
+pub fn assemble(
+    mech: &Mechanism,
+    state: &State,
+    scratch: &mut JacobianScratch,
+    out: &mut Vec<BlockEntry>,
+) {
+    assemble_elements(mech, state, out);
+    append_contacts(mech, state, scratch, out);
 }

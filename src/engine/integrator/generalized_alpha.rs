@@ -218,7 +218,10 @@ pub struct GeneralizedAlpha {
     /// The matrix of the current attempt was factored for it.
     fresh_matrix: bool,
     chol: SparseCholesky,
+    /// The iteration matrix's blocks: the force elements' first (the first
+    /// `element_blocks` entries, from the step's start), then the contacts'.
     blocks: Vec<BlockEntry>,
+    element_blocks: Option<usize>,
     jac_scratch: Option<JacobianScratch>,
     trial: State,
     residual: Flat,
@@ -248,6 +251,7 @@ impl GeneralizedAlpha {
             fresh_matrix: false,
             chol: SparseCholesky::default(),
             blocks: Vec::new(),
+            element_blocks: None,
             jac_scratch: None,
             trial: State::new(0.0, Vec::new()),
             residual: Vec::new(),
@@ -275,13 +279,31 @@ impl GeneralizedAlpha {
         ws.power
     }
 
-    /// Factors `S` for the step `h` at `state`.
-    fn refresh(&mut self, mech: &Mechanism, state: &State, h: f64) -> Result<(), FactorError> {
+    /// Factors `S` for the step `h` at `state`; `contacts_only` keeps the force elements'
+    /// blocks of the last refresh. At an iterate that is the step's start: within a step
+    /// the links turn by milliradians, and a contact closing or opening is what slowed
+    /// the iteration (`smoke_short`'s implicit ride 11.5 → 10.1 s, the same 7.0
+    /// iterations a step). Kept across steps too they cost iterations: 7.2 and 7.9 a
+    /// step when up to 5 and 10 ms old.
+    fn refresh(
+        &mut self,
+        mech: &Mechanism,
+        state: &State,
+        h: f64,
+        contacts_only: bool,
+    ) -> Result<(), FactorError> {
         let c = self.coefficients;
         let scratch = self
             .jac_scratch
             .get_or_insert_with(|| JacobianScratch::new(mech));
-        jacobian::assemble(mech, state, scratch, &mut self.blocks);
+        match self.element_blocks {
+            Some(n) if contacts_only => self.blocks.truncate(n),
+            _ => {
+                jacobian::assemble_elements(mech, state, &mut self.blocks);
+                self.element_blocks = Some(self.blocks.len());
+            }
+        }
+        jacobian::append_contacts(mech, state, scratch, &mut self.blocks);
         self.factored_for = None;
         self.chol.factor(
             &mech.bodies,
@@ -382,7 +404,7 @@ impl GeneralizedAlpha {
         if self.factored_for != Some(h) || self.refresh_next {
             self.refresh_next = false;
             self.fresh_matrix = true;
-            self.refresh(mech, start, h)
+            self.refresh(mech, start, h, false)
                 .map_err(|_: FactorError| Attempt::Factor)?;
         }
         let NewtonScratch {
@@ -461,7 +483,7 @@ impl GeneralizedAlpha {
                 refreshed_at_iterate += 1;
                 self.configure(start, h, acc_new, aux_new);
                 let trial = std::mem::replace(&mut self.trial, State::new(0.0, Vec::new()));
-                let r = self.refresh(mech, &trial, h);
+                let r = self.refresh(mech, &trial, h, true);
                 self.trial = trial;
                 r.map_err(|_: FactorError| Attempt::Factor)?;
                 previous = None;
