@@ -49,15 +49,15 @@
 //! a step of the parked, settled tank costs 100 µs (one iteration and the midpoint's
 //! evaluation), the Jacobian blocks 0.22 ms (all analytic), gathering and factoring
 //! 0.15 ms and a solve 11 µs (`benches/engine.rs`). On a
-//! ride it is 1.35× faster than the explicit reference (`smoke_short`: 11.3 s against
-//! 15.2 s; 6.9 iterations and 1.6 refreshes a step, 489 of 8000 steps retaken in halves)
+//! ride it is 1.28× faster than the explicit reference (`smoke_short` alone: 10.0 s against
+//! 12.8 s; 7.0 iterations and 1.7 refreshes a step, 516 of 8000 steps retaken in halves)
 //! and follows it on `ride_iso_e` within the ride's own sensitivity to its start (RMS
 //! +2.5 and +0.2 %, Wk-weighted +3.0 and −1.2 % from two settles 4e-4 of the weight apart;
 //! mean speed −0.2 %, meshing peak 16.04 Hz), but rides still default to the explicit
 //! scheme: its energy ledger ([`GeneralizedAlpha::midpoint_power`]) is off by +0.74 % of
 //! the drive work over the 40 s at 5e-4 s (explicit +0.12 %), the scheme's error, which
-//! falls with the step to +0.47 % at 2.5e-4 s, where it is no faster than the explicit
-//! scheme (the README's table).
+//! falls with the step to +0.44–0.47 % at 2.5e-4 s, where the ride is 1.17× faster than
+//! the explicit one but its RMS scatters by up to +2.7 % from it (the README's table).
 //! Once running, a step allocates nothing outside rapier's pair finding
 //! (`tests/allocation.rs`). Measured causes of the iteration count: Newton refreshed at every
 //! iterate still takes 4.0 iterations a step (modified Newton 5.6 on the same ride), so
@@ -280,9 +280,9 @@ impl GeneralizedAlpha {
     }
 
     /// Factors `S` for the step `h` at `state`; `contacts_only` keeps the force elements'
-    /// blocks of the last refresh. At an iterate that is the step's start: within a step
-    /// the links turn by milliradians, and a contact closing or opening is what slowed
-    /// the iteration (`smoke_short`'s implicit ride 11.5 → 10.1 s, the same 7.0
+    /// blocks of the last refresh, which at an iterate are the step's start's: within a
+    /// step the links turn by milliradians, and a contact closing or opening is what
+    /// slowed the iteration (`smoke_short`'s implicit ride 11.5 → 10.1 s, the same 7.0
     /// iterations a step). Kept across steps too they cost iterations: 7.2 and 7.9 a
     /// step when up to 5 and 10 ms old.
     fn refresh(
