@@ -203,6 +203,23 @@ fn ground_point_blocks_match_their_differences() {
     assert!(checked > 200, "{checked} blocks compared");
 }
 
+/// The tank at its wrapped design state with every body moving (distinct linear and
+/// angular velocities) and, with `turn`, every body turned off its design attitude.
+fn moving_tank(turn: bool) -> (Prepared, State) {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
+    let p = Scenario::load(&path).unwrap().prepare().unwrap();
+    let mut state = p.initial.clone();
+    for (i, b) in state.bodies.iter_mut().enumerate() {
+        b.velocity_mps = Vec3::new(0.3 * (i % 3) as f64, -0.1, 0.05 * (i % 5) as f64);
+        b.angular_velocity_radps = Vec3::new(0.2, 2.0 * (i % 4) as f64 - 3.0, 0.1);
+        if turn {
+            b.orientation *= rotation::exp(&Vec3::new(0.1, -0.2 * (i % 3) as f64, 0.15));
+        }
+    }
+    (p, state)
+}
+
 /// Each bushing's analytic blocks (`force::bushing_blocks`: damping `GᵀCG` from its rate
 /// map; material, damper and geometric stiffness) against central differences of its own
 /// `apply` in every coordinate, on the wrapped tank with every body moving (so the
@@ -213,15 +230,8 @@ fn ground_point_blocks_match_their_differences() {
 /// ≈ 1e-16·|Q|/h.
 #[test]
 fn bushing_blocks_match_their_differences() {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
-    let p = Scenario::load(&path).unwrap().prepare().unwrap();
+    let (p, state) = moving_tank(false);
     let mech = &p.mechanism;
-    let mut state = p.initial.clone();
-    for (i, b) in state.bodies.iter_mut().enumerate() {
-        b.velocity_mps = Vec3::new(0.3 * (i % 3) as f64, -0.1, 0.05 * (i % 5) as f64);
-        b.angular_velocity_radps = Vec3::new(0.2, 2.0 * (i % 4) as f64 - 3.0, 0.1);
-    }
     let mut scratch = trackdyn::engine::force::Wrenches::zeros(mech.n_bodies());
     let mut checked = 0;
     // Each bushing as modelled, and with a strong rotational damper (the tank's links damp
@@ -337,16 +347,8 @@ fn check_element_blocks(
 #[test]
 fn tensioner_load_and_drive_blocks_match_their_differences() {
     use trackdyn::engine::force::{ConstantLoad, DriveTorque};
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
-    let p = Scenario::load(&path).unwrap().prepare().unwrap();
+    let (p, mut state) = moving_tank(true);
     let mech = &p.mechanism;
-    let mut state = p.initial.clone();
-    for (i, b) in state.bodies.iter_mut().enumerate() {
-        b.velocity_mps = Vec3::new(0.3 * (i % 3) as f64, -0.1, 0.05 * (i % 5) as f64);
-        b.angular_velocity_radps = Vec3::new(0.2, 2.0 * (i % 4) as f64 - 3.0, 0.1);
-        b.orientation *= rotation::exp(&Vec3::new(0.1, -0.2 * (i % 3) as f64, 0.15));
-    }
     state.control.drive_torque_nm = vec![-4200.0];
     let mut scratch = Wrenches::zeros(mech.n_bodies());
     let mut compared = 0;
