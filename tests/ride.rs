@@ -79,8 +79,9 @@ fn smoke_ride_tracks_its_speed_and_reports() {
 
     // Energy over the ride: the drive's work equals the change of kinetic, elastic
     // (bushings, torsion bars, tensioner), gravity and contact-spring energy plus what the
-    // dampers, friction and the sliding or lifted ground anchors dissipated. Measured
-    // +29.4 J of 42 603 J of drive work (0.069 %; +0.33 % while the stick springs' power
+    // dampers, friction and the sliding or lifted ground anchors dissipated. Measured on
+    // generalized-α at its default 2.5e-4 s +34.9 J of 42 553 J of drive work (0.082 %;
+    // on the explicit step +29.4 J of 42 603 J, and +0.33 % while the stick springs' power
     // was integrated instead of their energy taken back exactly); bound 0.5 %, the
     // issue's acceptance for a ride's ledger.
     let (drive_work, drift) = ledger(&log, 2.0 + 0.5 * summary.dt);
@@ -99,7 +100,7 @@ fn smoke_ride_tracks_its_speed_and_reports() {
         r.from_s
     );
     // Parseval on a 3 s record in 1.5 s Hann segments: ∫PSD within 5 % of the time-domain
-    // RMS (measured −0.6 %).
+    // RMS (measured +2.3 %; −0.6 % on the explicit step).
     eprintln!(
         "RMS {:.4} m/s², ∫PSD {:.4} m/s²",
         r.accel_z_rms, r.accel_z_rms_psd
@@ -144,12 +145,11 @@ fn smoke_ride_tracks_its_speed_and_reports() {
     assert!((r.meshing_hz.unwrap() / meshing - 1.0).abs() < 1e-12);
 }
 
-/// The same ride on the implicit engine (generalized-α at 5e-4 s), its first 2 s (the ramp
-/// and 1 s at speed): the energy ledger closes as the explicit one does, within 0.5 % of
-/// the drive work (measured +99 J of 36 004 J, 0.28 %; before the step's start power was
-/// evaluated under the step's own torque and contact history, −5.9 % over 4 s). Over the
-/// whole 4 s it is +0.65 / +0.29 / +0.10 % at 5e-4 / 2.5e-4 / 1.25e-4 s: the scheme's
-/// own error, converging.
+/// The same ride at twice the default step (generalized-α at 5e-4 s), its first 2 s (the
+/// ramp and 1 s at speed): the energy ledger closes as at the default step, within 0.5 % of
+/// the drive work (measured +18.7 J of 36 004 J, 0.05 %; +99 J with the trapezoid of the
+/// end powers instead of the midpoint's). Over the whole 4 s it is +0.21 / +0.14 / +0.06 %
+/// at 1e-3 / 5e-4 / 2.5e-4 s: the scheme's own error, falling with the step.
 #[test]
 fn implicit_ride_closes_its_energy_ledger() {
     let scenario = common::implicit_smoke(2.0, Vec::new());

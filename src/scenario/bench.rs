@@ -147,25 +147,31 @@ pub fn bench(root: &Path, quick: bool, ride_s: Option<f64>) -> Result<Vec<BenchR
         }
         statics(&full, "full tank", repeats, &mut rows)?;
     }
-    let mut explicit = load("smoke_short.ron")?;
+    let mut ride = load("smoke_short.ron")?;
     if let Some(s) = ride_s {
         if !(s.is_finite() && s > 0.0) {
             return Err(BenchError::RideDuration(s));
         }
-        explicit.duration_s = s;
-        explicit.modal.instants_s = vec![s];
+        ride.duration_s = s;
+        ride.modal.instants_s = vec![s];
     }
-    let mut implicit = explicit.clone();
-    implicit.step = crate::engine::integrator::StepSection::Implicit {
-        dt_s: 5e-4,
-        rho_inf: crate::engine::integrator::generalized_alpha::default_rho_inf(),
+    use crate::engine::integrator::{StepSection, generalized_alpha};
+    let mut explicit = ride.clone();
+    explicit.step = StepSection::Explicit { dt_s: None };
+    let mut implicit = ride;
+    implicit.step = StepSection::Implicit {
+        dt_s: generalized_alpha::default_dt_s(),
+        rho_inf: generalized_alpha::default_rho_inf(),
         newton: Default::default(),
     };
     for (ride, work) in [
-        (&explicit, "ride (settle + ride, logged), half tank"),
+        (
+            &explicit,
+            "ride, explicit (settle + ride, logged), half tank",
+        ),
         (
             &implicit,
-            "ride, implicit 5e-4 s (settle + ride, logged), half tank",
+            "ride, implicit 2.5e-4 s (settle + ride, logged), half tank",
         ),
     ] {
         rows.push(timed_ride(ride, work, repeats)?);

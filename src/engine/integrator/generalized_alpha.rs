@@ -53,11 +53,12 @@
 //! 12.8 s; 7.0 iterations and 1.7 refreshes a step, 516 of 8000 steps retaken in halves)
 //! and follows it on `ride_iso_e` within the ride's own sensitivity to its start (RMS
 //! +2.5 and +0.2 %, Wk-weighted +3.0 and −1.2 % from two settles 4e-4 of the weight apart;
-//! mean speed −0.2 %, meshing peak 16.04 Hz), but rides still default to the explicit
-//! scheme: its energy ledger ([`GeneralizedAlpha::midpoint_power`]) is off by +0.74 % of
-//! the drive work over the 40 s at 5e-4 s (explicit +0.12 %), the scheme's error, which
-//! falls with the step to +0.44–0.47 % at 2.5e-4 s, where the ride is 1.17× faster than
-//! the explicit one but its RMS scatters by up to +2.7 % from it (the README's table).
+//! mean speed −0.2 %, meshing peak 16.04 Hz). Its energy ledger
+//! ([`GeneralizedAlpha::midpoint_power`]) is off by +0.74 % of the drive work over the 40 s
+//! at 5e-4 s (explicit +0.12 %), the scheme's error, which falls with the step to
+//! +0.44–0.46 % at 2.5e-4 s, the default step ([`default_dt_s`]): there the ride is 1.15×
+//! faster than the explicit one and within 1.0 % of its RMS on average over four starts
+//! (the README's table).
 //! Once running, a step allocates nothing outside rapier's pair finding
 //! (`tests/allocation.rs`). Measured causes of the iteration count: Newton refreshed at every
 //! iterate still takes 4.0 iterations a step (modified Newton 5.6 on the same ride), so
@@ -92,8 +93,11 @@ const MAX_HALVINGS: u32 = 10;
 /// Damped corrections within one attempt (each halves the last correction).
 const MAX_BACKTRACKS: u32 = 4;
 
+/// The largest step whose rides meet the acceptance against the explicit scheme:
+/// at 5e-4 s `ride_iso_e`'s energy ledger is off by 0.74 % of the drive work (bound
+/// 0.5 %), at 2.5e-4 s by 0.44–0.46 % (the README's step table).
 pub fn default_dt_s() -> f64 {
-    5e-4
+    2.5e-4
 }
 
 pub fn default_rho_inf() -> f64 {

@@ -100,10 +100,15 @@ fn some_f64<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Er
 }
 
 impl Default for StepSection {
-    /// The explicit reference until the implicit scheme is faster on rides too (see
-    /// `generalized_alpha`'s module docs for where it stands).
+    /// Generalized-α at its default step and ρ∞: on `ride_iso_e` 1.15× faster than the
+    /// explicit reference, and with it on average over four starts (the README's
+    /// "Integrators").
     fn default() -> Self {
-        Self::Explicit { dt_s: None }
+        Self::Implicit {
+            dt_s: generalized_alpha::default_dt_s(),
+            rho_inf: generalized_alpha::default_rho_inf(),
+            newton: NewtonOptions::default(),
+        }
     }
 }
 
