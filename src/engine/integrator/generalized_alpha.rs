@@ -56,7 +56,7 @@
 //! mean speed −0.2 %, meshing peak 16.04 Hz). Its energy ledger
 //! ([`GeneralizedAlpha::midpoint_power`]) is off by +0.74 % of the drive work over the 40 s
 //! at 5e-4 s (explicit +0.12 %), the scheme's error, which falls with the step to
-//! +0.44–0.46 % at 2.5e-4 s, the default step ([`default_dt_s`]): there the ride is 1.15×
+//! +0.44–0.47 % at 2.5e-4 s, the default step ([`default_dt_s`]): there the ride is 1.15×
 //! faster than the explicit one and within 1.0 % of its RMS on average over four starts
 //! (the README's table).
 //! Once running, a step allocates nothing outside rapier's pair finding
@@ -95,7 +95,7 @@ const MAX_BACKTRACKS: u32 = 4;
 
 /// The largest step whose rides meet the acceptance against the explicit scheme:
 /// at 5e-4 s `ride_iso_e`'s energy ledger is off by 0.74 % of the drive work (bound
-/// 0.5 %), at 2.5e-4 s by 0.44–0.46 % (the README's step table).
+/// 0.5 %), at 2.5e-4 s by 0.44–0.47 % (the README's step table).
 pub fn default_dt_s() -> f64 {
     2.5e-4
 }
