@@ -155,15 +155,11 @@ pub fn bench(root: &Path, quick: bool, ride_s: Option<f64>) -> Result<Vec<BenchR
         ride.duration_s = s;
         ride.modal.instants_s = vec![s];
     }
-    use crate::engine::integrator::{StepSection, generalized_alpha};
+    use crate::engine::integrator::StepSection;
     let mut explicit = ride.clone();
     explicit.step = StepSection::Explicit { dt_s: None };
     let mut implicit = ride;
-    implicit.step = StepSection::Implicit {
-        dt_s: generalized_alpha::default_dt_s(),
-        rho_inf: generalized_alpha::default_rho_inf(),
-        newton: Default::default(),
-    };
+    implicit.step = StepSection::default();
     for (ride, work) in [
         (
             &explicit,

@@ -44,9 +44,7 @@ impl DriveTorque {
     pub fn relative_speed_radps(&self, state: &State) -> f64 {
         relative_spin_radps(state, self.wheel, self.carrier, &self.axis(state))
     }
-}
 
-impl DriveTorque {
     /// The stiffness and damping blocks `(K, C)` at `state`, bodies `[carrier, wheel]`
     /// (`ForceElement::bodies`): `−∂τ_c/∂θ_c = −[R_cᵀt]×`, `−∂τ_c/∂θ_w = −τ R_cᵀ[R_w a]×R_w`
     /// with `t = −τ R_w a` the carrier's world torque; no damping.

@@ -92,9 +92,7 @@ impl Tensioner {
         self.force_n + self.stiffness_n_per_m * (self.free_stroke_m - stroke)
             - self.damping_ns_per_m * rate
     }
-}
 
-impl Tensioner {
     /// The stiffness and damping blocks `(K, C)` at `state`, rows and columns
     /// `(p₁, θ₁, p₂, θ₂)` (module doc); a ground marker's rows and columns are zero.
     pub fn blocks(&self, state: &State) -> (Block12, Block12) {
