@@ -35,6 +35,9 @@ pub struct BuildOptions {
     pub ground_z_m: Option<f64>,
     /// Gravity [m/s²] along world −z.
     pub gravity_mps2: f64,
+    /// The fastest a shoe moves [m/s], for the pair finding's period
+    /// ([`ContactSpec::pair_period_for`](crate::model::vehicle::ContactSpec::pair_period_for)).
+    pub shoe_speed_mps: f64,
 }
 
 impl BuildOptions {
@@ -48,6 +51,8 @@ impl BuildOptions {
             sprocket_held: true,
             ground_z_m: None,
             gravity_mps2: 0.0,
+            // Parked.
+            shoe_speed_mps: crate::scenario::step_rule::shoe_speed_bound_mps(None),
         }
     }
 }
@@ -550,7 +555,7 @@ impl Builder<'_> {
         let pad = &self.spec.track.pad;
         let (face, ground) = (pad.wheel_face_offset_m, pad.ground_face_offset_m);
         let (na, nc) = (pad.ground_samples_along, pad.ground_samples_across);
-        let ground_points_m = (0..na)
+        let ground_points_m: Vec<Vec3> = (0..na)
             .flat_map(|i| {
                 (0..nc).map(move |j| {
                     Vec3::new(
@@ -584,6 +589,7 @@ impl Builder<'_> {
             horn: pad
                 .guide_horn
                 .map(|h| (Vec3::new(0.0, 0.0, -face - 0.5 * h.height_m), h.width_m)),
+            ground_reach_m: ground_points_m.iter().map(|p| p.norm()).fold(0.0, f64::max),
             ground_points_m,
         });
     }
@@ -714,7 +720,7 @@ impl VehicleSpec {
             }),
             guide: c.guide,
             prediction_m: c.prediction_m,
-            pair_period_s: c.pair_period_s,
+            pair_period_s: c.pair_period_for(opts.shoe_speed_mps),
         });
         // Rebuild gravity now that all bodies exist.
         b.mech.gravity = crate::engine::force::Gravity::new(

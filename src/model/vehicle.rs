@@ -274,9 +274,23 @@ pub struct ContactSpec {
     #[serde(default = "default_prediction_m")]
     pub prediction_m: f64,
     /// Pairs are found again at the first step boundary this long after the last finding
-    /// [s] (10 mm in 2e-4 s is 50 m/s).
-    #[serde(default = "default_pair_period_s")]
-    pub pair_period_s: f64,
+    /// [s]. Default: half the time the fastest shoe takes to cross `prediction_m`
+    /// ([`ContactSpec::pair_period_for`]; 0.53 ms on a 2.5 m/s ride, 2.5 ms parked).
+    #[serde(default, deserialize_with = "crate::input::optional_number")]
+    pub pair_period_s: Option<f64>,
+}
+
+impl ContactSpec {
+    /// The pair finding's period for shoes that move at most `shoe_speed_mps`: the model's,
+    /// or half the time such a shoe takes to cross the prediction distance. Rounded to
+    /// whole steps (`contact::history::pair_interval_s`, at most half a step more) the
+    /// interval then stays below that time at any step shorter than it, so no gap closes
+    /// unseen (`scenario::step_rule`). Found every 2e-4 s before, `ride_iso_e`'s pairs
+    /// took 5–7 % of its time in rapier's narrow phase.
+    pub fn pair_period_for(&self, shoe_speed_mps: f64) -> f64 {
+        self.pair_period_s
+            .unwrap_or(0.5 * self.prediction_m / shoe_speed_mps)
+    }
 }
 
 fn one_station() -> usize {
@@ -287,9 +301,6 @@ fn default_prediction_m() -> f64 {
     0.01
 }
 
-fn default_pair_period_s() -> f64 {
-    2e-4
-}
 
 /// Ground sample points along or across a shoe, at most (each is a contact element on
 /// every shoe: more is a typing slip, not resolution).
@@ -781,7 +792,9 @@ impl VehicleSpec {
             check_pair(c, &format!("contact.{name}"), p, name == "shoe_ground");
         }
         c.positive("contact.prediction_m", k.prediction_m);
-        c.positive("contact.pair_period_s", k.pair_period_s);
+        if let Some(period) = k.pair_period_s {
+            c.positive("contact.pair_period_s", period);
+        }
         c.non_negative("contact.guide.clearance_m", k.guide.clearance_m);
         c.non_negative("contact.guide.stiffness_n_per_m", k.guide.stiffness_n_per_m);
         c.non_negative("contact.guide.damping_ns_per_m", k.guide.damping_ns_per_m);

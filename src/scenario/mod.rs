@@ -537,6 +537,8 @@ impl VehicleRig {
             sprocket_held: self.sprocket == SprocketHold::Held,
             ground_z_m: Some(self.ground_z_m),
             gravity_mps2,
+            // Parked; a scenario's drive raises it (`Scenario::prepare`).
+            shoe_speed_mps: step_rule::shoe_speed_bound_mps(None),
         }
     }
 }

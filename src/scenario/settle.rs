@@ -272,7 +272,7 @@ pub fn settle_observed(
         Some(step) => super::study::resolved(step, mech, &state),
         None => (p.step, p.dt_s),
     };
-    let mut integ = super::study::integrator_of(&step, dt0);
+    let mut integ = super::study::integrator_of(&step.for_relaxation(), dt0);
     let t_end = state.t_s + section.duration_s;
     let mut dt = dt0;
     let (mut steps, mut window) = (0u64, Window::start(&integ.stats()));

@@ -1,6 +1,7 @@
 //! The step against the contact pair finding: shoe–wheel pairs are found every
-//! [`pair_interval_s`] (the model's `contact.pair_period_s`, rounded to whole steps), and
-//! a gap that closes faster than `contact.prediction_m` in that time is missed, so a shoe
+//! [`pair_interval_s`] (the model's `contact.pair_period_s`, or by default half the time
+//! the fastest shoe takes to cross the prediction distance, rounded to whole steps), and a
+//! gap that closes faster than `contact.prediction_m` in that time is missed, so a shoe
 //! passes into a wheel unseen. The rule: speed bound × interval < prediction distance.
 //!
 //! The speed bound is that of the fastest shoe. A driven vehicle at speed v moves its upper
@@ -43,13 +44,13 @@ pub fn check(
     contact: &ContactSpec,
     drive: Option<&DriveSection>,
 ) {
-    let (period, reach) = (contact.pair_period_s, contact.prediction_m);
+    let speed = shoe_speed_bound_mps(drive);
+    let (period, reach) = (contact.pair_period_for(speed), contact.prediction_m);
     let dt = dt_s.unwrap_or(period);
     if !(dt > 0.0 && period > 0.0 && reach > 0.0 && dt.is_finite() && period.is_finite()) {
         return;
     }
     let interval = pair_interval_s(period, dt);
-    let speed = shoe_speed_bound_mps(drive);
     let travel = speed * interval;
     if travel < reach {
         return;
@@ -108,10 +109,18 @@ mod tests {
         }
     }
 
-    fn refused(dt_s: Option<f64>, drive: Option<&DriveSection>) -> Vec<String> {
+    fn refused_with(
+        contact: &ContactSpec,
+        dt_s: Option<f64>,
+        drive: Option<&DriveSection>,
+    ) -> Vec<String> {
         let mut c = Checker::default();
-        check(&mut c, "step.Implicit.dt_s", dt_s, &contact(), drive);
+        check(&mut c, "step.Implicit.dt_s", dt_s, contact, drive);
         c.violations.into_iter().map(|v| v.field).collect()
+    }
+
+    fn refused(dt_s: Option<f64>, drive: Option<&DriveSection>) -> Vec<String> {
+        refused_with(&contact(), dt_s, drive)
     }
 
     /// 10 mm of prediction: parked (2 m/s) up to 5 ms; at 2.5 m/s (9.5 m/s) up to 1.05 ms.
@@ -123,10 +132,32 @@ mod tests {
         assert!(refused(Some(1.0e-3), Some(&ride)).is_empty());
         assert_eq!(refused(Some(1.1e-3), Some(&ride)), ["step.Implicit.dt_s"]);
         assert!(refused(None, Some(&ride)).is_empty());
-        // 30 m/s: 92 m/s of shoe, 18.4 mm in the 2e-4 s period: the period is at fault.
+        // 30 m/s: 92 m/s of shoe. The default period follows it (54 µs); a model's 2e-4 s
+        // lets it travel 18.4 mm: the period is at fault.
+        assert!(refused(None, Some(&drive(30.0))).is_empty());
+        let fixed = ContactSpec {
+            pair_period_s: Some(2e-4),
+            ..contact()
+        };
         assert_eq!(
-            refused(None, Some(&drive(30.0))),
+            refused_with(&fixed, None, Some(&drive(30.0))),
             ["model.contact.pair_period_s"]
         );
+    }
+
+    /// The default period, rounded to whole steps, keeps the fastest shoe within the
+    /// prediction distance at every step below the crossing time (10 mm at 9.5 m/s,
+    /// 1.05 ms): steps from 1e-5 s to 1.04 ms pass, as the rounding's bound (half a period
+    /// plus half a step) says; 1.06 ms is refused by the step.
+    #[test]
+    fn the_default_period_passes_at_every_step_below_the_crossing_time() {
+        let ride = drive(2.5);
+        let crossing = 0.01 / shoe_speed_bound_mps(Some(&ride));
+        for i in 1..=104 {
+            let dt = 1e-5 * f64::from(i);
+            assert!(dt < crossing);
+            assert!(refused(Some(dt), Some(&ride)).is_empty(), "dt {dt}");
+        }
+        assert_eq!(refused(Some(1.06e-3), Some(&ride)), ["step.Implicit.dt_s"]);
     }
 }

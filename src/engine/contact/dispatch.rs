@@ -61,6 +61,9 @@ pub struct ShoeContact {
     pub horn: Option<(Vec3, f64)>,
     /// Sample points of the ground face.
     pub ground_points_m: Vec<Vec3>,
+    /// The farthest of them from the centre of mass [m]: a shoe whose centre is this much
+    /// above the road's ceiling has none in touch.
+    pub ground_reach_m: f64,
 }
 
 /// A wheel's contact stations at most (two rims of four).
@@ -253,9 +256,20 @@ impl ContactModel {
             self.apply_pair(state, pair, &mut sink);
         }
         if let Some(ground) = &self.ground {
-            for (k, (body, p)) in self.ground_point_list().enumerate() {
-                let f = self.apply_ground_point(state, ground, k, body, p, &mut sink);
-                sink.totals.ground_force_n += f.z;
+            let ceiling = ground.surface.ceiling_m();
+            let mut k = 0;
+            for shoe in &self.shoes {
+                let points = &shoe.ground_points_m;
+                // The upper run: half the shoes, far above the road.
+                if state.bodies[shoe.body.0].position_m.z - shoe.ground_reach_m > ceiling {
+                    k += points.len();
+                    continue;
+                }
+                for p in points {
+                    let f = self.apply_ground_point(state, ground, k, shoe.body, p, &mut sink);
+                    sink.totals.ground_force_n += f.z;
+                    k += 1;
+                }
             }
         }
         (sink.power, sink.totals)

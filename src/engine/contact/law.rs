@@ -77,7 +77,7 @@ impl NormalLaw {
         if depth_m <= 0.0 {
             return 0.0;
         }
-        let elastic = self.stiffness * depth_m.powf(self.exponent);
+        let elastic = self.stiffness * power(depth_m, self.exponent);
         let ramp = step(depth_m, 0.0, 0.0, self.damping_ramp_m, 1.0);
         (elastic + ramp * self.damping_ns_per_m * depth_rate_mps).max(0.0)
     }
@@ -88,7 +88,7 @@ impl NormalLaw {
         if depth_m <= 0.0 {
             return 0.0;
         }
-        self.stiffness * depth_m.powf(self.exponent + 1.0) / (self.exponent + 1.0)
+        self.stiffness * power(depth_m, self.exponent + 1.0) / (self.exponent + 1.0)
     }
 
     /// Contact stiffness `dF/dδ = k·e·δ^(e−1)` of the elastic part at `depth_m` [N/m],
@@ -99,7 +99,7 @@ impl NormalLaw {
         if depth_m <= 0.0 {
             return 0.0;
         }
-        self.stiffness * self.exponent * depth_m.powf(self.exponent - 1.0)
+        self.stiffness * self.exponent * power(depth_m, self.exponent - 1.0)
     }
 
     /// `(∂F/∂δ, ∂F/∂δ̇)` of [`force_n`](Self::force_n) at `(depth_m, depth_rate_mps)`
@@ -118,6 +118,20 @@ impl NormalLaw {
             self.stiffness_at(depth_m) + ramp_slope * c * depth_rate_mps,
             ramp * c,
         )
+    }
+}
+
+/// `x^e` for `x > 0`, by square roots for the Hertzian half-integer exponents (the shipped
+/// laws' 1.5, its energy's 2.5 and its stiffness's 0.5): `powf` was 3 % of a ride's time.
+fn power(x: f64, e: f64) -> f64 {
+    if e == 1.5 {
+        x * x.sqrt()
+    } else if e == 2.5 {
+        x * x * x.sqrt()
+    } else if e == 0.5 {
+        x.sqrt()
+    } else {
+        x.powf(e)
     }
 }
 
@@ -171,7 +185,8 @@ mod tests {
     }
 
     /// With zero rate the force is exactly the elastic `k·δ^e` (tolerance 1e-15 relative,
-    /// one rounding of `powf`), and zero out of contact.
+    /// one rounding of `powf`; the Hertzian 1.5 by its square root), and zero out of
+    /// contact; so are the energy `k·δ^(e+1)/(e+1)` and the stiffness `k·e·δ^(e−1)`.
     #[test]
     fn zero_rate_force_is_elastic() {
         for law in [
@@ -180,10 +195,16 @@ mod tests {
                 exponent: 2.2,
                 ..linear()
             },
+            NormalLaw {
+                exponent: 1.5,
+                ..linear()
+            },
         ] {
+            let (k, e) = (law.stiffness, law.exponent);
             for &d in &[1e-6_f64, 1e-4, 5e-4, 2e-3, 1e-2] {
-                let expected = law.stiffness * d.powf(law.exponent);
-                assert!(rel_err(law.force_n(d, 0.0), expected) < 1e-15);
+                assert!(rel_err(law.force_n(d, 0.0), k * d.powf(e)) < 1e-15);
+                assert!(rel_err(law.energy_j(d), k * d.powf(e + 1.0) / (e + 1.0)) < 1e-15);
+                assert!(rel_err(law.stiffness_at(d), k * e * d.powf(e - 1.0)) < 1e-15);
             }
             assert_eq!(law.force_n(0.0, 0.0), 0.0);
             assert_eq!(law.force_n(-1e-3, 0.0), 0.0);

@@ -122,13 +122,35 @@ pub struct NewtonOptions {
 }
 
 impl Default for NewtonOptions {
+    /// 1e-4 m/s, 1e-3 rad/s and 1e-4 relative: 100× the first tolerances, which the ride's
+    /// statistics do not need. On `ride_iso_e` at 2.5e-4 s (the README's "Newton
+    /// tolerance") Newton takes 3.4 iterations a step instead of 5.0 and the ride 82 s
+    /// instead of 117 s; the hull's vertical acceleration over the ride's first 0.5 s,
+    /// before the two runs' contact events part, stays within 6e-5 m/s² of the tight
+    /// tolerances' (RMS there 0.05 m/s²), and the ledger, RMS and mean speed move within the
+    /// ride's own scatter between starts.
     fn default() -> Self {
         Self {
-            velocity_tol_mps: 1e-6,
-            angular_velocity_tol_radps: 1e-5,
-            rel_tol: 1e-6,
+            velocity_tol_mps: 1e-4,
+            angular_velocity_tol_radps: 1e-3,
+            rel_tol: 1e-4,
             max_iterations: 10,
             refresh_rate: 0.3,
+        }
+    }
+}
+
+impl NewtonOptions {
+    /// The first defaults' tolerances (1e-6 m/s, 1e-5 rad/s, 1e-6 relative), which a
+    /// relaxation to static equilibrium keeps: at the rides' 100× looser ones the settled
+    /// full tank is no longer its own mirror within 1e-9 m (8.9e-8 m measured), so its
+    /// modal analysis could not split in halves (`modal::mirror`).
+    pub fn at_most_relaxation_tolerances(self) -> Self {
+        Self {
+            velocity_tol_mps: self.velocity_tol_mps.min(1e-6),
+            angular_velocity_tol_radps: self.angular_velocity_tol_radps.min(1e-5),
+            rel_tol: self.rel_tol.min(1e-6),
+            ..self
         }
     }
 }
@@ -361,7 +383,9 @@ impl GeneralizedAlpha {
                 .zip(&self.aux)
                 .map(|((w, v), a)| ca * w + (cb.0 * v - cb.1 * a) / (1.0 - c.alpha_m)),
         );
-        self.trial.clone_from(start);
+        // The contact history and control are the start's (copied once an attempt, in
+        // `iterate`): only the bodies move.
+        self.trial.bodies.copy_from_slice(&start.bodies);
         self.trial.t_s = start.t_s + h;
         for (i, b) in self.trial.bodies.iter_mut().enumerate() {
             let at =
@@ -418,6 +442,7 @@ impl GeneralizedAlpha {
             last_correction,
         } = scratch;
         acc_new.clone_from(&self.acc);
+        self.trial.clone_from(start);
         let gamma_h = h * self.coefficients.gamma * self.coefficients.c_a();
         let opts = self.newton;
         let mut previous: Option<f64> = None;

@@ -94,6 +94,25 @@ pub enum StepSection {
     },
 }
 
+impl StepSection {
+    /// The step of a relaxation to static equilibrium: an implicit one's Newton held to
+    /// [`NewtonOptions::at_most_relaxation_tolerances`].
+    pub fn for_relaxation(self) -> Self {
+        match self {
+            Self::Implicit {
+                dt_s,
+                rho_inf,
+                newton,
+            } => Self::Implicit {
+                dt_s,
+                rho_inf,
+                newton: newton.at_most_relaxation_tolerances(),
+            },
+            explicit => explicit,
+        }
+    }
+}
+
 /// `dt_s: 4e-4` in a file reads as `Some(4e-4)`.
 fn some_f64<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
     <f64 as serde::Deserialize>::deserialize(d).map(Some)
