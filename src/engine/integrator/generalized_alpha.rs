@@ -48,35 +48,34 @@
 //! (`scenario::settle`), reaches the explicit scheme's state in 0.8 s instead of 8.5 s;
 //! a step of the parked, settled tank costs 100 µs (one iteration and the midpoint's
 //! evaluation), the Jacobian blocks 0.22 ms (all analytic), gathering and factoring
-//! 0.15 ms and a solve 11 µs (`benches/engine.rs`). On a
-//! ride it is 1.28× faster than the explicit reference (`smoke_short` alone: 10.0 s against
-//! 12.8 s; 7.0 iterations and 1.7 refreshes a step, 516 of 8000 steps retaken in halves)
-//! and follows it on `ride_iso_e` within the ride's own sensitivity to its start (RMS
-//! +2.5 and +0.2 %, Wk-weighted +3.0 and −1.2 % from two settles 4e-4 of the weight apart;
-//! mean speed −0.2 %, meshing peak 16.04 Hz). Its energy ledger
-//! ([`GeneralizedAlpha::midpoint_power`]) is off by +0.74 % of the drive work over the 40 s
-//! at 5e-4 s (explicit +0.12 %), the scheme's error, which falls with the step to
-//! +0.44–0.47 % at 2.5e-4 s, the default step ([`default_dt_s`]): there the ride is 1.15×
-//! faster than the explicit one and within 1.0 % of its RMS on average over four starts
-//! (the README's table).
-//! Once running, a step allocates nothing outside rapier's pair finding
-//! (`tests/allocation.rs`). Measured causes of the iteration count: Newton refreshed at every
-//! iterate still takes 4.0 iterations a step (modified Newton 5.6 on the same ride), so
-//! the matrix is not what limits it; at most iterates no contact changes state between
-//! iterates (points touching or leaving, normal forces clamping, friction caps), and the
-//! correction contracts linearly (0.15–0.3 an iteration) on shoes whose ground points
-//! carry a few tens of N, where the Hertzian stiffness `∝ √δ` of a point at 2–7e-5 m
-//! depth changes by 30 % within a step. Making the stick damper `∝ N` (the band
-//! `μN/c_s` a constant velocity) cut the iterations from 5.1 to 4.4 and the halvings
-//! from 137 to 46, but it changes the lower run's damping in the modal analysis (not
-//! done); extrapolating the predictor (7.0–7.6), ρ∞ 0.5–1.0, Newton tolerances ×10, a
-//! refresh rate of 0.15 or 0.5, 15 iterations or a 1e-3 s step (12.8 iterations a step)
-//! do not help. Nor does the symmetrization: the unsymmetric matrix by sparse LU took
-//! 5.55 iterations a step against 5.95 (2 s of `smoke_short`), and refresh rates of 0.6
-//! and 0.9 took 12.2 and 18.2. In every iterate sampled (t = 3.00–3.02 s of that ride)
-//! the largest correction is the pitch rate of a lower-run shoe (47–67), often holding
-//! its size for 3–4 iterates before it falls: a kink the iterate sits across, most likely
-//! the ground friction's band 88.5 mm below the pin.
+//! 0.15 ms and a solve 11 µs (`benches/engine.rs`). On `ride_iso_e` at the default step
+//! ([`default_dt_s`]) it takes 3.4 iterations and 0.5 refreshes a step and 82 s against the
+//! explicit scheme's 133 s, with the ride's statistics within their own scatter between
+//! starts and the energy ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.47 % of the
+//! drive work (the README's "Integrators"). Once running, a step allocates nothing
+//! outside rapier's pair finding (`tests/allocation.rs`).
+//!
+//! **Why 3.4 iterations, not 2.** Half the ride's steps take 2 (the least the convergence
+//! test allows); most others find the matrix stale at the second iterate (contraction
+//! above `refresh_rate`) and factor it there. At two instants of `smoke_short`'s ride,
+//! Newton on the same step from the same start measured (tolerance units, the largest
+//! correction):
+//! - the difference Jacobian of the whole residual at every iterate: 229 → 0.28 → 7e-5
+//!   (quadratic: the analytic blocks miss nothing that matters);
+//! - the analytic blocks at the step's start, unsymmetric: 230 → 0.76 → 0.015; symmetrized
+//!   (what is factored): 231 → 2.4 → 0.16, about an iteration more;
+//! - the matrix the run was using, factored some steps before: 338 → 167 → 78 → 38.
+//!
+//! What aged it is the ground: the largest differences sit on the pitch and yaw of
+//! lower-run shoes, about 10 % of their diagonal per ground point. A point sliding at its
+//! cap `μd·N` (about 50 of the 200 in touch) has almost no tangential damping left in the
+//! Jacobian, one within the cap has the stick damper's 2e4 N·s/m (0.022 kg·m² on a shoe's
+//! pitch of 0.22), and points change between the two from step to step. Not kept: the
+//! uncapped damper for every point (7.9 iterations a step), 10 % of it for capped ones
+//! (3.29 against 3.34), cost-based refreshes and rates carried across a refresh (within
+//! 3 %), refresh rates 0.2–0.6; earlier, the unsymmetric matrix by sparse LU (5.55 against
+//! 5.95 iterations, slower), extrapolated predictors, ρ∞ 0.5–1.0, a stick damper `∝ N`
+//! (fewer iterations, but the lower run's modal damping changes).
 
 use super::sparse::{FactorError, SparseCholesky};
 use super::{Integrator, IntegratorStats, StepError};
