@@ -71,38 +71,6 @@ impl fmt::Display for Violations<'_> {
 /// Parses a RON file into `T`. Enum variants holding one struct may be written
 /// `Variant(field: ..)` (RON's `unwrap_variant_newtypes`) and optional values without
 /// `Some(..)` (`implicit_some`).
-/// An optional number written plainly: `2e-4` reads as `Some(2e-4)` (and so does RON's
-/// `Some(2e-4)`); `None`, JSON's `null` (an override's document) and a missing field read as
-/// `None`. For `#[serde(default, deserialize_with = "optional_number")]`.
-pub fn optional_number<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
-    struct Number;
-    impl<'de> serde::de::Visitor<'de> for Number {
-        type Value = Option<f64>;
-        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-            f.write_str("a number")
-        }
-        fn visit_f64<E>(self, v: f64) -> Result<Self::Value, E> {
-            Ok(Some(v))
-        }
-        fn visit_i64<E>(self, v: i64) -> Result<Self::Value, E> {
-            Ok(Some(v as f64))
-        }
-        fn visit_u64<E>(self, v: u64) -> Result<Self::Value, E> {
-            Ok(Some(v as f64))
-        }
-        fn visit_none<E>(self) -> Result<Self::Value, E> {
-            Ok(None)
-        }
-        fn visit_unit<E>(self) -> Result<Self::Value, E> {
-            Ok(None)
-        }
-        fn visit_some<D: serde::Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
-            d.deserialize_any(self)
-        }
-    }
-    d.deserialize_any(Number)
-}
-
 pub fn parse_ron<T: DeserializeOwned>(path: &Path) -> Result<T, InputError> {
     let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
         path: path.to_owned(),

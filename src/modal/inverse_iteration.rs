@@ -14,9 +14,10 @@
 //! `S(σ)` has 6×6 complex blocks on the element graph (half tank: 87 bodies, 0.2 % of the
 //! dense matrix) and is factored by block elimination in a minimum-degree order found once
 //! for all shifts, without pivoting between blocks. Solves from a fixed start at `σ` =
-//! the eigenvalue (one, two if the first misses) give the vector; it is accepted only if
-//! its residual `‖A x − λ x‖` is within [`RESIDUAL_TOLERANCE`] of `max|λ|`, so an
-//! ill-conditioned pivot is caught, not reported (the caller then solves densely).
+//! the eigenvalue (one, two if the first misses) give the vector, the iterate of least
+//! residual; it is accepted only if its residual `‖A x − λ x‖` is within
+//! [`RESIDUAL_TOLERANCE`] of `max|λ|`, so an ill-conditioned pivot is caught, not
+//! reported (the caller then solves densely).
 
 use nalgebra::{Complex, SMatrix, SVector};
 
@@ -348,8 +349,9 @@ impl BodyBlocks {
         Some(out)
     }
 
-    /// The vector of `lambda`, orthogonal to `earlier` (its cluster's members before it);
-    /// of a `rigid` one, the iterate of least residual whatever its residual.
+    /// The vector of `lambda`, orthogonal to `earlier` (its cluster's members before it):
+    /// the iterate of least residual, `None` if that misses [`RESIDUAL_TOLERANCE`]; of a
+    /// `rigid` one, whatever its residual.
     fn vector(
         &self,
         lambda: Complex<f64>,
@@ -383,22 +385,21 @@ impl BodyBlocks {
                 orthogonalize(&mut x, v);
             }
             normalize(&mut x)?;
-            // Done early only when as good as dense vectors, at the last try when within
-            // the tolerance.
-            let bound = if iteration == 2 + c {
-                RESIDUAL_TOLERANCE
-            } else {
-                EARLY_RESIDUAL
-            };
+            // Done early only when as good as dense vectors.
             let residual = self.residual(&x, lambda);
-            if iteration > c && residual <= bound * scale {
+            if iteration > c && residual <= EARLY_RESIDUAL * scale {
                 return Some(x);
             }
-            if rigid && best.as_ref().is_none_or(|(r, _)| residual < *r) {
+            if (rigid || iteration > c) && best.as_ref().is_none_or(|(r, _)| residual < *r) {
                 best = Some((residual, x.clone()));
             }
         }
-        best.map(|(_, x)| x)
+        // The iterate of least residual: a further solve can make it worse (on the full
+        // tank driven, a real mode at −327 1/s went from 2.8e-9 to 1.03e-7 of `max|λ|` and
+        // stayed there, and its miss sent the whole instant to the dense vectors: 211 MB
+        // instead of 121 MB).
+        best.filter(|(r, _)| rigid || *r <= RESIDUAL_TOLERANCE * scale)
+            .map(|(_, x)| x)
     }
 }
 

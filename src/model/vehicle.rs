@@ -276,7 +276,7 @@ pub struct ContactSpec {
     /// Pairs are found again at the first step boundary this long after the last finding
     /// [s]. Default: half the time the fastest shoe takes to cross `prediction_m`
     /// ([`ContactSpec::pair_period_for`]; 0.53 ms on a 2.5 m/s ride, 2.5 ms parked).
-    #[serde(default, deserialize_with = "crate::input::optional_number")]
+    #[serde(default)]
     pub pair_period_s: Option<f64>,
 }
 
@@ -285,8 +285,8 @@ impl ContactSpec {
     /// or half the time such a shoe takes to cross the prediction distance. Rounded to
     /// whole steps (`contact::history::pair_interval_s`, at most half a step more) the
     /// interval then stays below that time at any step shorter than it, so no gap closes
-    /// unseen (`scenario::step_rule`). Found every 2e-4 s before, `ride_iso_e`'s pairs
-    /// took 5–7 % of its time in rapier's narrow phase.
+    /// unseen (`scenario::step_rule`). Found every 2e-4 s before, the pairs took 5–7 % of
+    /// `smoke_short`'s ride in rapier's narrow phase.
     pub fn pair_period_for(&self, shoe_speed_mps: f64) -> f64 {
         self.pair_period_s
             .unwrap_or(0.5 * self.prediction_m / shoe_speed_mps)
