@@ -301,7 +301,6 @@ fn default_prediction_m() -> f64 {
     0.01
 }
 
-
 /// Ground sample points along or across a shoe, at most (each is a contact element on
 /// every shoe: more is a typing slip, not resolution).
 pub const MAX_GROUND_SAMPLES: usize = 16;

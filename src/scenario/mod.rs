@@ -526,7 +526,12 @@ impl VehicleRig {
         self.spec.as_ref().expect("Scenario::load reads the model")
     }
 
-    pub fn build_options(&self, gravity_mps2: f64) -> crate::model::build::BuildOptions {
+    /// The build of this rig's model, for shoes that move at most `shoe_speed_mps`.
+    pub fn build_options(
+        &self,
+        gravity_mps2: f64,
+        shoe_speed_mps: f64,
+    ) -> crate::model::build::BuildOptions {
         let (_, spec) = self.model();
         crate::model::build::BuildOptions {
             half: self.half_vehicle,
@@ -537,8 +542,7 @@ impl VehicleRig {
             sprocket_held: self.sprocket == SprocketHold::Held,
             ground_z_m: Some(self.ground_z_m),
             gravity_mps2,
-            // Parked; a scenario's drive raises it (`Scenario::prepare`).
-            shoe_speed_mps: step_rule::shoe_speed_bound_mps(None),
+            shoe_speed_mps,
         }
     }
 }

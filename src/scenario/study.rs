@@ -46,12 +46,9 @@ impl Scenario {
             }
             Rig::Vehicle(rig) => {
                 let (path, spec) = rig.model();
-                let options = crate::model::build::BuildOptions {
-                    shoe_speed_mps: super::step_rule::shoe_speed_bound_mps(self.drive.as_ref()),
-                    ..rig.build_options(self.gravity_mps2)
-                };
+                let shoe_speed = super::step_rule::shoe_speed_bound_mps(self.drive.as_ref());
                 let v = spec
-                    .build(&options)
+                    .build(&rig.build_options(self.gravity_mps2, shoe_speed))
                     .map_err(|e| InputError::invalid(path, "track.shoes", e.to_string()))?;
                 let layout = v.parts.sides[0].layout.clone();
                 let mut mechanism = v.mechanism;
