@@ -6,6 +6,7 @@ mod cli;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    return_large_blocks_when_freed();
     match cli::run() {
         Ok(()) => ExitCode::SUCCESS,
         // The reader closed stdout (`| head`): it has what it wanted.
@@ -54,4 +55,24 @@ fn bad_input(e: &anyhow::Error) -> bool {
             SweepError::Run(r) => run(r),
             SweepError::Write { .. } => false,
         })
+}
+
+/// glibc raises its mmap threshold to the size of each large block freed (up to 32 MB)
+/// and from then on serves blocks below it from its heaps, which keep what they free:
+/// after the full tank's first modal analysis (its 8.6 MB halves and 17 MB workspaces)
+/// the process held about 20 MB more for the rest of the ride, and `ride_iso_e_full`
+/// peaked at 120 MB in its second analysis instead of 98 MB. A fixed threshold (glibc's
+/// own starting value, 128 KiB) gives every large block back to the system when it is
+/// freed. The step allocates nothing, so a ride's speed is unchanged.
+fn return_large_blocks_when_freed() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        use std::ffi::c_int;
+        const M_MMAP_THRESHOLD: c_int = -3;
+        unsafe extern "C" {
+            fn mallopt(param: c_int, value: c_int) -> c_int;
+        }
+        // SAFETY: mallopt only sets a parameter of glibc's allocator, before any thread starts.
+        unsafe { mallopt(M_MMAP_THRESHOLD, 128 * 1024) };
+    }
 }
