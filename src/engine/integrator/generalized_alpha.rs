@@ -47,8 +47,8 @@
 //! equilibrium it takes 1–3 iterations a step and, with the settle's step growth
 //! (`scenario::settle`), reaches the explicit scheme's state in 0.8 s instead of 8.5 s;
 //! a step of the parked, settled tank costs 100 µs (one iteration and the midpoint's
-//! evaluation), the Jacobian blocks 0.22 ms (all analytic), gathering and factoring
-//! 0.15 ms and a solve 11 µs (`benches/engine.rs`). On `ride_iso_e` at the default step
+//! evaluation), the Jacobian blocks 0.22 ms (all analytic), summing and factoring
+//! 10.5 µs and a solve 1 µs (`benches/engine.rs`). On `ride_iso_e` at the default step
 //! ([`default_dt_s`]) it takes 3.4 iterations and 0.5 refreshes a step and 82 s against the
 //! explicit scheme's 133 s, with the ride's statistics within their own scatter between
 //! starts and the energy ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.47 % of the

@@ -3,6 +3,7 @@
 //! reference and still the default). Both advance the contact history at step boundaries only
 //! ([`dynamics::sync_history`]), so `f` stays pure inside a step.
 
+mod block_cholesky;
 pub mod generalized_alpha;
 pub mod sparse;
 

@@ -1,33 +1,29 @@
 //! The sparse symmetric solve of the Newton iteration: the symmetrized iteration matrix
-//! `S = M + c·C + k·K`, gathered from the element blocks into a fixed compressed-column
-//! pattern, and faer's Cholesky `LLᵀ` of it.
+//! `S = M + c·C + k·K`, summed from the element blocks into one 6×6 slot per body pair,
+//! and its block Cholesky `LLᵀ` ([`super::block_cholesky`]).
 //!
 //! The pattern — the chain's cyclic block-tridiagonal band, the wheels coupled to the
-//! shoes they touch, the hull arrow — is built, with its fill-reducing order and
-//! elimination tree, once per set of block positions (same elements, same contact pairs)
-//! and redone only when contacts change it. In between a refresh only sums blocks into
-//! their slots and factors into buffers it already holds: no triplets, no sorting, no
-//! allocation. Sequential (faer without rayon), so deterministic.
+//! shoes they touch, the hull arrow — is built, with its fill-reducing order and the
+//! factor's structure, once per set of block positions (same elements, same contact
+//! pairs) and redone only when contacts change it. In between a refresh only sums blocks
+//! into their slots and factors into buffers it already holds: no sorting, no allocation.
+//! Sequential, so deterministic.
 //!
-//! Measured on the half tank (522 unknowns, 9324 stored entries of the lower triangle,
-//! `benches/engine.rs`): gathering and factoring 0.15 ms and a solve 11 µs (the triplet
-//! route it replaced, sorted per refresh: 0.25 ms and 13 µs; on `smoke_short`'s implicit
-//! ride 16.2 s → 12.5 s); faer's supernodal variant is slower here (13.1 s), its sparse
-//! LU of the full matrix takes 0.65–1.4 ms and a dense LU 5–6 ms.
+//! Measured on the settled tank (`benches/engine.rs`; half: 87 bodies, 522 unknowns):
+//! summing and factoring 10.5 µs half and 20.9 µs full, a solve 0.97 / 1.96 µs. faer's
+//! scalar simplicial `LLᵀ` of the same matrix, which this replaced, took 22.9 / 41.7 µs
+//! and its solve 4.0 µs (half). A ride gained more than those differences: the half
+//! tank's 40 s `ride_iso_e` 53.5 s → 42.9 s, on the same path: the hull's acceleration
+//! agrees to 5e-9 m/s² through the settle and the ride's first 2.5 s. Before faer's simplicial, triplets sorted per
+//! refresh cost 0.25 ms; faer's supernodal variant was slower, its sparse LU of the full
+//! matrix took 0.65–1.4 ms and a dense LU 5–6 ms.
 //! The symmetrization drops the unsymmetric part of the Jacobian (sliding friction's
 //! `μ·N`, which follows the normal motion but not back); it changes the iteration count
 //! only, never the residual.
 
+use super::block_cholesky::{BlockCholesky, NotPositiveDefinite};
 use crate::engine::Body;
 use crate::engine::jacobian::{Block6, BlockEntry};
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
-    factorize_symbolic_cholesky,
-};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::{Conj, MatMut, Par, Side};
 use std::collections::BTreeMap;
 
 /// Why the iteration matrix could not be factored.
@@ -35,8 +31,12 @@ use std::collections::BTreeMap;
 pub enum FactorError {
     #[error("the iteration matrix is not positive definite")]
     NotPositiveDefinite,
-    #[error("the sparse factorization failed: {0}")]
-    Faer(String),
+}
+
+impl From<NotPositiveDefinite> for FactorError {
+    fn from(_: NotPositiveDefinite) -> Self {
+        Self::NotPositiveDefinite
+    }
 }
 
 /// Where a block entry `(row, col)` goes in the lower triangle.
@@ -48,24 +48,20 @@ enum Placement {
     Above,
 }
 
-/// The compressed-column pattern of one set of block positions.
+/// The block pattern of one set of block positions and its factor's structure.
 #[derive(Debug)]
 struct Pattern {
     /// `(row, col)` of every block entry it was built for, in order.
     positions: Vec<(usize, usize)>,
     /// Per block entry, its slot (one 6×6 block per body pair `i ≥ j`; slot `i` is body
-    /// `i`'s diagonal).
+    /// `i`'s diagonal, the pairs `i > j` follow).
     entry_slot: Vec<(usize, Placement)>,
     n_slots: usize,
-    /// `(slot, row, col)` within the slot of every stored value, in column order.
-    gather: Vec<(u32, u8, u8)>,
-    csc: SymbolicSparseColMat<usize>,
-    symbolic: SymbolicCholesky<usize>,
+    cholesky: BlockCholesky,
 }
 
 impl Pattern {
-    fn build(n_bodies: usize, blocks: &[BlockEntry]) -> Result<Self, FactorError> {
-        let faer_error = |e: &dyn std::fmt::Debug| FactorError::Faer(format!("{e:?}"));
+    fn build(n_bodies: usize, blocks: &[BlockEntry]) -> Self {
         let mut below: BTreeMap<(usize, usize), usize> = BTreeMap::new();
         let mut entry_slot = Vec::with_capacity(blocks.len());
         for e in blocks {
@@ -83,45 +79,16 @@ impl Pattern {
             };
             entry_slot.push((slot, placement));
         }
-        // Body column j holds its diagonal slot, then the slots below it by increasing
-        // row (the map is ordered by (i, j)): the rows of each scalar column come sorted.
-        let mut columns: Vec<Vec<(usize, usize)>> = (0..n_bodies).map(|j| vec![(j, j)]).collect();
-        for (&(i, j), &slot) in &below {
-            columns[j].push((i, slot));
+        let mut lower = vec![(0, 0); below.len()];
+        for (&pair, &slot) in &below {
+            lower[slot - n_bodies] = pair;
         }
-        let n = 6 * n_bodies;
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
-        let mut gather = Vec::new();
-        col_ptr.push(0);
-        for (j, column) in columns.iter().enumerate() {
-            for b in 0..6 {
-                for &(i, slot) in column {
-                    let first = if i == j { b } else { 0 };
-                    for a in first..6 {
-                        row_idx.push(6 * i + a);
-                        gather.push((slot as u32, a as u8, b as u8));
-                    }
-                }
-                col_ptr.push(row_idx.len());
-            }
-        }
-        let csc = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-        let symbolic = factorize_symbolic_cholesky(
-            csc.as_ref(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            CholeskySymbolicParams::default(),
-        )
-        .map_err(|e| faer_error(&e))?;
-        Ok(Self {
+        Self {
             positions: blocks.iter().map(|e| (e.row, e.col)).collect(),
             entry_slot,
             n_slots: n_bodies + below.len(),
-            gather,
-            csc,
-            symbolic,
-        })
+            cholesky: BlockCholesky::new(n_bodies, &lower),
+        }
     }
 
     fn holds(&self, blocks: &[BlockEntry]) -> bool {
@@ -134,27 +101,14 @@ impl Pattern {
     }
 }
 
-/// The factored iteration matrix, its pattern and the buffers a refresh reuses.
-#[derive(Default)]
+/// The factored iteration matrix, its pattern and the blocks a refresh sums into.
+#[derive(Debug, Default)]
 pub struct SparseCholesky {
     pattern: Option<Pattern>,
     slots: Vec<Block6>,
-    values: Vec<f64>,
-    factor: Vec<f64>,
-    stack: Option<MemBuffer>,
     factored: bool,
     /// How often the pattern and its symbolic analysis were built.
     pub symbolic_analyses: u64,
-}
-
-impl std::fmt::Debug for SparseCholesky {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SparseCholesky")
-            .field("pattern", &self.pattern)
-            .field("factored", &self.factored)
-            .field("symbolic_analyses", &self.symbolic_analyses)
-            .finish_non_exhaustive()
-    }
 }
 
 impl SparseCholesky {
@@ -170,20 +124,12 @@ impl SparseCholesky {
     ) -> Result<(), FactorError> {
         self.factored = false;
         if !self.pattern.as_ref().is_some_and(|p| p.holds(blocks)) {
-            let pattern = Pattern::build(bodies.len(), blocks)?;
-            let sym = &pattern.symbolic;
-            let req = StackReq::or(
-                sym.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
-                sym.solve_in_place_scratch::<f64>(1, Par::Seq),
-            );
-            self.stack = Some(MemBuffer::new(req));
-            self.factor.resize(sym.len_val(), 0.0);
-            self.values.resize(pattern.gather.len(), 0.0);
+            let pattern = Pattern::build(bodies.len(), blocks);
             self.slots.resize(pattern.n_slots, Block6::zeros());
             self.pattern = Some(pattern);
             self.symbolic_analyses += 1;
         }
-        let (Some(pattern), Some(stack)) = (&self.pattern, &mut self.stack) else {
+        let Some(pattern) = &mut self.pattern else {
             unreachable!("built above")
         };
         self.slots.fill(Block6::zeros());
@@ -201,22 +147,8 @@ impl SparseCholesky {
                 Placement::Above => *target += 0.5 * s.transpose(),
             }
         }
-        for (v, &(slot, a, b)) in self.values.iter_mut().zip(&pattern.gather) {
-            *v = self.slots[slot as usize][(a as usize, b as usize)];
-        }
-        let matrix = SparseColMatRef::new(pattern.csc.as_ref(), &self.values);
-        pattern
-            .symbolic
-            .factorize_numeric_llt(
-                &mut self.factor,
-                matrix,
-                Side::Lower,
-                LltRegularization::default(),
-                Par::Seq,
-                MemStack::new(stack),
-                Default::default(),
-            )
-            .map_err(|_| FactorError::NotPositiveDefinite)?;
+        let (diagonal, lower) = self.slots.split_at(bodies.len());
+        pattern.cholesky.factor(diagonal, lower)?;
         self.factored = true;
         Ok(())
     }
@@ -224,16 +156,10 @@ impl SparseCholesky {
     /// Solves `S x = b` in place with the last factorization.
     pub fn solve_in_place(&mut self, b: &mut [f64]) {
         assert!(self.factored, "factor before solving");
-        let (Some(pattern), Some(stack)) = (&self.pattern, &mut self.stack) else {
+        let Some(pattern) = &mut self.pattern else {
             unreachable!("factored")
         };
-        let n = b.len();
-        LltRef::new(&pattern.symbolic, &self.factor).solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(b, n, 1),
-            Par::Seq,
-            MemStack::new(stack),
-        );
+        pattern.cholesky.solve_in_place(b);
     }
 }
 
