@@ -63,7 +63,9 @@ fn bad_input(e: &anyhow::Error) -> bool {
 /// the process held about 20 MB more for the rest of the ride, and `ride_iso_e_full`
 /// peaked at 120 MB in its second analysis instead of 98 MB. A fixed threshold (glibc's
 /// own starting value, 128 KiB) gives every large block back to the system when it is
-/// freed. The step allocates nothing, so a ride's speed is unchanged.
+/// freed. The step allocates nothing, so a ride's speed is unchanged; what it costs is
+/// the page faults of fresh blocks: the full tank's eigen-solution 0.58 → 0.63 s
+/// (`trackdyn bench`, medians).
 fn return_large_blocks_when_freed() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     {
