@@ -49,10 +49,11 @@
 //! a step of the parked, settled tank costs 100 µs (one iteration and the midpoint's
 //! evaluation), the Jacobian blocks 0.22 ms (all analytic), summing and factoring
 //! 10.5 µs and a solve 1 µs (`benches/engine.rs`). On `ride_iso_e` at the default step
-//! ([`default_dt_s`]) it takes 3.4 iterations and 0.5 refreshes a step and 82 s against the
-//! explicit scheme's 133 s, with the ride's statistics within their own scatter between
-//! starts and the energy ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.47 % of the
-//! drive work (the README's "Integrators"). Once running, a step allocates nothing
+//! ([`default_dt_s`]) it takes 3.4 iterations and 0.5 refreshes a step, 43 s for the 44 s
+//! simulated (`smoke_short`: 4.9 s against the explicit scheme's 9.2 s, `trackdyn bench`),
+//! with the ride's statistics within their own scatter between starts and the energy
+//! ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.44–0.50 % of the drive work (the
+//! README's "Integrators"). Once running, a step allocates nothing
 //! outside rapier's pair finding (`tests/allocation.rs`).
 //!
 //! **Why 3.4 iterations, not 2.** Half the ride's steps take 2 (the least the convergence
@@ -94,7 +95,7 @@ const MAX_BACKTRACKS: u32 = 4;
 
 /// The largest step whose rides meet the acceptance against the explicit scheme:
 /// at 5e-4 s `ride_iso_e`'s energy ledger is off by 0.74 % of the drive work (bound
-/// 0.5 %), at 2.5e-4 s by 0.44–0.47 % (the README's step table).
+/// 0.5 %), at 2.5e-4 s by 0.44–0.50 % (the README's step table and "The factorization").
 pub fn default_dt_s() -> f64 {
     2.5e-4
 }
