@@ -139,6 +139,52 @@ fn blocks_match_a_difference_of_f_on_the_tank() {
     }
 }
 
+/// The integrator's block Cholesky of the tank's iteration matrix `M + c·C + k·K`
+/// (symmetrized; γ′ and β′ of a 2.5e-4 s step at ρ∞ = 0.8) solves as faer's sparse Cholesky of
+/// the same matrix, on the real pattern: the chain, 34 shoe–wheel pairs, the hull arrow
+/// and their fill. Agreement within 1e-10 relative (measured 7e-16).
+#[test]
+fn block_cholesky_solves_the_tank_as_faer_does() {
+    use faer::linalg::solvers::Solve;
+    use faer::sparse::{SparseColMat, Triplet};
+    use trackdyn::engine::integrator::sparse::SparseCholesky;
+    let (p, x0) = wrapped_tank();
+    let mech = &p.mechanism;
+    let mut blocks = Vec::new();
+    jacobian::assemble(mech, &x0, &mut JacobianScratch::new(mech), &mut blocks);
+    let (c, k) = (1.273e-4, 1.607e-8);
+    let mut triplets = Vec::new();
+    for (i, b) in mech.bodies.iter().enumerate() {
+        for (a, m) in b.mass_diagonal().into_iter().enumerate() {
+            triplets.push(Triplet::new(6 * i + a, 6 * i + a, m));
+        }
+    }
+    for e in &blocks {
+        let s = c * e.damping + k * e.stiffness;
+        for (r, q) in (0..6).flat_map(|r| (0..6).map(move |q| (r, q))) {
+            triplets.push(Triplet::new(6 * e.row + r, 6 * e.col + q, 0.5 * s[(r, q)]));
+            triplets.push(Triplet::new(6 * e.col + q, 6 * e.row + r, 0.5 * s[(r, q)]));
+        }
+    }
+    let n = 6 * mech.n_bodies();
+    let faer_llt = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets)
+        .unwrap()
+        .sp_cholesky(faer::Side::Lower)
+        .unwrap();
+    let rhs: Vec<f64> = direction(n, 7);
+    let mut expect = rhs.clone();
+    faer_llt.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut expect, n, 1));
+
+    let mut blocked = SparseCholesky::default();
+    blocked.factor(&mech.bodies, &blocks, c, k).unwrap();
+    let mut x = rhs;
+    blocked.solve_in_place(&mut x);
+    let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+    let diff: Vec<f64> = x.iter().zip(&expect).map(|(a, b)| a - b).collect();
+    let err = norm(&diff) / norm(&expect);
+    assert!(err < 1e-10, "{err:.2e}");
+}
+
 /// The analytic blocks of the ground points against central differences of each point's
 /// own force (`jacobian::element_blocks` on `apply_element`), on the tank at its design
 /// state: released anchors (the settle), sticking anchors stretched by 20 µm, and

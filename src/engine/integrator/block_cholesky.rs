@@ -7,7 +7,8 @@
 //! solve is 6×6 products only. faer's scalar simplicial `LLᵀ` of the same matrix walks
 //! every scalar row's reach (its `ereach`) and indexes each entry, and was most of a
 //! ride's Jacobian refresh; here the work is fixed-size block products. Sequential, in a
-//! fixed order: deterministic. No allocation once built.
+//! fixed order: deterministic. No allocation once built. Checked against nalgebra's dense
+//! Cholesky (below) and faer's sparse one on the tank's matrix (`tests/jacobian.rs`).
 
 use crate::engine::jacobian::Block6;
 use faer::dyn_stack::{MemBuffer, MemStack};
