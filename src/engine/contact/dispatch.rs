@@ -300,14 +300,8 @@ impl ContactModel {
         }
     }
 
-    /// Where the ground sample point `local` of the shoe `body` meets the road.
-    pub(super) fn ground_contact(
-        ground: &Ground,
-        state: &State,
-        body: BodyId,
-        local: &Vec3,
-    ) -> ContactPoint {
-        let w = world_point(state, body, local);
+    /// Where a ground sample point at `w` (world) meets the road.
+    pub(super) fn ground_contact(ground: &Ground, w: Vec3) -> ContactPoint {
         let ceiling = ground.surface.ceiling_m();
         if w.z > ceiling {
             // Clear of the highest point of the road: no contact, no road lookup.
@@ -332,21 +326,19 @@ impl ContactModel {
         local: &Vec3,
         sink: &mut Sink<'_>,
     ) -> Vec3 {
-        let cp = Self::ground_contact(ground, state, body, local);
+        let sample = world_point(state, body, local);
+        let cp = Self::ground_contact(ground, sample);
         match &ground.stick {
             None => sink.point(state, None, body, &cp, &ground.law),
-            Some(stick) => {
-                let sample = world_point(state, body, local);
-                sink.stuck_point(
-                    state,
-                    body,
-                    &sample,
-                    &cp,
-                    &ground.law,
-                    stick,
-                    anchor_of(state, k),
-                )
-            }
+            Some(stick) => sink.stuck_point(
+                state,
+                body,
+                &sample,
+                &cp,
+                &ground.law,
+                stick,
+                anchor_of(state, k),
+            ),
         }
     }
 
@@ -426,13 +418,14 @@ impl ContactModel {
         };
         let mut stored = 0.0;
         for ((body, p), anchor) in self.ground_point_list().zip(anchors.iter_mut()) {
-            let cp = Self::ground_contact(ground, state, body, p);
+            let sample = world_point(state, body, p);
+            let cp = Self::ground_contact(ground, sample);
             let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
             if cp.depth_m <= 0.0 {
                 *anchor = None;
                 continue;
             }
-            let v = material_velocity(state, Some(body), &world_point(state, body, p));
+            let v = material_velocity(state, Some(body), &sample);
             let (approach, slip) = normal_and_slip(&cp.normal, &v);
             let normal = ground.law.normal.force_n(cp.depth_m, approach);
             let fresh = Anchor {

@@ -10,7 +10,7 @@
 //! `−k_s·P(p − anchor) − c_s·P·v` (`P = I − nnᵀ`), capped at `μ·N` along them while
 //! sliding (`μd`) and for a released point (`μs`).
 
-use super::dispatch::{ContactModel, anchor_of};
+use super::dispatch::{ContactModel, anchor_of, world_point};
 use crate::engine::jacobian::Block6;
 use crate::engine::rotation::skew;
 use crate::engine::{BodyId, Mat3, State, Vec3};
@@ -29,7 +29,7 @@ pub fn ground_point_blocks(
 ) -> Option<(Block6, Block6)> {
     let ground = model.ground.as_ref()?;
     let stick = ground.stick.as_ref()?;
-    let cp = ContactModel::ground_contact(ground, state, body, local);
+    let cp = ContactModel::ground_contact(ground, world_point(state, body, local));
     if cp.depth_m <= 0.0 {
         return Some((Block6::zeros(), Block6::zeros()));
     }
