@@ -52,7 +52,7 @@
 //! ([`default_dt_s`]) it takes 3.4 iterations and 0.5 refreshes a step, 43 s for the 44 s
 //! simulated (`smoke_short`: 4.9 s against the explicit scheme's 9.2 s, `trackdyn bench`),
 //! with the ride's statistics within their own scatter between starts and the energy
-//! ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.44–0.50 % of the drive work (the
+//! ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.44–0.49 % of the drive work (the
 //! README's "Integrators"). Once running, a step allocates nothing
 //! outside rapier's pair finding (`tests/allocation.rs`).
 //!
@@ -95,7 +95,7 @@ const MAX_BACKTRACKS: u32 = 4;
 
 /// The largest step whose rides meet the acceptance against the explicit scheme:
 /// at 5e-4 s `ride_iso_e`'s energy ledger is off by 0.74 % of the drive work (bound
-/// 0.5 %), at 2.5e-4 s by 0.44–0.50 % (the README's step table and "The factorization").
+/// 0.5 %), at 2.5e-4 s by 0.44–0.49 % (the README's step table and "The factorization").
 pub fn default_dt_s() -> f64 {
     2.5e-4
 }
