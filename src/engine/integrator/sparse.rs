@@ -13,10 +13,10 @@
 //! summing and factoring 10.5 µs half and 20.9 µs full, a solve 0.97 / 1.96 µs. faer's
 //! scalar simplicial `LLᵀ` of the same matrix, which this replaced, took 22.9 / 41.7 µs
 //! and its solve 4.0 µs (half). A ride gained more than those differences: the half
-//! tank's 40 s `ride_iso_e` 53.5 s → 42.9 s, on the same path: the hull's acceleration
-//! agrees to 5e-9 m/s² through the settle and the ride's first 2.5 s. Before faer's simplicial, triplets sorted per
-//! refresh cost 0.25 ms; faer's supernodal variant was slower, its sparse LU of the full
-//! matrix took 0.65–1.4 ms and a dense LU 5–6 ms.
+//! tank's 40 s `ride_iso_e` 53.5 s → 42.9 s, on the same path (the hull's acceleration
+//! agrees to 5e-9 m/s² through the settle and the ride's first 2.5 s). Before faer's
+//! simplicial, triplets sorted per refresh cost 0.25 ms; faer's supernodal variant was
+//! slower, its sparse LU of the full matrix took 0.65–1.4 ms and a dense LU 5–6 ms.
 //! The symmetrization drops the unsymmetric part of the Jacobian (sliding friction's
 //! `μ·N`, which follows the normal motion but not back); it changes the iteration count
 //! only, never the residual.
