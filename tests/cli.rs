@@ -36,6 +36,8 @@ fn modal_json_has_the_documented_shape() {
     assert_eq!(v["scenario"], "chain_span2");
     let inst = &v["instants"][0];
     assert_eq!(inst["n_states"], 13 * 12);
+    // Beyond CLI.md: every vector came from the inverse iteration, none from the fallback.
+    assert_eq!(inst["dense_eigenvectors"], false);
     let mode = &inst["modes"][1];
     for key in [
         "index",

@@ -109,11 +109,16 @@ pub(super) fn modal_table(study: &ModalStudy) -> String {
     let mut out = String::new();
     for (inst, analytic) in report.instants.iter().zip(&study.analytic) {
         out += &format!(
-            "{}: modes at t = {:.3} s ({} states, {} modes listed)\n\n",
+            "{}: modes at t = {:.3} s ({} states, {} modes listed{})\n\n",
             report.scenario,
             inst.t,
             inst.n_states,
-            inst.modes.len()
+            inst.modes.len(),
+            if inst.dense_eigenvectors {
+                "; vectors from the dense eigen-solution"
+            } else {
+                ""
+            }
         );
         let mut spans = Table::new(["span", "from", "to", "shoes", "length [m]", "tension [N]"]);
         for s in &inst.spans {

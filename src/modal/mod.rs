@@ -62,6 +62,8 @@ pub struct ModalResult {
     pub modes: Vec<Mode>,
     pub linearize_time: Duration,
     pub eigen_time: Duration,
+    /// The vectors came from the dense eigen-solution ([`eigen::EigenSolution::dense_vectors`]).
+    pub dense_vectors: bool,
 }
 
 /// A real part above this fraction of the largest |λ| counts as growth: the central
@@ -90,7 +92,7 @@ pub fn analyze(
     })?;
     let t2 = Instant::now();
 
-    let scale = sol.scale;
+    let (scale, dense_vectors) = (sol.scale, sol.dense_vectors);
     let (values, shapes) = (sol.values, sol.vectors);
     let mut labels: Vec<Label> = values
         .iter()
@@ -166,5 +168,6 @@ pub fn analyze(
         modes,
         linearize_time: t1 - t0,
         eigen_time: t2 - t1,
+        dense_vectors,
     })
 }

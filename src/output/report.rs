@@ -45,6 +45,9 @@ pub struct InstantReport {
     pub n_states: usize,
     pub modes: Vec<Mode>,
     pub spans: Vec<SpanReport>,
+    /// The eigenvectors came from the dense eigen-solution because the inverse iteration
+    /// missed its residual on a mode: about twice the time, and 4n² doubles more memory.
+    pub dense_eigenvectors: bool,
 }
 
 /// An upper-run span at the linearization state.

@@ -376,6 +376,7 @@ fn instant_report(
         n_states: result.n_states,
         modes,
         spans,
+        dense_eigenvectors: result.dense_vectors,
     };
     (report, models)
 }
