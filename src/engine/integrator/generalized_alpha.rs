@@ -45,9 +45,9 @@
 //!
 //! **Where it stands** (measured on this 2-core machine, half tank): settling to static
 //! equilibrium it takes 1–3 iterations a step and, with the settle's step growth
-//! (`scenario::settle`), reaches the explicit scheme's state in 0.8 s instead of 8.5 s;
-//! a step of the parked, settled tank costs 100 µs (one iteration and the midpoint's
-//! evaluation), the Jacobian blocks 0.22 ms (all analytic), summing and factoring
+//! (`scenario::settle`), reaches the explicit scheme's state in 0.5 s instead of 8.5 s;
+//! a step of the parked, settled tank costs 52 µs (one iteration and the midpoint's
+//! evaluation), the Jacobian blocks 0.19 ms (all analytic), summing and factoring
 //! 10.5 µs and a solve 1 µs (`benches/engine.rs`). On `ride_iso_e` at the default step
 //! ([`default_dt_s`]) it takes 3.4 iterations and 0.5 refreshes a step, 43 s for the 44 s
 //! simulated (`smoke_short`: 4.9 s against the explicit scheme's 9.2 s, `trackdyn bench`),
