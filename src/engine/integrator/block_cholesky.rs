@@ -250,8 +250,8 @@ mod tests {
         lower[39] = (39, 0);
         lower.extend((0..40).step_by(5).map(|i| (40, i)));
         let off: Vec<Block6> = (0..lower.len()).map(|s| 0.3 * block(s)).collect();
-        // Diagonally dominant: every body has at most 3 neighbours of norm ≤ 1.8 each,
-        // the hub 8.
+        // A large diagonal (8 per body, 20 for the hub and its 8 neighbours) keeps it
+        // positive definite; the dense Cholesky below confirms it.
         let diagonal: Vec<Block6> = (0..n)
             .map(|b| {
                 let s = block(100 + b);
