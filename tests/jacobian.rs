@@ -229,7 +229,9 @@ fn ground_point_blocks_match_their_differences() {
             else {
                 continue;
             };
-            let (k, c) = ground_point_blocks(model, &state, index, body, &local_m).unwrap();
+            let (k, c) = ground_point_blocks(model, &state, index, body, &local_m)
+                .unwrap()
+                .unwrap_or_default();
             let fd = contact_differences(model, &state, element, bodies, &mut scratch);
             let e = &fd[0];
             for (name, a, b) in [("K", &k, &e.stiffness), ("C", &c, &e.damping)] {

@@ -230,6 +230,8 @@ fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut
         contacts,
     } = scratch;
     model.elements_into(state, contacts);
+    // The entry the last ground point's shoe sums into.
+    let mut shoe_entry: Option<usize> = None;
     for &(element, bodies) in contacts.iter() {
         // Shoe–wheel pairs have analytic blocks, in the pattern of `element_blocks`.
         if let ContactElement::Pair(ci, cj) = element
@@ -239,21 +241,34 @@ fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut
             push_pair_blocks(&blocks, out);
             continue;
         }
-        // Ground points with stiction have analytic blocks (one body each).
+        // Ground points with stiction have analytic blocks on their shoe's diagonal: a
+        // shoe's points (listed one after the other) add up in one entry, and one out of
+        // touch adds none (diagonal blocks are always in the pattern).
         if let ContactElement::GroundPoint {
             index,
             body,
             local_m,
         } = element
-            && let Some((stiffness, damping)) =
-                ground_point_blocks(model, state, index, body, &local_m)
+            && let Some(touching) = ground_point_blocks(model, state, index, body, &local_m)
         {
-            out.push(BlockEntry {
-                row: body.0,
-                col: body.0,
-                stiffness,
-                damping,
-            });
+            let Some((stiffness, damping)) = touching else {
+                continue;
+            };
+            match shoe_entry {
+                Some(i) if out[i].row == body.0 => {
+                    out[i].stiffness += stiffness;
+                    out[i].damping += damping;
+                }
+                _ => {
+                    shoe_entry = Some(out.len());
+                    out.push(BlockEntry {
+                        row: body.0,
+                        col: body.0,
+                        stiffness,
+                        damping,
+                    });
+                }
+            }
             continue;
         }
         element_blocks(

@@ -24,8 +24,8 @@ fn hermite(t: f64, h: f64, z0: f64, z1: f64, m0: f64, m1: f64) -> (f64, f64) {
 
 /// Where a coordinate falls on a uniform axis of `n ≥ 2` nodes: cell index, fraction
 /// `t ∈ [0, 1]` and whether it lies inside `[x0, x_last]` (outside, the slope is zero).
-fn locate_uniform(x: f64, x0: f64, dx: f64, n: usize) -> (usize, f64, bool) {
-    let u = (x - x0) / dx;
+fn locate_uniform(x: f64, x0: f64, inv_dx: f64, n: usize) -> (usize, f64, bool) {
+    let u = (x - x0) * inv_dx;
     let last = (n - 1) as f64;
     if u.is_nan() || u <= 0.0 {
         (0, 0.0, u == 0.0)
@@ -39,8 +39,42 @@ fn locate_uniform(x: f64, x0: f64, dx: f64, n: usize) -> (usize, f64, bool) {
 
 #[derive(Debug, Clone, PartialEq)]
 enum Nodes {
-    Uniform { x0: f64, dx: f64 },
+    Uniform { x0: f64, dx: f64, inv_dx: f64 },
     Irregular(Vec<f64>),
+}
+
+/// One cell's cubic in its fraction `t ∈ [0, 1]`, `z = c₀ + t(c₁ + t(c₂ + t·c₃))`, and the
+/// reciprocal of its width: the Hermite form multiplied out once, so an evaluation is two
+/// Horner sums (the road's height was a third of a ground point's evaluation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Cell {
+    c: [f64; 4],
+    inv_h: f64,
+}
+
+impl Cell {
+    /// The Hermite cubic of width `h` from `(z0, m0)` to `(z1, m1)`.
+    fn hermite(h: f64, z0: f64, z1: f64, m0: f64, m1: f64) -> Self {
+        let (s0, s1) = (h * m0, h * m1);
+        Self {
+            c: [
+                z0,
+                s0,
+                3.0 * (z1 - z0) - 2.0 * s0 - s1,
+                2.0 * (z0 - z1) + s0 + s1,
+            ],
+            inv_h: 1.0 / h,
+        }
+    }
+
+    /// Value and d/dx at fraction `t`.
+    fn eval(&self, t: f64) -> (f64, f64) {
+        let [c0, c1, c2, c3] = self.c;
+        (
+            c0 + t * (c1 + t * (c2 + t * c3)),
+            (c1 + t * (2.0 * c2 + t * 3.0 * c3)) * self.inv_h,
+        )
+    }
 }
 
 /// A C1 curve z(x) through sampled heights.
@@ -48,8 +82,8 @@ enum Nodes {
 pub struct Curve {
     nodes: Nodes,
     z: Vec<f64>,
-    /// Tangent dz/dx at each node.
-    m: Vec<f64>,
+    /// The cubic of each cell between neighbouring nodes.
+    cells: Vec<Cell>,
 }
 
 impl Curve {
@@ -61,10 +95,17 @@ impl Curve {
         for i in 1..n - 1 {
             m[i] = (z[i + 1] - z[i - 1]) / (2.0 * dx);
         }
+        let cells = (0..n - 1)
+            .map(|i| Cell::hermite(dx, z[i], z[i + 1], m[i], m[i + 1]))
+            .collect();
         Curve {
-            nodes: Nodes::Uniform { x0, dx },
+            nodes: Nodes::Uniform {
+                x0,
+                dx,
+                inv_dx: 1.0 / dx,
+            },
             z,
-            m,
+            cells,
         }
     }
 
@@ -77,17 +118,20 @@ impl Curve {
         for i in 1..n - 1 {
             m[i] = (z[i + 1] - z[i - 1]) / (x[i + 1] - x[i - 1]);
         }
+        let cells = (0..n - 1)
+            .map(|i| Cell::hermite(x[i + 1] - x[i], z[i], z[i + 1], m[i], m[i + 1]))
+            .collect();
         Curve {
             nodes: Nodes::Irregular(x),
             z,
-            m,
+            cells,
         }
     }
 
     /// First and last node.
     pub fn x_range(&self) -> (f64, f64) {
         match &self.nodes {
-            Nodes::Uniform { x0, dx } => (*x0, x0 + dx * (self.z.len() - 1) as f64),
+            Nodes::Uniform { x0, dx, .. } => (*x0, x0 + dx * (self.z.len() - 1) as f64),
             Nodes::Irregular(x) => (x[0], x[x.len() - 1]),
         }
     }
@@ -100,24 +144,22 @@ impl Curve {
     /// Height and slope at `x`.
     pub fn eval(&self, x: f64) -> (f64, f64) {
         let n = self.z.len();
-        let (i, t, h, inside) = match &self.nodes {
-            Nodes::Uniform { x0, dx } => {
-                let (i, t, inside) = locate_uniform(x, *x0, *dx, n);
-                (i, t, *dx, inside)
-            }
+        let (i, t, inside) = match &self.nodes {
+            Nodes::Uniform { x0, inv_dx, .. } => locate_uniform(x, *x0, *inv_dx, n),
             Nodes::Irregular(xs) => {
                 if x.is_nan() || x <= xs[0] {
-                    (0, 0.0, xs[1] - xs[0], x == xs[0])
+                    (0, 0.0, x == xs[0])
                 } else if x >= xs[n - 1] {
-                    (n - 2, 1.0, xs[n - 1] - xs[n - 2], x == xs[n - 1])
+                    (n - 2, 1.0, x == xs[n - 1])
                 } else {
                     let i = xs.partition_point(|&xi| xi <= x) - 1;
-                    let h = xs[i + 1] - xs[i];
-                    (i, (x - xs[i]) / h, h, true)
+                    (i, (x - xs[i]) * self.cells[i].inv_h, true)
                 }
             }
         };
-        let (z, dz) = hermite(t, h, self.z[i], self.z[i + 1], self.m[i], self.m[i + 1]);
+        let (z, dz) = self.cells[i].eval(t);
+        // The last node exactly (the multiplied-out cubic rounds there), as the held end.
+        let z = if t == 1.0 { self.z[i + 1] } else { z };
         (z, if inside { dz } else { 0.0 })
     }
 }
@@ -187,8 +229,8 @@ impl Grid2 {
 
     /// Height and gradient (∂z/∂x, ∂z/∂y) at (x, y).
     pub fn eval(&self, x: f64, y: f64) -> (f64, [f64; 2]) {
-        let (i, tx, in_x) = locate_uniform(x, self.x0, self.dx, self.nx);
-        let (j, ty, in_y) = locate_uniform(y, self.y0, self.dy, self.ny);
+        let (i, tx, in_x) = locate_uniform(x, self.x0, 1.0 / self.dx, self.nx);
+        let (j, ty, in_y) = locate_uniform(y, self.y0, 1.0 / self.dy, self.ny);
         let mut v = [0.0; 4];
         let mut dv = [0.0; 4];
         for (r, dj) in (-1..=2).enumerate() {
@@ -246,7 +288,7 @@ mod tests {
             let (a, b) = c.x_range();
             for k in 0..12 {
                 let x = match &c.nodes {
-                    Nodes::Uniform { x0, dx } => x0 + dx * k as f64,
+                    Nodes::Uniform { x0, dx, .. } => x0 + dx * k as f64,
                     Nodes::Irregular(xs) => xs[k],
                 };
                 assert!((c.eval(x).0 - z[k]).abs() < 1e-14);

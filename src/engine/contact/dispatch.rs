@@ -172,6 +172,35 @@ pub(super) fn world_point(state: &State, body: BodyId, local: &Vec3) -> Vec3 {
     b.position_m + b.orientation * local
 }
 
+/// A sample point of a shoe's ground face at a state (world): where it is, its arm from
+/// the shoe's centre of mass, and its velocity.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct GroundSample {
+    pub point_m: Vec3,
+    pub arm_m: Vec3,
+    pub velocity_mps: Vec3,
+}
+
+/// The samples of the shoe `body` at `state` at its face points `local` (body frame), in
+/// their order: the shoe's rotation matrix and world angular velocity once for all of them.
+pub(super) fn ground_samples<'a>(
+    state: &'a State,
+    body: BodyId,
+    local: &'a [Vec3],
+) -> impl Iterator<Item = GroundSample> + 'a {
+    let b = &state.bodies[body.0];
+    let rot = b.orientation.to_rotation_matrix();
+    let omega = rot * b.angular_velocity_radps;
+    local.iter().map(move |p| {
+        let arm_m = rot * p;
+        GroundSample {
+            point_m: b.position_m + arm_m,
+            arm_m,
+            velocity_mps: b.velocity_mps + omega.cross(&arm_m),
+        }
+    })
+}
+
 fn material_velocity(state: &State, body: Option<BodyId>, point: &Vec3) -> Vec3 {
     body.map_or(Vec3::zeros(), |id| {
         let b = &state.bodies[id.0];
@@ -265,8 +294,9 @@ impl ContactModel {
                     k += points.len();
                     continue;
                 }
-                for p in points {
-                    let f = self.apply_ground_point(state, ground, k, shoe.body, p, &mut sink);
+                for sample in ground_samples(state, shoe.body, points) {
+                    let f =
+                        self.apply_ground_point(state, ground, k, shoe.body, &sample, &mut sink);
                     sink.totals.ground_force_n += f.z;
                     k += 1;
                 }
@@ -316,29 +346,22 @@ impl ContactModel {
         }
     }
 
-    /// Ground sample point `k` (of the shoe `body`, at `local`); returns the force on the shoe.
+    /// Ground sample point `k` (of the shoe `body`); returns the force on the shoe.
     fn apply_ground_point(
         &self,
         state: &State,
         ground: &Ground,
         k: usize,
         body: BodyId,
-        local: &Vec3,
+        sample: &GroundSample,
         sink: &mut Sink<'_>,
     ) -> Vec3 {
-        let sample = world_point(state, body, local);
-        let cp = Self::ground_contact(ground, sample);
+        let cp = Self::ground_contact(ground, sample.point_m);
         match &ground.stick {
             None => sink.point(state, None, body, &cp, &ground.law),
-            Some(stick) => sink.stuck_point(
-                state,
-                body,
-                &sample,
-                &cp,
-                &ground.law,
-                stick,
-                anchor_of(state, k),
-            ),
+            Some(stick) => {
+                sink.stuck_point(body, sample, &cp, &ground.law, stick, anchor_of(state, k))
+            }
         }
     }
 
@@ -357,7 +380,9 @@ impl ContactModel {
                 local_m,
             } => {
                 if let Some(ground) = &self.ground {
-                    self.apply_ground_point(state, ground, index, body, &local_m, &mut sink);
+                    for sample in ground_samples(state, body, std::slice::from_ref(&local_m)) {
+                        self.apply_ground_point(state, ground, index, body, &sample, &mut sink);
+                    }
                 }
             }
         }
@@ -417,16 +442,18 @@ impl ContactModel {
             return 0.0;
         };
         let mut stored = 0.0;
-        for ((body, p), anchor) in self.ground_point_list().zip(anchors.iter_mut()) {
-            let sample = world_point(state, body, p);
-            let cp = Self::ground_contact(ground, sample);
+        let samples = self
+            .shoes
+            .iter()
+            .flat_map(|shoe| ground_samples(state, shoe.body, &shoe.ground_points_m));
+        for (sample, anchor) in samples.zip(anchors.iter_mut()) {
+            let cp = Self::ground_contact(ground, sample.point_m);
             let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
             if cp.depth_m <= 0.0 {
                 *anchor = None;
                 continue;
             }
-            let v = material_velocity(state, Some(body), &sample);
-            let (approach, slip) = normal_and_slip(&cp.normal, &v);
+            let (approach, slip) = normal_and_slip(&cp.normal, &sample.velocity_mps);
             let normal = ground.law.normal.force_n(cp.depth_m, approach);
             let fresh = Anchor {
                 point_m: foot,
@@ -475,7 +502,7 @@ impl Sink<'_> {
         let v_rel = material_velocity(state, Some(body2), &cp.point_m)
             - material_velocity(state, body1, &cp.point_m);
         let (approach, slip) = normal_and_slip(&cp.normal, &v_rel);
-        let normal = law.normal.force_n(cp.depth_m, approach);
+        let (normal, elastic, energy) = law.normal.force_elastic_energy(cp.depth_m, approach);
         let friction = law.friction.force_n(normal, &slip);
         let f = normal * cp.normal + friction;
         self.out
@@ -484,9 +511,8 @@ impl Sink<'_> {
             self.out
                 .add_force_at(b1, -f, cp.point_m - state.bodies[b1.0].position_m);
         }
-        let elastic = law.normal.force_n(cp.depth_m, 0.0);
         self.totals.points += 1;
-        self.totals.energy_j += law.normal.energy_j(cp.depth_m);
+        self.totals.energy_j += energy;
         self.power.dissipated_w += (normal - elastic) * approach - friction.dot(&slip);
         f
     }
@@ -504,9 +530,8 @@ impl Sink<'_> {
     #[allow(clippy::too_many_arguments)]
     fn stuck_point(
         &mut self,
-        state: &State,
         body: BodyId,
-        sample: &Vec3,
+        sample: &GroundSample,
         cp: &ContactPoint,
         law: &PairLaw,
         stick: &StickLaw,
@@ -516,9 +541,9 @@ impl Sink<'_> {
             return Vec3::zeros();
         }
         let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
-        let v_rel = material_velocity(state, Some(body), sample);
-        let (approach, slip) = normal_and_slip(&cp.normal, &v_rel);
-        let normal = law.normal.force_n(cp.depth_m, approach);
+        let (approach, slip) = normal_and_slip(&cp.normal, &sample.velocity_mps);
+        let (normal, elastic, normal_energy) =
+            law.normal.force_elastic_energy(cp.depth_m, approach);
         // Released (no anchor): anchored where it is, held to μs·N.
         let (a, sliding, cap) =
             anchor.map_or((foot, false, true), |a| (a.point_m, a.sliding, false));
@@ -534,11 +559,9 @@ impl Sink<'_> {
         );
         let energy = stick.energy_j(&a, &foot, &cp.normal);
         let f = normal * cp.normal + friction;
-        self.out
-            .add_force_at(body, f, sample - state.bodies[body.0].position_m);
-        let elastic = law.normal.force_n(cp.depth_m, 0.0);
+        self.out.add_force_at(body, f, sample.arm_m);
         self.totals.points += 1;
-        self.totals.energy_j += law.normal.energy_j(cp.depth_m) + energy;
+        self.totals.energy_j += normal_energy + energy;
         self.totals.stick_energy_j += energy;
         // The tangential force's whole power counts here, the spring's included: the
         // integrator takes the springs' stored energy back exactly, as the change of

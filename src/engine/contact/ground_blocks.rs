@@ -18,20 +18,21 @@ use nalgebra::SMatrix;
 
 type Map3x6 = SMatrix<f64, 3, 6>;
 
-/// The blocks `(K, C)` of ground point `index` (of shoe `body`, at `local` in its frame);
-/// `None` where the model has no stiction law (the regularized friction: differenced).
+/// The blocks `(K, C)` of ground point `index` (of shoe `body`, at `local` in its frame),
+/// `Some(None)` out of touch (zero); `None` where the model has no stiction law (the
+/// regularized friction: differenced).
 pub fn ground_point_blocks(
     model: &ContactModel,
     state: &State,
     index: usize,
     body: BodyId,
     local: &Vec3,
-) -> Option<(Block6, Block6)> {
+) -> Option<Option<(Block6, Block6)>> {
     let ground = model.ground.as_ref()?;
     let stick = ground.stick.as_ref()?;
     let cp = ContactModel::ground_contact(ground, world_point(state, body, local));
     if cp.depth_m <= 0.0 {
-        return Some((Block6::zeros(), Block6::zeros()));
+        return Some(None);
     }
     let b = &state.bodies[body.0];
     let rot = b.orientation.to_rotation_matrix().into_inner();
@@ -121,5 +122,5 @@ pub fn ground_point_blocks(
     dq_dnu
         .fixed_view_mut::<3, 6>(3, 0)
         .copy_from(&(lever * dq_f_dnu));
-    Some((-dq_dxi, -dq_dnu))
+    Some(Some((-dq_dxi, -dq_dnu)))
 }

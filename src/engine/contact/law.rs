@@ -82,6 +82,30 @@ impl NormalLaw {
         (elastic + ramp * self.damping_ns_per_m * depth_rate_mps).max(0.0)
     }
 
+    /// [`force_n`](Self::force_n), its elastic part and [`energy_j`](Self::energy_j) at
+    /// once, with one root for the Hertzian exponent (the same values as the three calls:
+    /// a contact point needs all of them at every evaluation).
+    pub fn force_elastic_energy(&self, depth_m: f64, depth_rate_mps: f64) -> (f64, f64, f64) {
+        if depth_m <= 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        let (elastic, energy) = if self.exponent == 1.5 {
+            let root = depth_m.sqrt();
+            (
+                self.stiffness * (depth_m * root),
+                self.stiffness * (depth_m * depth_m * root) / 2.5,
+            )
+        } else {
+            (
+                self.stiffness * power(depth_m, self.exponent),
+                self.energy_j(depth_m),
+            )
+        };
+        let ramp = step(depth_m, 0.0, 0.0, self.damping_ramp_m, 1.0);
+        let force = (elastic + ramp * self.damping_ns_per_m * depth_rate_mps).max(0.0);
+        (force, elastic.max(0.0), energy)
+    }
+
     /// Elastic potential energy stored at `depth_m` [J]: `∫₀^δ k·x^e dx = k·δ^(e+1)/(e+1)`,
     /// zero out of contact.
     pub fn energy_j(&self, depth_m: f64) -> f64 {
@@ -208,6 +232,29 @@ mod tests {
             }
             assert_eq!(law.force_n(0.0, 0.0), 0.0);
             assert_eq!(law.force_n(-1e-3, 0.0), 0.0);
+        }
+    }
+
+    /// The combined evaluation gives the separate calls' values, bit for bit, for the
+    /// Hertzian exponent (its own roots) and others (`powf`), in and out of contact and
+    /// where the clamp holds a fast-separating contact at zero.
+    #[test]
+    fn combined_evaluation_is_the_separate_calls() {
+        for exponent in [1.0, 1.5, 2.2] {
+            let law = NormalLaw {
+                exponent,
+                ..linear()
+            };
+            for d in [-1e-4, 0.0, 1e-6, 3e-4, 1e-3, 4e-3] {
+                for rate in [-50.0, -0.3, 0.0, 0.7] {
+                    let expect = (law.force_n(d, rate), law.force_n(d, 0.0), law.energy_j(d));
+                    assert_eq!(
+                        law.force_elastic_energy(d, rate),
+                        expect,
+                        "e {exponent}, δ {d}, δ̇ {rate}"
+                    );
+                }
+            }
         }
     }
 

@@ -36,7 +36,10 @@
 //! **Convergence** is measured on the velocity correction of each iteration, per degree
 //! of freedom against `atol + rtol·|ν|`, in the max norm, and the step is accepted when
 //! the estimated remaining error `θ/(1 − θ)·‖Δν‖` (θ the contraction rate) or the
-//! correction itself is within the tolerance.
+//! correction itself is within the tolerance. The first correction has no rate of its own
+//! yet: it takes the last step's, at least [`MIN_FIRST_RATE`] (the estimate of Hairer &
+//! Wanner's RADAU5), so a step whose start the matrix already describes takes one
+//! iteration instead of two.
 //!
 //! **Damping.** An iterate whose correction is larger than the last one has overshot a
 //! kink of `f` (a sliding point's cap, a contact closing or opening): half the last
@@ -92,6 +95,9 @@ const MAX_HALVINGS: u32 = 10;
 
 /// Damped corrections within one attempt (each halves the last correction).
 const MAX_BACKTRACKS: u32 = 4;
+
+/// The least contraction rate the first correction's convergence test assumes.
+const MIN_FIRST_RATE: f64 = 0.05;
 
 /// The largest step whose rides meet the acceptance against the explicit scheme:
 /// at 5e-4 s `ride_iso_e`'s energy ledger is off by 0.74 % of the drive work (bound
@@ -256,6 +262,8 @@ pub struct GeneralizedAlpha {
     checkpoints: Vec<Checkpoint>,
     stats: IntegratorStats,
     iterations: u64,
+    /// The contraction rate of the last step that measured one.
+    last_rate: Option<f64>,
     /// Halvings the current step starts at, and the deepest one the last step needed.
     level: u32,
     deepest: u32,
@@ -289,6 +297,7 @@ impl GeneralizedAlpha {
                 ..IntegratorStats::default()
             },
             iterations: 0,
+            last_rate: None,
             level: 0,
             deepest: 0,
         }
@@ -385,22 +394,22 @@ impl GeneralizedAlpha {
         );
         // The contact history and control are the start's (copied once an attempt, in
         // `iterate`): only the bodies move.
-        self.trial.bodies.copy_from_slice(&start.bodies);
         self.trial.t_s = start.t_s + h;
-        for (i, b) in self.trial.bodies.iter_mut().enumerate() {
+        for (i, (b, s)) in self.trial.bodies.iter_mut().zip(&start.bodies).enumerate() {
             let at =
                 |v: &[f64], k: usize| Vec3::new(v[6 * i + k], v[6 * i + k + 1], v[6 * i + k + 2]);
             let (a_n, a_new) = (
                 (at(&self.aux, 0), at(&self.aux, 3)),
                 (at(aux_new, 0), at(aux_new, 3)),
             );
-            let dv = b.velocity_mps + h * ((0.5 - c.beta) * a_n.0 + c.beta * a_new.0);
-            let dw = b.angular_velocity_radps + h * ((0.5 - c.beta) * a_n.1 + c.beta * a_new.1);
-            b.position_m += h * dv;
-            b.orientation *= rotation::exp(&(h * dw));
+            let dv = s.velocity_mps + h * ((0.5 - c.beta) * a_n.0 + c.beta * a_new.0);
+            let dw = s.angular_velocity_radps + h * ((0.5 - c.beta) * a_n.1 + c.beta * a_new.1);
+            b.position_m = s.position_m + h * dv;
+            b.orientation = s.orientation * rotation::exp(&(h * dw));
             b.orientation.renormalize();
-            b.velocity_mps += h * ((1.0 - c.gamma) * a_n.0 + c.gamma * a_new.0);
-            b.angular_velocity_radps += h * ((1.0 - c.gamma) * a_n.1 + c.gamma * a_new.1);
+            b.velocity_mps = s.velocity_mps + h * ((1.0 - c.gamma) * a_n.0 + c.gamma * a_new.0);
+            b.angular_velocity_radps =
+                s.angular_velocity_radps + h * ((1.0 - c.gamma) * a_n.1 + c.gamma * a_new.1);
         }
     }
 
@@ -500,8 +509,16 @@ impl GeneralizedAlpha {
             let converged = match rate {
                 _ if error <= 0.1 => true,
                 Some(theta) if theta < 1.0 => theta / (1.0 - theta) * error <= 1.0,
+                // The first correction: the last step's contraction estimates the rest.
+                None if iteration == 1 => self.last_rate.is_some_and(|theta| {
+                    let theta = theta.max(MIN_FIRST_RATE);
+                    theta / (1.0 - theta) * error <= 1.0
+                }),
                 _ => false,
             };
+            if converged && let Some(theta) = rate {
+                self.last_rate = Some(theta);
+            }
             if rate.is_some_and(|t| t >= 1.0) && error > 1.0 {
                 return Err(Attempt::Diverged { error });
             }

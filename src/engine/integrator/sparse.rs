@@ -4,8 +4,9 @@
 //!
 //! The pattern — the chain's cyclic block-tridiagonal band, the wheels coupled to the
 //! shoes they touch, the hull arrow — is built, with its fill-reducing order and the
-//! factor's structure, once per set of block positions (same elements, same contact
-//! pairs) and redone only when contacts change it. In between a refresh only sums blocks
+//! factor's structure, once per set of off-diagonal block positions (same elements, same
+//! contact pairs; diagonal entries such as the ground points' come and go freely) and
+//! redone only when contacts change it. In between a refresh only sums blocks
 //! into their slots and factors into buffers it already holds: no sorting, no allocation.
 //! Sequential, so deterministic.
 //!
@@ -39,44 +40,45 @@ impl From<NotPositiveDefinite> for FactorError {
     }
 }
 
-/// Where a block entry `(row, col)` goes in the lower triangle.
+/// Where an off-diagonal block entry goes in the lower triangle.
 #[derive(Debug, Clone, Copy)]
 enum Placement {
-    Diagonal,
     Below,
     /// Above the diagonal: it enters its mirror slot transposed.
     Above,
 }
 
-/// The block pattern of one set of block positions and its factor's structure.
+/// The block pattern of one set of off-diagonal block positions and its factor's
+/// structure. Diagonal entries are not part of it: every body has its diagonal slot.
 #[derive(Debug)]
 struct Pattern {
-    /// `(row, col)` of every block entry it was built for, in order.
+    /// `(row, col)` of every off-diagonal block entry it was built for, in order.
     positions: Vec<(usize, usize)>,
-    /// Per block entry, its slot (one 6×6 block per body pair `i ≥ j`; slot `i` is body
-    /// `i`'s diagonal, the pairs `i > j` follow).
+    /// Per off-diagonal entry, its slot (one 6×6 block per body pair `i > j` after the
+    /// bodies' diagonal slots `0..n`).
     entry_slot: Vec<(usize, Placement)>,
     n_slots: usize,
     cholesky: BlockCholesky,
+}
+
+fn off_diagonal(blocks: &[BlockEntry]) -> impl Iterator<Item = &BlockEntry> {
+    blocks.iter().filter(|e| e.row != e.col)
 }
 
 impl Pattern {
     fn build(n_bodies: usize, blocks: &[BlockEntry]) -> Self {
         let mut below: BTreeMap<(usize, usize), usize> = BTreeMap::new();
         let mut entry_slot = Vec::with_capacity(blocks.len());
-        for e in blocks {
-            let (i, j) = (e.row.max(e.col), e.row.min(e.col));
-            let placement = match e.row.cmp(&e.col) {
-                std::cmp::Ordering::Equal => Placement::Diagonal,
-                std::cmp::Ordering::Greater => Placement::Below,
-                std::cmp::Ordering::Less => Placement::Above,
-            };
-            let slot = if i == j {
-                i
+        for e in off_diagonal(blocks) {
+            let placement = if e.row > e.col {
+                Placement::Below
             } else {
-                let next = n_bodies + below.len();
-                *below.entry((i, j)).or_insert(next)
+                Placement::Above
             };
+            let next = n_bodies + below.len();
+            let slot = *below
+                .entry((e.row.max(e.col), e.row.min(e.col)))
+                .or_insert(next);
             entry_slot.push((slot, placement));
         }
         let mut lower = vec![(0, 0); below.len()];
@@ -84,7 +86,7 @@ impl Pattern {
             lower[slot - n_bodies] = pair;
         }
         Self {
-            positions: blocks.iter().map(|e| (e.row, e.col)).collect(),
+            positions: off_diagonal(blocks).map(|e| (e.row, e.col)).collect(),
             entry_slot,
             n_slots: n_bodies + below.len(),
             cholesky: BlockCholesky::new(n_bodies, &lower),
@@ -92,12 +94,9 @@ impl Pattern {
     }
 
     fn holds(&self, blocks: &[BlockEntry]) -> bool {
-        self.positions.len() == blocks.len()
-            && self
-                .positions
-                .iter()
-                .zip(blocks)
-                .all(|(p, e)| *p == (e.row, e.col))
+        let mut positions = self.positions.iter();
+        off_diagonal(blocks).all(|e| positions.next() == Some(&(e.row, e.col)))
+            && positions.next().is_none()
     }
 }
 
@@ -138,13 +137,19 @@ impl SparseCholesky {
                 slot[(a, a)] = m;
             }
         }
-        for (e, &(slot, placement)) in blocks.iter().zip(&pattern.entry_slot) {
+        let mut slots = pattern.entry_slot.iter();
+        for e in blocks {
             let s = c * e.damping + k * e.stiffness;
-            let target = &mut self.slots[slot];
+            if e.row == e.col {
+                self.slots[e.row] += 0.5 * (s + s.transpose());
+                continue;
+            }
+            let Some(&(slot, placement)) = slots.next() else {
+                unreachable!("the pattern holds the entries")
+            };
             match placement {
-                Placement::Diagonal => *target += 0.5 * (s + s.transpose()),
-                Placement::Below => *target += 0.5 * s,
-                Placement::Above => *target += 0.5 * s.transpose(),
+                Placement::Below => self.slots[slot] += 0.5 * s,
+                Placement::Above => self.slots[slot] += 0.5 * s.transpose(),
             }
         }
         let (diagonal, lower) = self.slots.split_at(bodies.len());
