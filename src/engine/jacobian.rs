@@ -171,6 +171,14 @@ pub fn element_blocks(
     }
 }
 
+/// The 6 × 6 block `(r, s)` of a 12 × 12 map (by `copy_from`: nalgebra's `into_owned` of
+/// a view copies element by element through an iterator, half of a pair's block time).
+fn sub_block(m: &Block12, r: usize, s: usize) -> Block6 {
+    let mut b = Block6::zeros();
+    b.copy_from(&m.fixed_view::<6, 6>(6 * r, 6 * s));
+    b
+}
+
 /// An element's 12 × 12 blocks `(K, C)` (rows and columns `(p₁, θ₁, p₂, θ₂)` for its
 /// `bodies`) appended as the entries of its bodies, in the order of [`element_blocks`].
 fn push_element_blocks(
@@ -189,8 +197,8 @@ fn push_element_blocks(
             out.push(BlockEntry {
                 row,
                 col,
-                stiffness: k.fixed_view::<6, 6>(6 * r, 6 * s).into_owned(),
-                damping: c.fixed_view::<6, 6>(6 * r, 6 * s).into_owned(),
+                stiffness: sub_block(&k, r, s),
+                damping: sub_block(&c, r, s),
             });
         }
     }
@@ -213,11 +221,8 @@ pub fn push_pair_blocks(blocks: &PairBlocks, out: &mut Vec<BlockEntry>) {
             out.push(BlockEntry {
                 row,
                 col,
-                stiffness: blocks
-                    .stiffness
-                    .fixed_view::<6, 6>(6 * r, 6 * s)
-                    .into_owned(),
-                damping: blocks.damping.fixed_view::<6, 6>(6 * r, 6 * s).into_owned(),
+                stiffness: sub_block(&blocks.stiffness, r, s),
+                damping: sub_block(&blocks.damping, r, s),
             });
         }
     }

@@ -141,7 +141,7 @@ impl Default for NewtonOptions {
             angular_velocity_tol_radps: 1e-3,
             rel_tol: 1e-4,
             max_iterations: 10,
-            refresh_rate: 0.3,
+            refresh_rate: 0.2,
         }
     }
 }
