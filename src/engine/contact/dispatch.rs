@@ -442,30 +442,47 @@ impl ContactModel {
             return 0.0;
         };
         let mut stored = 0.0;
-        let samples = self
-            .shoes
-            .iter()
-            .flat_map(|shoe| ground_samples(state, shoe.body, &shoe.ground_points_m));
-        for (sample, anchor) in samples.zip(anchors.iter_mut()) {
-            let cp = Self::ground_contact(ground, sample.point_m);
-            let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
-            if cp.depth_m <= 0.0 {
-                *anchor = None;
+        let ceiling = ground.surface.ceiling_m();
+        let mut anchors = anchors.iter_mut();
+        for shoe in &self.shoes {
+            let points = &shoe.ground_points_m;
+            if state.bodies[shoe.body.0].position_m.z - shoe.ground_reach_m > ceiling {
+                // The upper run (as in `apply`): none of its points touches.
+                anchors.by_ref().take(points.len()).for_each(|a| *a = None);
                 continue;
             }
-            let (approach, slip) = normal_and_slip(&cp.normal, &sample.velocity_mps);
-            let normal = ground.law.normal.force_n(cp.depth_m, approach);
-            let fresh = Anchor {
-                point_m: foot,
-                sliding: false,
-            };
-            let moved = anchor.map_or(fresh, |a| {
-                stick.drag(&ground.law.friction, normal, &a, &foot, &cp.normal, &slip)
-            });
-            stored += stick.energy_j(&moved.point_m, &foot, &cp.normal);
-            *anchor = Some(moved);
+            for (sample, anchor) in ground_samples(state, shoe.body, points).zip(anchors.by_ref()) {
+                stored += Self::evolve_anchor(ground, stick, &sample, anchor);
+            }
         }
         stored
+    }
+
+    /// [`Self::evolve_anchors`] for one ground point at `sample`; returns its spring's
+    /// energy [J].
+    fn evolve_anchor(
+        ground: &Ground,
+        stick: &StickLaw,
+        sample: &GroundSample,
+        anchor: &mut Option<Anchor>,
+    ) -> f64 {
+        let cp = Self::ground_contact(ground, sample.point_m);
+        if cp.depth_m <= 0.0 {
+            *anchor = None;
+            return 0.0;
+        }
+        let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
+        let (approach, slip) = normal_and_slip(&cp.normal, &sample.velocity_mps);
+        let normal = ground.law.normal.force_n(cp.depth_m, approach);
+        let fresh = Anchor {
+            point_m: foot,
+            sliding: false,
+        };
+        let moved = anchor.map_or(fresh, |a| {
+            stick.drag(&ground.law.friction, normal, &a, &foot, &cp.normal, &slip)
+        });
+        *anchor = Some(moved);
+        stick.energy_j(&moved.point_m, &foot, &cp.normal)
     }
 }
 
