@@ -173,6 +173,14 @@ mod tests {
         }
     }
 
+    /// The linear law with the exponents of the tests: linear, Hertzian, and a general one.
+    fn laws_by_exponent() -> impl Iterator<Item = NormalLaw> {
+        [1.0, 1.5, 2.2].into_iter().map(|exponent| NormalLaw {
+            exponent,
+            ..linear()
+        })
+    }
+
     fn rel_err(a: f64, b: f64) -> f64 {
         (a - b).abs() / b.abs()
     }
@@ -240,11 +248,8 @@ mod tests {
     /// where the clamp holds a fast-separating contact at zero.
     #[test]
     fn combined_evaluation_is_the_separate_calls() {
-        for exponent in [1.0, 1.5, 2.2] {
-            let law = NormalLaw {
-                exponent,
-                ..linear()
-            };
+        for law in laws_by_exponent() {
+            let exponent = law.exponent;
             for d in [-1e-4, 0.0, 1e-6, 3e-4, 1e-3, 4e-3] {
                 for rate in [-50.0, -0.3, 0.0, 0.7] {
                     let expect = (law.force_n(d, rate), law.force_n(d, 0.0), law.energy_j(d));
@@ -306,11 +311,7 @@ mod tests {
     /// (a polynomial for e = 1, 1.5). Tolerance 1e-10 relative.
     #[test]
     fn energy_is_the_integral_of_the_elastic_force() {
-        for exponent in [1.0, 1.5, 2.2] {
-            let law = NormalLaw {
-                exponent,
-                ..linear()
-            };
+        for law in laws_by_exponent() {
             for &depth in &[1e-4, 2e-3, 1.5e-2] {
                 let integrand = |u: f64| law.force_n(depth * u * u, 0.0) * 2.0 * depth * u;
                 let n = 1000;
@@ -322,7 +323,8 @@ mod tests {
                 let energy = law.energy_j(depth);
                 assert!(
                     rel_err(energy, simpson) < 1e-10,
-                    "e = {exponent}, δ = {depth}: {energy} vs {simpson}"
+                    "e = {}, δ = {depth}: {energy} vs {simpson}",
+                    law.exponent
                 );
             }
             assert_eq!(law.energy_j(-1e-3), 0.0);
@@ -354,11 +356,8 @@ mod tests {
     /// h = 1e-4·δ, truncation ~ (e−1)(e−2)/6·(h/δ)² ≲ 1e-9; tolerance 1e-7 relative.
     #[test]
     fn stiffness_is_the_force_derivative() {
-        for exponent in [1.0, 1.5, 2.2] {
-            let law = NormalLaw {
-                exponent,
-                ..linear()
-            };
+        for law in laws_by_exponent() {
+            let exponent = law.exponent;
             for &d in &[1e-5, 3e-4, 2e-3] {
                 let h = 1e-4 * d;
                 let fd = (law.force_n(d + h, 0.0) - law.force_n(d - h, 0.0)) / (2.0 * h);

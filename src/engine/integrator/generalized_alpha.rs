@@ -52,16 +52,18 @@
 //! a step of the parked, settled tank costs 52 µs (one iteration and the midpoint's
 //! evaluation), the Jacobian blocks 0.19 ms (all analytic), summing and factoring
 //! 10.5 µs and a solve 1 µs (`benches/engine.rs`). On `ride_iso_e` at the default step
-//! ([`default_dt_s`]) it takes 3.4 iterations and 0.5 refreshes a step, 43 s for the 44 s
-//! simulated (`smoke_short`: 4.9 s against the explicit scheme's 9.2 s, `trackdyn bench`),
+//! ([`default_dt_s`]) it takes 3.2 iterations and 0.55 refreshes a step, 43–51 s for the
+//! 44 s simulated as the machine's speed varies (`smoke_short`: 4.9 s against the explicit
+//! scheme's 9.2 s on a fast day, 6.8 s against 13.0 s on a slow one, `trackdyn bench`),
 //! with the ride's statistics within their own scatter between starts and the energy
 //! ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.44–0.49 % of the drive work (the
 //! README's "Integrators"). Once running, a step allocates nothing
 //! outside rapier's pair finding (`tests/allocation.rs`).
 //!
-//! **Why 3.4 iterations, not 2.** Half the ride's steps take 2 (the least the convergence
-//! test allows); most others find the matrix stale at the second iterate (contraction
-//! above `refresh_rate`) and factor it there. At two instants of `smoke_short`'s ride,
+//! **Why 3.2 iterations, not 2.** Half the ride's steps take 1 or 2 (1 where the last
+//! step's contraction rate says the first correction is enough); most others find the
+//! matrix stale at the second iterate (contraction above `refresh_rate`) and factor it
+//! there. At two instants of `smoke_short`'s ride,
 //! Newton on the same step from the same start measured (tolerance units, the largest
 //! correction):
 //! - the difference Jacobian of the whole residual at every iterate: 229 → 0.28 → 7e-5
@@ -77,7 +79,9 @@
 //! pitch of 0.22), and points change between the two from step to step. Not kept: the
 //! uncapped damper for every point (7.9 iterations a step), 10 % of it for capped ones
 //! (3.29 against 3.34), cost-based refreshes and rates carried across a refresh (within
-//! 3 %), refresh rates 0.2–0.6; earlier, the unsymmetric matrix by sparse LU (5.55 against
+//! 3 %), refresh rates 0.1, 0.15 and 0.3–0.6 (0.2 became the default once a refresh cost
+//! 110 µs instead of 160: on three 8 s rides 4.5 % faster than 0.3, 2.84–2.93 iterations
+//! a step instead of 3.02–3.07); earlier, the unsymmetric matrix by sparse LU (5.55 against
 //! 5.95 iterations, slower), extrapolated predictors, ρ∞ 0.5–1.0, a stick damper `∝ N`
 //! (fewer iterations, but the lower run's modal damping changes).
 
