@@ -45,7 +45,7 @@ enum Nodes {
 
 /// One cell's cubic in its fraction `t ∈ [0, 1]`, `z = c₀ + t(c₁ + t(c₂ + t·c₃))`, and the
 /// reciprocal of its width: the Hermite form multiplied out once, so an evaluation is two
-/// Horner sums (the road's height was a third of a ground point's evaluation).
+/// Horner sums (the road's height was half of a ground point's instructions).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Cell {
     c: [f64; 4],

@@ -66,6 +66,14 @@ pub struct ShoeContact {
     pub ground_reach_m: f64,
 }
 
+impl ShoeContact {
+    /// None of the shoe's ground points can reach a road whose highest point is at
+    /// `ceiling_m`.
+    fn clear_of(&self, state: &State, ceiling_m: f64) -> bool {
+        state.bodies[self.body.0].position_m.z - self.ground_reach_m > ceiling_m
+    }
+}
+
 /// A wheel's contact stations at most (two rims of four).
 pub const MAX_STATIONS: usize = 8;
 
@@ -290,7 +298,7 @@ impl ContactModel {
             for shoe in &self.shoes {
                 let points = &shoe.ground_points_m;
                 // The upper run: half the shoes, far above the road.
-                if state.bodies[shoe.body.0].position_m.z - shoe.ground_reach_m > ceiling {
+                if shoe.clear_of(state, ceiling) {
                     k += points.len();
                     continue;
                 }
@@ -379,10 +387,9 @@ impl ContactModel {
                 body,
                 local_m,
             } => {
-                if let Some(ground) = &self.ground {
-                    for sample in ground_samples(state, body, std::slice::from_ref(&local_m)) {
-                        self.apply_ground_point(state, ground, index, body, &sample, &mut sink);
-                    }
+                let sample = ground_samples(state, body, std::slice::from_ref(&local_m)).next();
+                if let (Some(ground), Some(sample)) = (&self.ground, sample) {
+                    self.apply_ground_point(state, ground, index, body, &sample, &mut sink);
                 }
             }
         }
@@ -446,8 +453,7 @@ impl ContactModel {
         let mut anchors = anchors.iter_mut();
         for shoe in &self.shoes {
             let points = &shoe.ground_points_m;
-            if state.bodies[shoe.body.0].position_m.z - shoe.ground_reach_m > ceiling {
-                // The upper run (as in `apply`): none of its points touches.
+            if shoe.clear_of(state, ceiling) {
                 anchors.by_ref().take(points.len()).for_each(|a| *a = None);
                 continue;
             }

@@ -37,8 +37,8 @@
 //! of freedom against `atol + rtol·|ν|`, in the max norm, and the step is accepted when
 //! the estimated remaining error `θ/(1 − θ)·‖Δν‖` (θ the contraction rate) or the
 //! correction itself is within the tolerance. The first correction has no rate of its own
-//! yet: it takes the last step's, at least [`MIN_FIRST_RATE`] (the estimate of Hairer &
-//! Wanner's RADAU5), so a step whose start the matrix already describes takes one
+//! yet: it takes the last step's, at least [`MIN_FIRST_RATE`] (as Hairer &
+//! Wanner's RADAU5 does), so a step whose start the matrix already describes takes one
 //! iteration instead of two.
 //!
 //! **Damping.** An iterate whose correction is larger than the last one has overshot a
