@@ -11,7 +11,9 @@
 //! Sequential, so deterministic.
 //!
 //! Measured on the settled tank (`benches/engine.rs`; half: 87 bodies, 522 unknowns):
-//! summing and factoring 10.5 µs half and 20.9 µs full, a solve 0.97 / 1.96 µs. faer's
+//! summing and factoring 10.5 µs half and 20.9 µs full, a solve 0.97 / 1.96 µs (on a
+//! day the machine ran 5× slower, the ground points summed per shoe out of the pattern
+//! key took the half's 53.0 → 42.4 µs, the Jacobian blocks 278 → 234 µs). faer's
 //! scalar simplicial `LLᵀ` of the same matrix, which this replaced, took 22.9 / 41.7 µs
 //! and its solve 4.0 µs (half). A ride gained more than those differences: the half
 //! tank's 40 s `ride_iso_e` 53.5 s → 42.9 s, on the same path (the hull's acceleration
