@@ -215,6 +215,7 @@ fn ground_point_blocks_match_their_differences() {
                     *a = Anchor {
                         point_m: a.point_m + Vec3::new(stretch, -0.5 * stretch, 0.0),
                         sliding: case == "sliding",
+                        normal_n: a.normal_n,
                     };
                 }
             }

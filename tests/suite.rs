@@ -14,6 +14,7 @@ mod cli_road;
 mod contact_width;
 mod default_step;
 mod energy_balance;
+mod ground_friction;
 mod implicit;
 mod implicit_settle;
 mod jacobian;

@@ -13,7 +13,7 @@ use super::ground::Surface;
 use super::guide::GuideLaw;
 use super::law::{NormalLaw, step};
 use super::pairs::Collider;
-use super::stick::{Anchor, Anchoring, StickLaw};
+use super::stick::{Anchor, Anchoring, StickLaw, return_map};
 use crate::engine::force::{Power, Wrenches};
 use crate::engine::{BodyId, State, Vec3};
 use std::f64::consts::TAU;
@@ -483,6 +483,7 @@ impl ContactModel {
         let fresh = Anchor {
             point_m: foot,
             sliding: false,
+            normal_n: normal.max(0.0),
         };
         let moved = anchor.map_or(fresh, |a| {
             stick.drag(&ground.law.friction, normal, &a, &foot, &cp.normal, &slip)
@@ -567,19 +568,12 @@ impl Sink<'_> {
         let (approach, slip) = normal_and_slip(&cp.normal, &sample.velocity_mps);
         let (normal, elastic, normal_energy) =
             law.normal.force_elastic_energy(cp.depth_m, approach);
-        // Released (no anchor): anchored where it is, held to μs·N.
-        let (a, sliding, cap) =
-            anchor.map_or((foot, false, true), |a| (a.point_m, a.sliding, false));
-        let friction = stick.force_n(
-            &law.friction,
-            normal,
-            &a,
-            &foot,
-            &cp.normal,
-            &slip,
-            sliding,
-            cap,
-        );
+        // Anchored: capped at μ·N₀ of the step's start. Released or just touched down (no
+        // anchor): anchored where it is and held to μs·N, the normal force now.
+        let (a, cap) = anchor.map_or((foot, law.friction.static_coefficient * normal), |a| {
+            (a.point_m, a.cap_n(&law.friction))
+        });
+        let friction = return_map(stick.trial_n(&a, &foot, &cp.normal, &slip), cap);
         let energy = stick.energy_j(&a, &foot, &cp.normal);
         let f = normal * cp.normal + friction;
         self.out.add_force_at(body, f, sample.arm_m);

@@ -7,8 +7,9 @@
 //! shapes Newton's iteration, the residual is f itself). With `p = x + R·r` the sample
 //! point, `n` the road normal, depth `δ = −n·(p − p₀)` and approach `a = −n·v`, the normal
 //! force `N = k·δ^e + STEP(δ)·c·a`; the tangential force is the stick spring and damper
-//! `−k_s·P(p − anchor) − c_s·P·v` (`P = I − nnᵀ`), capped at `μ·N` along them while
-//! sliding (`μd`) and for a released point (`μs`).
+//! `−k_s·P(p − anchor) − c_s·P·v` (`P = I − nnᵀ`), projected onto the disc of the
+//! anchor's cap `μ·N₀` (a constant over the step: `contact::stick`), or of `μs·N` for a
+//! released point.
 
 use super::dispatch::{ContactModel, anchor_of, world_point};
 use crate::engine::jacobian::Block6;
@@ -53,38 +54,36 @@ pub fn ground_point_blocks(
     let foot = cp.point_m + n * (0.5 * delta);
     let slip = p * v;
     let anchor = anchor_of(state, index);
-    let (stretch, sliding, capped) = match anchor {
-        Some(a) => (p * (foot - a.point_m), a.sliding, false),
-        None => (Vec3::zeros(), false, true),
-    };
-    // A released point has no spring (its anchor moves with it).
-    let k_s = if anchor.is_some() {
-        stick.stiffness_n_per_m
-    } else {
-        0.0
+    // A released point has no spring (its anchor moves with it) and its cap follows the
+    // normal force; an anchored one's cap is the step start's `μ·N₀`, a constant.
+    let (stretch, k_s, cap, dcap_dn) = match anchor {
+        Some(a) => (
+            p * (foot - a.point_m),
+            stick.stiffness_n_per_m,
+            a.cap_n(&law.friction),
+            0.0,
+        ),
+        None => {
+            let mu = law.friction.static_coefficient;
+            (Vec3::zeros(), 0.0, mu * normal, mu)
+        }
     };
     let trial = -k_s * stretch - stick.damping_ns_per_m * slip;
     let d_trial_dp = -k_s * p;
     let d_trial_dv = -stick.damping_ns_per_m * p;
-    let mu = if sliding {
-        law.friction.dynamic_coefficient
-    } else {
-        law.friction.static_coefficient
-    };
     let size = trial.norm();
-    let limited = (sliding || capped) && size > mu * normal;
-    let (tangential, dt_dp, dt_dv) = if !limited {
+    let (tangential, dt_dp, dt_dv) = if size <= cap {
         (trial, d_trial_dp, d_trial_dv)
-    } else if size > 0.0 {
-        let t = trial / size;
-        let perp = (Mat3::identity() - t * t.transpose()) * (mu * normal / size);
-        (
-            t * (mu * normal),
-            mu * t * dn_dp + perp * d_trial_dp,
-            mu * t * dn_dv + perp * d_trial_dv,
-        )
     } else {
-        (Vec3::zeros(), Mat3::zeros(), Mat3::zeros())
+        // The return mapping's tangent: the trial's change across its direction, scaled
+        // by cap/|trial|, plus the cap's own change along it.
+        let t = trial / size;
+        let perp = (Mat3::identity() - t * t.transpose()) * (cap / size);
+        (
+            t * cap,
+            dcap_dn * t * dn_dp + perp * d_trial_dp,
+            dcap_dn * t * dn_dv + perp * d_trial_dv,
+        )
     };
     let force = normal * n + tangential;
     let df_dp = n * dn_dp + dt_dp;

@@ -34,21 +34,40 @@ pub enum Anchoring {
     Released,
 }
 
-/// Where a ground point stuck, and whether it slides over the next step.
+/// Where a ground point stuck, whether it slides over the next step, and the normal force
+/// its friction is capped by over that step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Anchor {
     /// The anchor on the ground [m, world].
     pub point_m: Vec3,
-    /// The regime over the next step, decided at the last step boundary: a sticking point
-    /// is the spring and damper to its anchor, a sliding one the same force capped at
-    /// `μd·N` (the return mapping of plasticity: elastic trial, then the cap). Deciding
-    /// the regime at boundaries keeps the force smooth inside a step (Newton needs that:
-    /// a cap that switches inside the step stalls its convergence); the switch lags by at
-    /// most one step. The cap (not `μd·N` along the trial force whatever its size) keeps
-    /// the force continuous where the trial force passes through zero within a step —
-    /// measured on smoke_short's ride, Newton otherwise cycled between ±μd·N on lightly
-    /// loaded shoes.
+    /// The regime over the next step, decided at the last step boundary: a sticking point's
+    /// spring and damper are capped at `μs·N₀`, a sliding one's at `μd·N₀` (the return
+    /// mapping of plasticity: elastic trial, then the cap). The cap (not `μd·N` along the
+    /// trial force whatever its size) keeps the force continuous where the trial force
+    /// passes through zero within a step — measured on smoke_short's ride, Newton otherwise
+    /// cycled between ±μd·N on lightly loaded shoes.
     pub sliding: bool,
+    /// `N₀`: the point's normal force at the step boundary the anchor was synced at [N].
+    /// Inside the step the cap stays `μ·N₀` whatever the normal force does, so the
+    /// tangential force is the projection of an affine trial onto a fixed disc: the
+    /// gradient of a convex (Huber-type) function of the point's motion, with an exact,
+    /// symmetric tangent. A cap on the current `N` couples the disc to the depth and the
+    /// approach rate and is neither (on a planar 12-shoe chain at 1e-3 s the lagged cap
+    /// and a line search took Newton from 5.85 to 2.89 iterations a step). The lag is one
+    /// step, like the regime's.
+    pub normal_n: f64,
+}
+
+impl Anchor {
+    /// The friction cap `μ·N₀` over the step [N]: `μd` while sliding, `μs` while sticking.
+    pub fn cap_n(&self, friction: &FrictionLaw) -> f64 {
+        let mu = if self.sliding {
+            friction.dynamic_coefficient
+        } else {
+            friction.static_coefficient
+        };
+        mu * self.normal_n.max(0.0)
+    }
 }
 
 /// The tangential spring and damper of a sticking point.
@@ -66,9 +85,21 @@ fn tangential(v: &Vec3, normal: &Vec3) -> Vec3 {
     v - normal * v.dot(normal)
 }
 
+/// The return mapping: `trial` [N] if it lies within the disc of radius `cap_n`, else its
+/// projection onto the disc's edge.
+pub fn return_map(trial: Vec3, cap_n: f64) -> Vec3 {
+    let size = trial.norm();
+    if size > cap_n {
+        trial * (cap_n / size)
+    } else {
+        trial
+    }
+}
+
 impl StickLaw {
     /// The anchor and regime for the next step of a point now at `foot` (on the surface,
-    /// normal `normal`), slipping at `slip_mps`, under the normal force `normal_n`:
+    /// normal `normal`), slipping at `slip_mps`, under the normal force `normal_n` (which
+    /// becomes the anchor's `N₀`):
     /// - sticking, it goes on sticking while the spring and damper stay within `μs·N`;
     /// - sliding, it goes on sliding while they exceed `μd·N`, and sticks again below;
     /// - once sliding, the anchor is dragged along the stretch so the spring carries
@@ -97,41 +128,19 @@ impl StickLaw {
         } else {
             anchor.point_m
         };
-        Anchor { point_m, sliding }
+        Anchor {
+            point_m,
+            sliding,
+            normal_n: n,
+        }
     }
 
-    /// Tangential force [N] on a point at `foot` anchored at `anchor`, slipping at
-    /// `slip_mps` (tangential), under `normal_n`: the spring and damper while sticking,
-    /// capped at `μd·N` while `sliding`. `cap_static` limits a sticking point to `μs·N`
-    /// (for released anchors, which have no regime).
-    #[allow(clippy::too_many_arguments)]
-    pub fn force_n(
-        &self,
-        friction: &FrictionLaw,
-        normal_n: f64,
-        anchor: &Vec3,
-        foot: &Vec3,
-        normal: &Vec3,
-        slip_mps: &Vec3,
-        sliding: bool,
-        cap_static: bool,
-    ) -> Vec3 {
-        let n = normal_n.max(0.0);
-        let d = tangential(&(foot - anchor), normal);
-        let trial = -self.stiffness_n_per_m * d - self.damping_ns_per_m * slip_mps;
-        let size = trial.norm();
-        let cap = if sliding {
-            friction.dynamic_coefficient * n
-        } else if cap_static {
-            friction.static_coefficient * n
-        } else {
-            f64::INFINITY
-        };
-        if size > cap {
-            trial * (cap / size)
-        } else {
-            trial
-        }
+    /// The trial force [N] of the spring and damper on a point at `foot` anchored at
+    /// `anchor`, slipping at `slip_mps` (tangential): `−k·P(foot − anchor) − c·slip`, to be
+    /// capped by [`return_map`].
+    pub fn trial_n(&self, anchor: &Vec3, foot: &Vec3, normal: &Vec3, slip_mps: &Vec3) -> Vec3 {
+        -self.stiffness_n_per_m * tangential(&(foot - anchor), normal)
+            - self.damping_ns_per_m * slip_mps
     }
 
     /// Elastic energy of the spring at the stretch from `anchor` to `foot` [J].
@@ -156,36 +165,29 @@ mod tests {
     };
 
     /// Within the limit the point is a spring-damper to its anchor (to 1e-9 N, the rounding
-    /// of a 5e5 N/m spring on coordinates near 1 m) and the anchor stays, sticking; the
-    /// normal component of a stretch does not count.
+    /// of a 5e5 N/m spring on coordinates near 1 m) and the anchor stays, sticking, with the
+    /// boundary's normal force as its `N₀`; the normal component of a stretch does not count.
     #[test]
     fn sticks_as_a_spring_damper_within_the_limit() {
         let (a, n) = (Vec3::new(1.0, 2.0, 0.0), Vec3::z());
         let foot = a + Vec3::new(4e-4, -3e-4, 0.0);
         let slip = Vec3::new(0.01, 0.0, 0.0);
-        let f = LAW.force_n(
-            &FRICTION,
-            1000.0,
-            &a,
-            &(foot + n * 1e-3),
-            &n,
-            &slip,
-            false,
-            false,
-        );
-        let expect = -5.0e5 * Vec3::new(4e-4, -3e-4, 0.0) - 400.0 * slip;
-        assert!((f - expect).norm() < 1e-9, "{f}");
         let stuck = Anchor {
             point_m: a,
             sliding: false,
+            normal_n: 1000.0,
         };
+        let trial = LAW.trial_n(&a, &(foot + n * 1e-3), &n, &slip);
+        let f = return_map(trial, stuck.cap_n(&FRICTION));
+        let expect = -5.0e5 * Vec3::new(4e-4, -3e-4, 0.0) - 400.0 * slip;
+        assert!((f - expect).norm() < 1e-9, "{f}");
         assert_eq!(LAW.drag(&FRICTION, 1000.0, &stuck, &foot, &n, &slip), stuck);
     }
 
     /// Past μs·N at a boundary the point slides: the anchor is dragged until the spring
-    /// carries μd·N, and the sliding point carries μd·N (tolerance 1e-9 N), the spring and
-    /// damper themselves below it; it sticks again once they fall below μd·N at a
-    /// boundary. Released anchors are held to μs·N.
+    /// carries μd·N, and the sliding point carries μd·N₀ (tolerance 1e-9 N), the spring
+    /// and damper themselves below it; it sticks again once they fall below μd·N at a
+    /// boundary. Inside a step the cap is μ·N₀ whatever the normal force.
     #[test]
     fn slides_at_the_dynamic_limit_and_drags_the_anchor() {
         let (a, n, normal) = (Vec3::zeros(), Vec3::z(), 1000.0);
@@ -194,21 +196,24 @@ mod tests {
         let stuck = Anchor {
             point_m: a,
             sliding: false,
+            normal_n: normal,
         };
+        // A sticking point's trial past μs·N₀ inside the step is held at μs·N₀.
+        let f = return_map(LAW.trial_n(&a, &foot, &n, &still), stuck.cap_n(&FRICTION));
+        assert!((f - Vec3::new(-800.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
         let dragged = LAW.drag(&FRICTION, normal, &stuck, &foot, &n, &still);
-        assert!(dragged.sliding);
+        assert!(dragged.sliding && dragged.normal_n == normal);
         let spring = LAW.stiffness_n_per_m * (foot - dragged.point_m).norm();
         assert!((spring - 700.0).abs() < 1e-9, "{spring}");
         assert!(dragged.point_m.x > 0.0 && dragged.point_m.y == 0.0);
-        let f = LAW.force_n(
-            &FRICTION,
-            normal,
-            &dragged.point_m,
-            &foot,
-            &n,
-            &still,
-            true,
-            false,
+        let f = return_map(
+            LAW.trial_n(
+                &dragged.point_m,
+                &(foot + Vec3::new(1e-3, 0.0, 0.0)),
+                &n,
+                &still,
+            ),
+            dragged.cap_n(&FRICTION),
         );
         assert!((f - Vec3::new(-700.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
         let back = LAW.drag(
@@ -223,18 +228,61 @@ mod tests {
         // Still sliding but below the cap (the trial force passing through zero inside a
         // step): the spring and damper themselves, continuous.
         let near = dragged.point_m + Vec3::new(1e-4, 0.0, 0.0);
-        let f = LAW.force_n(
-            &FRICTION,
-            normal,
-            &dragged.point_m,
-            &near,
-            &n,
-            &still,
-            true,
-            false,
+        let f = return_map(
+            LAW.trial_n(&dragged.point_m, &near, &n, &still),
+            dragged.cap_n(&FRICTION),
         );
         assert!((f - Vec3::new(-50.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
-        let f = LAW.force_n(&FRICTION, normal, &a, &foot, &n, &still, false, true);
-        assert!((f - Vec3::new(-800.0, 0.0, 0.0)).norm() < 1e-9, "{f}");
+    }
+
+    /// The return mapping is the gradient of the convex Huber function
+    /// `φ(t) = |t|²/2` within the cap `c`, `c|t| − c²/2` beyond: its tangent, against
+    /// central differences (h = 1e-3 N, tolerance 1e-8; rounding there is 2e-10), is the identity within the disc
+    /// and `(c/|t|)(I − t̂t̂ᵀ)` beyond — symmetric, with eigenvalues in [0, 1] — and the
+    /// mapping is monotone, `(F(a) − F(b))·(a − b) ≥ 0`, on 400 pairs across the edge.
+    #[test]
+    fn the_return_mapping_is_a_convex_gradient() {
+        let cap = 800.0;
+        let tangent = |t: Vec3| {
+            let size = t.norm();
+            if size <= cap {
+                crate::engine::Mat3::identity()
+            } else {
+                let u = t / size;
+                (crate::engine::Mat3::identity() - u * u.transpose()) * (cap / size)
+            }
+        };
+        for t in [
+            Vec3::new(300.0, -200.0, 0.0),
+            Vec3::new(900.0, 400.0, 0.0),
+            Vec3::new(-5000.0, 20.0, 0.0),
+        ] {
+            let h = 1e-3;
+            let mut fd = crate::engine::Mat3::zeros();
+            for k in 0..3 {
+                let mut e = Vec3::zeros();
+                e[k] = h;
+                fd.set_column(
+                    k,
+                    &((return_map(t + e, cap) - return_map(t - e, cap)) / (2.0 * h)),
+                );
+            }
+            let exact = tangent(t);
+            assert!((fd - exact).abs().max() < 1e-8, "{t}: {fd} vs {exact}");
+            assert!((exact - exact.transpose()).abs().max() == 0.0);
+            let eig = exact.symmetric_eigenvalues();
+            assert!(
+                eig.iter().all(|&l| (-1e-12..=1.0 + 1e-12).contains(&l)),
+                "{eig}"
+            );
+        }
+        for i in 0..20 {
+            for j in 0..20 {
+                let a = Vec3::new(100.0 * i as f64 - 1000.0, 37.0 * j as f64, 0.0);
+                let b = Vec3::new(-60.0 * j as f64 + 500.0, 80.0 * i as f64 - 900.0, 0.0);
+                let m = (return_map(a, cap) - return_map(b, cap)).dot(&(a - b));
+                assert!(m >= -1e-9, "{a} {b}: {m}");
+            }
+        }
     }
 }

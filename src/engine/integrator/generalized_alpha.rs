@@ -41,10 +41,20 @@
 //! Wanner's RADAU5 does), so a step whose start the matrix already describes takes one
 //! iteration instead of two.
 //!
-//! **Damping.** An iterate whose correction is larger than the last one has overshot a
-//! kink of `f` (a sliding point's cap, a contact closing or opening): half the last
-//! correction is taken back instead, up to [`MAX_BACKTRACKS`] times an attempt (on
-//! `smoke_short`'s ride the steps retaken in halves fell from 1212 to 736 of 8000).
+//! **Line search.** Each correction `Δ` is searched along: the residual's directional
+//! derivative `g(α) = Δᵀ r(v̇ + αΔ)` starts negative (`S` is positive definite) and the
+//! full step is taken when `g(1) ≤ 0`; otherwise regula falsi finds where `g` has fallen
+//! to half its start ([`GeneralizedAlpha::line_search`]), with `f` itself — geometry and
+//! contacts — evaluated at every trial, and the last trial is the next iterate's residual,
+//! so a step the full correction suits costs nothing extra. With the ground's friction cap
+//! lagged to the step's start (`contact::stick`) the ground points' forces are monotone
+//! along any direction, and the search is what keeps their kinks (a point reaching its
+//! cap, touching down, lifting off) from cycling the iteration. On `ride_iso_e` (40 s of
+//! ride at 2.5e-4 s, alone, one after the other) against the rule it replaced — "take
+//! back half of a correction that grew": 2.71 iterations, 3.74 evaluations of `f`, 0.34
+//! refreshes and 0.0009 halvings a step instead of 3.22, 3.22, 0.55 and 0.0048; 51.9–53.0 s
+//! instead of 54.9–62.2 s; the energy ledger −0.05 to −0.07 % of the drive work instead of
+//! +0.44–0.49 %.
 //!
 //! **Where it stands** (measured on this 2-core machine, half tank): settling to static
 //! equilibrium it takes 1–3 iterations a step and, with the settle's step growth
@@ -52,15 +62,15 @@
 //! a step of the parked, settled tank costs 52 µs (one iteration and the midpoint's
 //! evaluation), the Jacobian blocks 0.19 ms (all analytic), summing and factoring
 //! 10.5 µs and a solve 1 µs (`benches/engine.rs`). On `ride_iso_e` at the default step
-//! ([`default_dt_s`]) it takes 3.2 iterations and 0.55 refreshes a step, 43–51 s for the
-//! 44 s simulated as the machine's speed varies (`smoke_short`: 4.9 s against the explicit
+//! ([`default_dt_s`]) it takes 2.7 iterations and 0.34 refreshes a step, 52–53 s for the
+//! 44 s simulated on a slow day of the machine (`smoke_short`: 4.9 s against the explicit
 //! scheme's 9.2 s on a fast day, 6.8 s against 13.0 s on a slow one, `trackdyn bench`),
 //! with the ride's statistics within their own scatter between starts and the energy
-//! ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.44–0.49 % of the drive work (the
+//! ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.07 % of the drive work (the
 //! README's "Integrators"). Once running, a step allocates nothing
 //! outside rapier's pair finding (`tests/allocation.rs`).
 //!
-//! **Why 3.2 iterations, not 2.** Half the ride's steps take 1 or 2 (1 where the last
+//! **Why more than 2 iterations** (measured before the line search, at 3.2 a step). Half the ride's steps take 1 or 2 (1 where the last
 //! step's contraction rate says the first correction is enough); most others find the
 //! matrix stale at the second iterate (contraction above `refresh_rate`) and factor it
 //! there. At two instants of `smoke_short`'s ride,
@@ -97,8 +107,8 @@ use serde::{Deserialize, Serialize};
 /// ~1e-5 s).
 const MAX_HALVINGS: u32 = 10;
 
-/// Damped corrections within one attempt (each halves the last correction).
-const MAX_BACKTRACKS: u32 = 4;
+/// Evaluations of `f` a line search may add to the full step's.
+const MAX_LINE_SEARCH: u32 = 4;
 
 /// The least contraction rate the first correction's convergence test assumes.
 const MIN_FIRST_RATE: f64 = 0.05;
@@ -204,7 +214,11 @@ struct NewtonScratch {
     aux_new: Flat,
     /// `f` at the iterate.
     trial_acc: Flat,
-    last_correction: Flat,
+    /// `M (v̇ − f(x))` at the iterate, the Newton correction, and the iterate the line
+    /// search starts from.
+    residual: Flat,
+    correction: Flat,
+    line_start: Flat,
 }
 
 /// What a step retaken in halves goes back to on failure: `v̇_n`, `a_n`, the stick
@@ -260,12 +274,13 @@ pub struct GeneralizedAlpha {
     element_blocks: Option<usize>,
     jac_scratch: Option<JacobianScratch>,
     trial: State,
-    residual: Flat,
     newton_scratch: NewtonScratch,
     /// One per halving level in use (the retaken step recurses).
     checkpoints: Vec<Checkpoint>,
     stats: IntegratorStats,
     iterations: u64,
+    /// Evaluations of `f` inside Newton (the iterates and the line searches' trials).
+    evaluations: u64,
     /// The contraction rate of the last step that measured one.
     last_rate: Option<f64>,
     /// Halvings the current step starts at, and the deepest one the last step needed.
@@ -292,7 +307,6 @@ impl GeneralizedAlpha {
             element_blocks: None,
             jac_scratch: None,
             trial: State::new(0.0, Vec::new()),
-            residual: Vec::new(),
             newton_scratch: NewtonScratch::default(),
             checkpoints: Vec::new(),
             stats: IntegratorStats {
@@ -301,6 +315,7 @@ impl GeneralizedAlpha {
                 ..IntegratorStats::default()
             },
             iterations: 0,
+            evaluations: 0,
             last_rate: None,
             level: 0,
             deepest: 0,
@@ -432,6 +447,32 @@ impl GeneralizedAlpha {
         result
     }
 
+    /// `f` at the iterate `acc_new`: configures `self.trial` there, and leaves the residual
+    /// `r = M (v̇ − f(x))` in `residual`.
+    #[allow(clippy::too_many_arguments)]
+    fn residual_at(
+        &mut self,
+        mech: &Mechanism,
+        start: &State,
+        h: f64,
+        ws: &mut Workspace,
+        acc_new: &[f64],
+        aux_new: &mut Flat,
+        trial_acc: &mut Flat,
+        residual: &mut Flat,
+    ) {
+        self.configure(start, h, acc_new, aux_new);
+        Self::accelerations(mech, &self.trial, ws, trial_acc);
+        residual.clear();
+        for (i, body) in mech.bodies.iter().enumerate() {
+            for (k, m) in body.mass_diagonal().into_iter().enumerate() {
+                let j = 6 * i + k;
+                residual.push(m * (acc_new[j] - trial_acc[j]));
+            }
+        }
+        self.evaluations += 1;
+    }
+
     /// [`Self::attempt`]'s Newton iteration, in `scratch`'s vectors.
     fn iterate(
         &mut self,
@@ -452,7 +493,9 @@ impl GeneralizedAlpha {
             acc_new,
             aux_new,
             trial_acc,
-            last_correction,
+            residual,
+            correction,
+            line_start,
         } = scratch;
         acc_new.clone_from(&self.acc);
         self.trial.clone_from(start);
@@ -460,19 +503,14 @@ impl GeneralizedAlpha {
         let opts = self.newton;
         let mut previous: Option<f64> = None;
         let mut refreshed_at_iterate = 0;
-        let mut backtracks = 0;
+        // The matrix was factored inside this attempt (at its start or at an iterate).
+        let mut factored_here = self.fresh_matrix;
+        self.residual_at(mech, start, h, ws, acc_new, aux_new, trial_acc, residual);
         for iteration in 1..=opts.max_iterations {
-            self.configure(start, h, acc_new, aux_new);
-            Self::accelerations(mech, &self.trial, ws, trial_acc);
-            // r = M (v̇ − f(x)); the Newton correction solves S Δ = −r.
-            self.residual.clear();
-            for (i, body) in mech.bodies.iter().enumerate() {
-                for (k, m) in body.mass_diagonal().into_iter().enumerate() {
-                    let j = 6 * i + k;
-                    self.residual.push(-m * (acc_new[j] - trial_acc[j]));
-                }
-            }
-            self.chol.solve_in_place(&mut self.residual);
+            // The Newton correction solves S Δ = −r.
+            correction.clear();
+            correction.extend(residual.iter().map(|r| -r));
+            self.chol.solve_in_place(correction);
             let mut error = 0.0_f64;
             for (i, b) in self.trial.bodies.iter().enumerate() {
                 for k in 0..6 {
@@ -485,30 +523,11 @@ impl GeneralizedAlpha {
                             b.angular_velocity_radps[k - 3],
                         )
                     };
-                    let dv = gamma_h * self.residual[j];
+                    let dv = gamma_h * correction[j];
                     error = error.max(dv.abs() / (atol + opts.rel_tol * v.abs()));
                 }
             }
             self.iterations += 1;
-            // Damping: a correction larger than the last one overshot a kink of f (a
-            // sliding cap, a contact closing or opening): step back half of the last
-            // correction instead (the iteration counts).
-            if let Some(p) = previous
-                && error > p
-                && error > 1.0
-                && backtracks < MAX_BACKTRACKS
-            {
-                backtracks += 1;
-                for (a, d) in acc_new.iter_mut().zip(last_correction.iter_mut()) {
-                    *d *= 0.5;
-                    *a -= *d;
-                }
-                continue;
-            }
-            last_correction.clone_from(&self.residual);
-            for (a, d) in acc_new.iter_mut().zip(&self.residual) {
-                *a += d;
-            }
             let rate = previous.map(|p| error / p);
             let converged = match rate {
                 _ if error <= 0.1 => true,
@@ -520,32 +539,19 @@ impl GeneralizedAlpha {
                 }),
                 _ => false,
             };
-            if converged && let Some(theta) = rate {
-                self.last_rate = Some(theta);
-            }
-            if rate.is_some_and(|t| t >= 1.0) && error > 1.0 {
-                return Err(Attempt::Diverged { error });
-            }
-            // Slow contraction: the matrix of the step's start no longer describes the
-            // iterate (a contact closing, a large rotation): factor it at the iterate.
-            if !converged && rate.is_some_and(|t| t > opts.refresh_rate) && refreshed_at_iterate < 2
-            {
-                refreshed_at_iterate += 1;
-                self.configure(start, h, acc_new, aux_new);
-                let trial = std::mem::replace(&mut self.trial, State::new(0.0, Vec::new()));
-                let r = self.refresh(mech, &trial, h, true);
-                self.trial = trial;
-                r.map_err(|_: FactorError| Attempt::Factor)?;
-                previous = None;
-                continue;
-            }
             if converged {
+                if let Some(theta) = rate {
+                    self.last_rate = Some(theta);
+                }
                 if rate.is_some_and(|t| t > opts.refresh_rate)
                     || iteration > opts.max_iterations / 2
                 {
                     self.refresh_next = true;
                 }
                 // The accepted state takes the last correction (velocities and poses).
+                for (a, d) in acc_new.iter_mut().zip(correction.iter()) {
+                    *a += d;
+                }
                 self.configure(start, h, acc_new, aux_new);
                 for (i, _) in mech.bodies.iter().enumerate() {
                     ws.linear_acc[i] =
@@ -557,11 +563,151 @@ impl GeneralizedAlpha {
                 std::mem::swap(&mut self.aux, aux_new);
                 return Ok(());
             }
+            // Growing corrections on a matrix of this attempt's own: give up early (a stale
+            // matrix is refreshed below first).
+            if rate.is_some_and(|t| t >= 1.0) && error > 1.0 && factored_here {
+                return Err(Attempt::Diverged { error });
+            }
+            line_start.clone_from(acc_new);
+            self.line_search(
+                mech, start, h, ws, line_start, correction, acc_new, aux_new, trial_acc, residual,
+            );
+            // Slow contraction: the matrix of the step's start no longer describes the
+            // iterate (a contact closing, a large rotation): factor it at the iterate,
+            // where the line search left `self.trial`.
+            if rate.is_some_and(|t| t > opts.refresh_rate) && refreshed_at_iterate < 2 {
+                refreshed_at_iterate += 1;
+                let trial = std::mem::replace(&mut self.trial, State::new(0.0, Vec::new()));
+                let r = self.refresh(mech, &trial, h, true);
+                self.trial = trial;
+                r.map_err(|_: FactorError| Attempt::Factor)?;
+                factored_here = true;
+                previous = None;
+                continue;
+            }
             previous = Some(error);
         }
         Err(Attempt::Diverged {
             error: previous.unwrap_or(f64::INFINITY),
         })
+    }
+
+    /// The exact line search along the correction `dir` from `from`: the root in (0, 1] of
+    /// the residual's directional derivative `g(α) = dirᵀ r(from + α·dir)`, which starts
+    /// negative (`g(0) = −rᵀS⁻¹r`, `S` positive definite). The full step is taken when
+    /// `g(1) ≤ 0`; otherwise regula falsi (Illinois) on the bracket until `|g| ≤ ½|g(0)|`,
+    /// at most [`MAX_LINE_SEARCH`] more evaluations. `r` is `f` itself at every trial
+    /// (geometry and contacts re-evaluated): what replaced the rule "halve the last
+    /// correction when it grew". Leaves `acc_new`, `self.trial` and `residual` at the
+    /// point taken.
+    #[allow(clippy::too_many_arguments)]
+    fn line_search(
+        &mut self,
+        mech: &Mechanism,
+        start: &State,
+        h: f64,
+        ws: &mut Workspace,
+        from: &[f64],
+        dir: &[f64],
+        acc_new: &mut Flat,
+        aux_new: &mut Flat,
+        trial_acc: &mut Flat,
+        residual: &mut Flat,
+    ) {
+        let dot = |r: &[f64]| dir.iter().zip(r).map(|(d, r)| d * r).sum::<f64>();
+        let g0 = dot(residual);
+        let at = |acc_new: &mut Flat, alpha: f64| {
+            acc_new.clear();
+            acc_new.extend(from.iter().zip(dir).map(|(a, d)| a + alpha * d));
+        };
+        at(acc_new, 1.0);
+        self.residual_at(mech, start, h, ws, acc_new, aux_new, trial_acc, residual);
+        let g1 = dot(residual);
+        if g0.is_nan() || g0 >= 0.0 || g1 <= 0.0 {
+            return;
+        }
+        self.stats.line_searches += 1;
+        // Bracket [lo, hi] with g(lo) < 0 < g(hi).
+        let (mut lo, mut g_lo, mut hi, mut g_hi) = (0.0, g0, 1.0, g1);
+        let mut side = 0;
+        for _ in 0..MAX_LINE_SEARCH {
+            // The secant's root, kept off the bracket's ends; the midpoint where `f`
+            // overflowed at `hi`.
+            let alpha = if g_hi.is_finite() {
+                (lo - g_lo * (hi - lo) / (g_hi - g_lo))
+                    .clamp(lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo))
+            } else {
+                0.5 * (lo + hi)
+            };
+            at(acc_new, alpha);
+            self.residual_at(mech, start, h, ws, acc_new, aux_new, trial_acc, residual);
+            let g = dot(residual);
+            if g.abs() <= 0.5 * g0.abs() {
+                return;
+            }
+            if g < 0.0 {
+                (lo, g_lo) = (alpha, g);
+                if side == -1 {
+                    g_hi *= 0.5;
+                }
+                side = -1;
+            } else {
+                (hi, g_hi) = (alpha, g);
+                if side == 1 {
+                    g_lo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+    }
+
+    /// `g(α) = Δᵀ r(v̇ + αΔ)` at each of `alphas` along the first Newton correction `Δ`
+    /// of a step from `state` (the matrix factored there, the predictor `v̇ = v̇_n`): the
+    /// function [`Self::line_search`] seeks the root of, for checking that it rises
+    /// along the direction. `state` must have been stepped to once (its `v̇_n` known).
+    pub fn directional_derivatives(
+        &mut self,
+        mech: &Mechanism,
+        state: &State,
+        ws: &mut Workspace,
+        alphas: &[f64],
+    ) -> Result<Vec<f64>, FactorError> {
+        let h = self.dt_s;
+        self.refresh(mech, state, h, false)?;
+        let mut s = std::mem::take(&mut self.newton_scratch);
+        s.acc_new.clone_from(&self.acc);
+        self.trial.clone_from(state);
+        let (acc, aux, trial_acc, res) = (
+            &mut s.acc_new,
+            &mut s.aux_new,
+            &mut s.trial_acc,
+            &mut s.residual,
+        );
+        self.residual_at(mech, state, h, ws, acc, aux, trial_acc, res);
+        s.correction.clear();
+        s.correction.extend(res.iter().map(|r| -r));
+        self.chol.solve_in_place(&mut s.correction);
+        s.line_start.clone_from(acc);
+        let mut out = Vec::with_capacity(alphas.len());
+        for &alpha in alphas {
+            acc.clear();
+            acc.extend(
+                s.line_start
+                    .iter()
+                    .zip(&s.correction)
+                    .map(|(a, d)| a + alpha * d),
+            );
+            self.residual_at(mech, state, h, ws, acc, aux, trial_acc, res);
+            out.push(
+                s.correction
+                    .iter()
+                    .zip(res.iter())
+                    .map(|(d, r)| d * r)
+                    .sum(),
+            );
+        }
+        self.newton_scratch = s;
+        Ok(out)
     }
 
     /// The step `h` (at halving level `depth`) from `state`, halved on failure down to
@@ -694,6 +840,7 @@ impl Integrator for GeneralizedAlpha {
         };
         self.stats.steps += 1;
         self.stats.newton_iterations_mean = self.iterations as f64 / self.stats.steps as f64;
+        self.stats.evaluations_mean = self.evaluations as f64 / self.stats.steps as f64;
         Ok(Power {
             dissipated_w: p.dissipated_w / h,
             external_w: p.external_w / h,

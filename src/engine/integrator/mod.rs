@@ -31,6 +31,11 @@ pub struct IntegratorStats {
     pub steps: u64,
     /// Newton iterations per accepted step (0 for the explicit scheme).
     pub newton_iterations_mean: f64,
+    /// Evaluations of `f` per accepted step inside Newton: one per iterate, plus the
+    /// line searches' trials (0 for the explicit scheme).
+    pub evaluations_mean: f64,
+    /// Newton corrections whose full step overshot and were line-searched.
+    pub line_searches: u64,
     pub jacobian_refreshes: u64,
     /// Steps whose Newton iteration failed and that were retaken in halves.
     pub rejected_steps: u64,
