@@ -62,7 +62,7 @@ pub fn write(
     modes: &[&Mode],
 ) -> Result<(), LogError> {
     let mut log = McapLog::create(path)?;
-    log.write_typed("/scene", 0.0, &scene::scene(mech, 0.0))?;
+    log.write_typed("/scene", 0.0, scene::scene(mech, 0.0))?;
     let mut t = 0.0;
     let dt = 1.0 / FRAMES_PER_CYCLE as f64;
     for m in modes {
@@ -91,7 +91,7 @@ pub fn write(
             let phase = std::f64::consts::TAU * frame as f64 / FRAMES_PER_CYCLE as f64;
             let mut s = displaced(state, &m.shape, Complex::from_polar(scale, phase));
             s.t_s = t;
-            log.write_typed("/tf", t, &scene::frame_transforms(mech, &s))?;
+            log.write_typed("/tf", t, scene::frame_transforms(mech, &s))?;
             let shown = ModeShown {
                 t,
                 index: m.index,
@@ -104,9 +104,9 @@ pub fn write(
                 amplitude_m: AMPLITUDE_M,
                 slow_motion: m.freq_hz,
             };
-            log.write_json("/modal", "trackdyn.ModeShown", t, &shown)?;
+            log.write_json("/modal", "trackdyn.ModeShown", t, shown)?;
             t += dt;
         }
     }
-    log.finish()
+    log.finish().map(|_| ())
 }

@@ -1,8 +1,14 @@
 //! The MCAP log of a run: chunked, zstd-compressed, with simulation time (nanoseconds
 //! from the run's start) as log and publish time. Foxglove's typed protobuf messages for
 //! the well-known channels (`/tf`, `/scene`, `/road`, `/log`), JSON with a JSON Schema for
-//! the plot channels. [`McapLog::finish`] writes the summary and footer; the run calls it
-//! on every exit path so an early stop still leaves a complete, readable file.
+//! the plot channels.
+//!
+//! Encoding, compression and writing run on a thread of their own ("mcap-writer"): the
+//! simulation hands each message over as it is and goes on. The jobs run in the order
+//! they were given, so the file's bytes are those of a writer in the simulation's thread.
+//! [`McapLog::finish`] waits for them and writes the summary and footer; dropping the log
+//! does the same, so every exit path (an error, a panic unwinding) leaves a complete,
+//! readable file.
 
 use foxglove::Encode;
 use foxglove::messages::{Log, Timestamp};
@@ -11,6 +17,8 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::thread::JoinHandle;
 
 /// Log levels of `foxglove.Log`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,11 +35,26 @@ struct Channel {
     sequence: u32,
 }
 
-pub struct McapLog {
+/// The writer's side: the file, its channels, and the payload written.
+struct Sink {
     writer: mcap::Writer<BufWriter<File>>,
     channels: BTreeMap<String, Channel>,
-    /// Bytes of message payload written, for the run statistics.
-    pub payload_bytes: u64,
+    payload_bytes: u64,
+}
+
+/// Work for the writer thread.
+type Job = Box<dyn FnOnce(&mut Sink) -> Result<(), LogError> + Send>;
+
+/// Messages handed over and not yet written, at most: the simulation waits for the writer
+/// beyond this (a 1 kHz ride's messages are a few kB, `/tf` of the full tank ≈ 60 kB).
+const QUEUE: usize = 256;
+
+/// The log, as the simulation sees it: a queue to the writer thread.
+pub struct McapLog {
+    queue: Option<SyncSender<Job>>,
+    writer: Option<JoinHandle<(u64, Result<(), LogError>)>>,
+    /// Message payload written [bytes], known once the writer has stopped.
+    payload_bytes: u64,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -45,6 +68,8 @@ pub enum LogError {
     Mcap(#[from] mcap::McapError),
     #[error("encoding a {0} message failed")]
     Encode(&'static str),
+    #[error("the MCAP writer thread {0}")]
+    Writer(&'static str),
 }
 
 /// Simulation time [s] → log time [ns].
@@ -58,8 +83,8 @@ pub fn timestamp(t_s: f64) -> Timestamp {
     Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
 }
 
-impl McapLog {
-    pub fn create(path: &Path) -> Result<Self, LogError> {
+impl Sink {
+    fn create(path: &Path) -> Result<Self, LogError> {
         let file = File::create(path).map_err(|source| LogError::Create {
             path: path.display().to_string(),
             source,
@@ -80,26 +105,23 @@ impl McapLog {
         })
     }
 
+    /// The channel of `topic`, added with its schema on the topic's first message.
     fn channel(
         &mut self,
         topic: &str,
-        schema_name: &str,
-        schema_encoding: &str,
-        schema: &[u8],
-        message_encoding: &str,
-    ) -> Result<u16, LogError> {
-        if let Some(c) = self.channels.get(topic) {
-            return Ok(c.id);
+        schema: impl FnOnce() -> Result<(String, String, Vec<u8>, String), LogError>,
+    ) -> Result<(), LogError> {
+        if self.channels.contains_key(topic) {
+            return Ok(());
         }
-        let sid = self
-            .writer
-            .add_schema(schema_name, schema_encoding, schema)?;
+        let (name, encoding, data, message_encoding) = schema()?;
+        let sid = self.writer.add_schema(&name, &encoding, &data)?;
         let id = self
             .writer
-            .add_channel(sid, topic, message_encoding, &BTreeMap::new())?;
+            .add_channel(sid, topic, &message_encoding, &BTreeMap::new())?;
         self.channels
             .insert(topic.to_string(), Channel { id, sequence: 0 });
-        Ok(id)
+        Ok(())
     }
 
     fn write(&mut self, topic: &str, t_s: f64, data: &[u8]) -> Result<(), LogError> {
@@ -116,46 +138,99 @@ impl McapLog {
         Ok(())
     }
 
-    /// Writes a Foxglove message (`foxglove.FrameTransforms`, `SceneUpdate`, `Log`, ...).
-    pub fn write_typed<M: Encode>(
-        &mut self,
-        topic: &str,
-        t_s: f64,
-        message: &M,
-    ) -> Result<(), LogError> {
-        if !self.channels.contains_key(topic) {
-            let schema = M::get_schema().ok_or(LogError::Encode("schemaless"))?;
-            self.channel(
-                topic,
-                &schema.name,
-                &schema.encoding,
-                &schema.data,
-                &M::get_message_encoding(),
-            )?;
+    /// Runs the jobs as they come until the queue closes or one fails, then finishes the
+    /// file (what was written before a failure stays readable). Returns the payload
+    /// written [bytes] and the first error.
+    fn serve(mut self, jobs: Receiver<Job>) -> (u64, Result<(), LogError>) {
+        let ran = jobs.iter().try_for_each(|job| job(&mut self));
+        drop(jobs); // a failed writer refuses further work
+        let finished = self.writer.finish().map(|_| ()).map_err(LogError::from);
+        (self.payload_bytes, ran.and(finished))
+    }
+}
+
+impl McapLog {
+    pub fn create(path: &Path) -> Result<Self, LogError> {
+        let sink = Sink::create(path)?;
+        let (queue, jobs) = sync_channel::<Job>(QUEUE);
+        let writer = std::thread::Builder::new()
+            .name("mcap-writer".into())
+            .spawn(move || sink.serve(jobs))
+            .map_err(|_| LogError::Writer("could not start"))?;
+        Ok(Self {
+            queue: Some(queue),
+            writer: Some(writer),
+            payload_bytes: 0,
+        })
+    }
+
+    /// Queues `job`; if the writer has stopped, its error.
+    fn send(&mut self, job: Job) -> Result<(), LogError> {
+        match &self.queue {
+            Some(q) if q.send(job).is_ok() => Ok(()),
+            _ => Err(self.join().err().unwrap_or(LogError::Writer("has stopped"))),
         }
-        let mut buf = Vec::with_capacity(message.encoded_len().unwrap_or(256));
-        message
-            .encode(&mut buf)
-            .map_err(|_| LogError::Encode("protobuf"))?;
-        self.write(topic, t_s, &buf)
+    }
+
+    /// Closes the queue and waits for the writer to finish the file; its error, once.
+    fn join(&mut self) -> Result<(), LogError> {
+        self.queue = None;
+        let Some(w) = self.writer.take() else {
+            return Ok(());
+        };
+        let (bytes, result) = w.join().unwrap_or((0, Err(LogError::Writer("panicked"))));
+        self.payload_bytes = bytes;
+        result
+    }
+
+    /// Writes a Foxglove message (`foxglove.FrameTransforms`, `SceneUpdate`, `Log`, ...).
+    pub fn write_typed<M: Encode + Send + 'static>(
+        &mut self,
+        topic: &'static str,
+        t_s: f64,
+        message: M,
+    ) -> Result<(), LogError> {
+        self.send(Box::new(move |sink| {
+            sink.channel(topic, || {
+                let schema = M::get_schema().ok_or(LogError::Encode("schemaless"))?;
+                Ok((
+                    schema.name,
+                    schema.encoding,
+                    schema.data.into_owned(),
+                    M::get_message_encoding(),
+                ))
+            })?;
+            let mut buf = Vec::with_capacity(message.encoded_len().unwrap_or(256));
+            message
+                .encode(&mut buf)
+                .map_err(|_| LogError::Encode("protobuf"))?;
+            sink.write(topic, t_s, &buf)
+        }))
     }
 
     /// Writes a JSON message on a channel whose JSON Schema is generated from the message's
     /// type (once, with the first message, registered under `schema_name`).
-    pub fn write_json<T: serde::Serialize + schemars::JsonSchema>(
+    pub fn write_json<T: serde::Serialize + schemars::JsonSchema + Send + 'static>(
         &mut self,
-        topic: &str,
-        schema_name: &str,
+        topic: &'static str,
+        schema_name: &'static str,
         t_s: f64,
-        message: &T,
+        message: T,
     ) -> Result<(), LogError> {
-        if !self.channels.contains_key(topic) {
-            let schema = serde_json::to_vec(&super::signals::schema::<T>())
-                .map_err(|_| LogError::Encode("JSON Schema"))?;
-            self.channel(topic, schema_name, "jsonschema", &schema, "json")?;
-        }
-        let data = serde_json::to_vec(message).map_err(|_| LogError::Encode("JSON"))?;
-        self.write(topic, t_s, &data)
+        self.send(Box::new(move |sink| {
+            sink.channel(topic, || {
+                let schema = serde_json::to_vec(&super::signals::schema::<T>())
+                    .map_err(|_| LogError::Encode("JSON Schema"))?;
+                Ok((
+                    schema_name.into(),
+                    "jsonschema".into(),
+                    schema,
+                    "json".into(),
+                ))
+            })?;
+            let data = serde_json::to_vec(&message).map_err(|_| LogError::Encode("JSON"))?;
+            sink.write(topic, t_s, &data)
+        }))
     }
 
     /// A line on `/log`.
@@ -168,7 +243,7 @@ impl McapLog {
             file: String::new(),
             line: 0,
         };
-        self.write_typed("/log", t_s, &m)
+        self.write_typed("/log", t_s, m)
     }
 
     /// Attaches a file (a road profile, a modal table) under `name`.
@@ -177,16 +252,19 @@ impl McapLog {
         t_s: f64,
         name: &str,
         media_type: &str,
-        data: &[u8],
+        data: Vec<u8>,
     ) -> Result<(), LogError> {
-        self.writer.attach(&mcap::Attachment {
-            log_time: nanos(t_s),
-            create_time: nanos(t_s),
-            name: name.into(),
-            media_type: media_type.into(),
-            data: std::borrow::Cow::Borrowed(data),
-        })?;
-        Ok(())
+        let (name, media_type) = (name.to_string(), media_type.to_string());
+        self.send(Box::new(move |sink| {
+            sink.writer.attach(&mcap::Attachment {
+                log_time: nanos(t_s),
+                create_time: nanos(t_s),
+                name,
+                media_type,
+                data: std::borrow::Cow::Owned(data),
+            })?;
+            Ok(())
+        }))
     }
 
     /// A metadata record of string pairs.
@@ -195,16 +273,124 @@ impl McapLog {
         name: &str,
         pairs: BTreeMap<String, String>,
     ) -> Result<(), LogError> {
-        self.writer.write_metadata(&mcap::records::Metadata {
-            name: name.into(),
-            metadata: pairs,
-        })?;
-        Ok(())
+        let name = name.to_string();
+        self.send(Box::new(move |sink| {
+            sink.writer.write_metadata(&mcap::records::Metadata {
+                name,
+                metadata: pairs,
+            })?;
+            Ok(())
+        }))
     }
 
-    /// Writes the summary section and the footer; the file is complete after this.
-    pub fn finish(mut self) -> Result<(), LogError> {
-        self.writer.finish()?;
-        Ok(())
+    /// Waits for the queued messages, writes the summary section and the footer; the file
+    /// is complete after this. Returns the message payload written [bytes]; an error the
+    /// writer met is returned here unless a write already reported it.
+    pub fn finish(mut self) -> Result<u64, LogError> {
+        self.join().map(|()| self.payload_bytes)
+    }
+}
+
+impl Drop for McapLog {
+    /// Finishes the file if [`McapLog::finish`] was not reached (an error on the way).
+    fn drop(&mut self) {
+        let _ = self.join();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(serde::Serialize, schemars::JsonSchema)]
+    struct Sample {
+        t: f64,
+    }
+
+    /// A message whose serialization fails, as a writer error.
+    #[derive(schemars::JsonSchema)]
+    struct Unwritable;
+
+    impl serde::Serialize for Unwritable {
+        fn serialize<S: serde::Serializer>(&self, _: S) -> Result<S::Ok, S::Error> {
+            Err(serde::ser::Error::custom("refused"))
+        }
+    }
+
+    fn path(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join("trackdyn-mcap-log-tests");
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join(name)
+    }
+
+    /// The messages of `path`'s `/s` channel, the summary's count of them, in log time.
+    fn read_back(path: &Path) -> (Vec<u64>, u64) {
+        let bytes = std::fs::read(path).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary");
+        let stats = summary.stats.expect("statistics");
+        let times = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|m| m.unwrap().log_time)
+            .collect();
+        (times, stats.message_count)
+    }
+
+    /// More messages than the queue holds, then `finish`: all of them, in order, and the
+    /// payload count is theirs.
+    #[test]
+    fn finish_writes_every_queued_message_in_order() {
+        let p = path("finish.mcap");
+        let mut log = McapLog::create(&p).unwrap();
+        for i in 0..3 * QUEUE {
+            log.write_json("/s", "Sample", i as f64, Sample { t: i as f64 })
+                .unwrap();
+        }
+        let payload = log.finish().unwrap();
+        let (times, count) = read_back(&p);
+        assert_eq!(count, 3 * QUEUE as u64);
+        assert_eq!(
+            times,
+            (0..3 * QUEUE).map(|i| nanos(i as f64)).collect::<Vec<_>>()
+        );
+        let expected: usize = (0..3 * QUEUE)
+            .map(|i| serde_json::to_vec(&Sample { t: i as f64 }).unwrap().len())
+            .sum();
+        assert_eq!(payload, expected as u64);
+    }
+
+    /// Dropped without `finish` (an error or a panic on the way out), the log is still
+    /// complete: summary and footer after the messages given.
+    #[test]
+    fn a_dropped_log_is_finished() {
+        let p = path("dropped.mcap");
+        let mut log = McapLog::create(&p).unwrap();
+        for i in 0..10 {
+            log.write_json("/s", "Sample", i as f64, Sample { t: i as f64 })
+                .unwrap();
+        }
+        drop(log);
+        assert_eq!(read_back(&p).1, 10);
+    }
+
+    /// A message the writer cannot encode stops it: the next call reports why, and the
+    /// messages before it are in the finished file.
+    #[test]
+    fn a_writer_error_reaches_the_simulation_and_keeps_what_was_written() {
+        let p = path("failed.mcap");
+        let mut log = McapLog::create(&p).unwrap();
+        log.write_json("/s", "Sample", 0.0, Sample { t: 0.0 })
+            .unwrap();
+        log.write_json("/u", "Unwritable", 1.0, Unwritable).unwrap();
+        let mut error = None;
+        for i in 2..2 * QUEUE {
+            if let Err(e) = log.write_json("/s", "Sample", i as f64, Sample { t: i as f64 }) {
+                error = Some(e);
+                break;
+            }
+        }
+        assert!(matches!(error, Some(LogError::Encode("JSON"))), "{error:?}");
+        assert!(log.finish().is_ok(), "the error is reported once");
+        let (times, _) = read_back(&p);
+        assert_eq!(times.first(), Some(&0));
     }
 }

@@ -43,7 +43,8 @@ pub struct LogStats {
     pub file_bytes: u64,
     pub payload_bytes: u64,
     pub samples: u64,
-    /// Wall time spent building and writing messages [s].
+    /// Wall time the simulation spent building messages and handing them to the writer
+    /// thread [s].
     pub writer_wall_s: f64,
     pub bytes_per_simulated_s: f64,
 }
@@ -189,14 +190,14 @@ impl Logger<'_> {
         self.last_sample_s = t;
         if poses {
             self.log
-                .write_typed("/tf", t, &scene::frame_transforms(mech, state))?;
+                .write_typed("/tf", t, scene::frame_transforms(mech, state))?;
         }
         let energy = Energy::at(mech, state, &self.ledger);
         self.log.write_json(
             "/run",
             "trackdyn.Run",
             t,
-            &signals::Run::new(
+            signals::Run::new(
                 t,
                 self.steps,
                 self.p.dt_s,
@@ -214,7 +215,7 @@ impl Logger<'_> {
             "/vehicle/hull",
             "trackdyn.Hull",
             t,
-            &signals::Hull::new(t, hull, &acceleration),
+            signals::Hull::new(t, hull, &acceleration),
         )?;
         let sprockets: Vec<signals::SprocketSignal> = parts
             .sides
@@ -250,7 +251,7 @@ impl Logger<'_> {
             "/drive",
             "trackdyn.Drive",
             t,
-            &signals::Drive {
+            signals::Drive {
                 t,
                 target_speed_mps: target,
                 speed_mps: speed,
@@ -277,7 +278,7 @@ impl Logger<'_> {
             "/track/spans",
             "trackdyn.TrackSpans",
             t,
-            &signals::TrackSpans { t, sides },
+            signals::TrackSpans { t, sides },
         )?;
         let wheels = parts
             .sides
@@ -288,7 +289,7 @@ impl Logger<'_> {
             "/wheels",
             "trackdyn.Wheels",
             t,
-            &signals::Wheels { t, wheels },
+            signals::Wheels { t, wheels },
         )
     }
 }
@@ -328,14 +329,14 @@ pub fn simulate(
     })?;
     let mcap_path = out_dir.join(format!("{}.mcap", scenario.name));
     let mut log = McapLog::create(&mcap_path)?;
-    log.write_typed("/scene", 0.0, &scene::scene(&p.mechanism, 0.0))?;
+    log.write_typed("/scene", 0.0, scene::scene(&p.mechanism, 0.0))?;
     if let Rig::Vehicle(rig) = &scenario.rig {
         let hull = p
             .vehicle
             .as_ref()
             .map_or(Vec3::zeros(), |v| p.initial.bodies[v.hull.0].position_m);
         match &rig.road_built {
-            None => log.write_typed("/road", 0.0, &scene::flat_road(rig.ground_z_m, &hull, 0.0))?,
+            None => log.write_typed("/road", 0.0, scene::flat_road(rig.ground_z_m, &hull, 0.0))?,
             Some(road) => {
                 // The road from behind the vehicle to its end, as the contacts see it.
                 let (x0, x1) = road.extent_m();
@@ -345,7 +346,7 @@ pub fn simulate(
                     .map(|i| x0 + 0.1 * i as f64)
                     .collect();
                 let half = road.half_track_width_m() + 1.0;
-                log.write_typed("/road", 0.0, &scene::road_mesh(&xs, half, 9, &height, 0.0))?;
+                log.write_typed("/road", 0.0, scene::road_mesh(&xs, half, 9, &height, 0.0))?;
                 let dx = road.spacing_m().clamp(0.005, 0.05);
                 let profile = road.profile(x0, x1, dx);
                 let mut csv = String::from("x_m,z_left_m,z_right_m\n");
@@ -357,7 +358,7 @@ pub fn simulate(
                 {
                     csv.push_str(&format!("{x},{l},{r}\n"));
                 }
-                log.attach(0.0, ROAD_ATTACHMENT, "text/csv", csv.as_bytes())?;
+                log.attach(0.0, ROAD_ATTACHMENT, "text/csv", csv.into_bytes())?;
             }
         }
     }
@@ -534,19 +535,15 @@ pub fn simulate(
         logger.sample(state, &ws, "end", ride.as_ref(), true)?;
     }
     // The stop reason goes to /log even if sampling failed; then the log is finished.
-    let (samples, writer_s, payload) = (
-        logger.samples,
-        logger.writer.as_secs_f64(),
-        logger.log.payload_bytes,
-    );
+    let (samples, writer_s) = (logger.samples, logger.writer.as_secs_f64());
     let logger_ride_samples = std::mem::take(&mut logger.ride_samples);
     let mut log = logger.log;
     if !modal.is_empty() {
         let json = serde_json::to_vec(&modal).expect("modal reports serialize");
-        log.attach(t_reached, MODAL_ATTACHMENT, "application/json", &json)?;
+        log.attach(t_reached, MODAL_ATTACHMENT, "application/json", json)?;
     }
     let _ = log.log(t_reached, level, &message);
-    log.finish()?;
+    let payload = log.finish()?;
     let file_bytes = std::fs::metadata(&mcap_path).map(|m| m.len()).unwrap_or(0);
     let settle_integrator = settle.as_ref().map(|s| s.integrator.clone());
     let summary = RunSummary {
