@@ -321,7 +321,8 @@ fn unconverged_settle_exits_1() {
 }
 
 /// `trackdyn bench --quick --format json`: one row per timed work with its wall time,
-/// steps, steps/s and real-time factor (the values are the machine's, not checked).
+/// steps, steps/s and real-time factor (the values are the machine's, not checked), and
+/// for the implicit ride its Newton work per step.
 #[test]
 fn bench_json_lists_the_timed_work() {
     // Rides of 0.2 s: the rows' shape, not the machine's speed, is what this checks.
@@ -352,6 +353,12 @@ fn bench_json_lists_the_timed_work() {
         }
         assert!(r["wall_s"].as_f64().unwrap() > 0.0);
     }
+    // The implicit ride carries its Newton work per step, the others none.
+    let newton: Vec<bool> = rows.iter().map(|r| r["newton"].is_object()).collect();
+    assert_eq!(newton, [false, false, false, false, true]);
+    let n = &rows[4]["newton"];
+    assert!(n["iterations"].as_f64().unwrap() >= 1.0, "{n}");
+    assert!(n["evaluations"].as_f64().unwrap() >= n["iterations"].as_f64().unwrap());
 }
 
 /// A reader that closes the pipe early (`trackdyn modal … | head`) ends the command

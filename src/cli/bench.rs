@@ -20,6 +20,7 @@ pub(super) fn bench(quick: bool, ride_s: Option<f64>, format: Format) -> Result<
         "steps/s",
         "real-time factor",
         "runs",
+        "a step: iterations / f / line searches / refreshes / halvings",
     ]);
     for r in &rows {
         t.row([
@@ -38,6 +39,15 @@ pub(super) fn bench(quick: bool, ride_s: Option<f64>, format: Format) -> Result<
                 "-".into()
             },
             r.repeats.to_string(),
+            r.newton.map_or_else(
+                || "-".into(),
+                |n| {
+                    format!(
+                        "{:.2} / {:.2} / {:.2} / {:.3} / {:.4}",
+                        n.iterations, n.evaluations, n.line_searches, n.refreshes, n.halvings
+                    )
+                },
+            ),
         ]);
     }
     outln!("{t}");

@@ -1,8 +1,8 @@
 //! `trackdyn bench`: times the standard work of the project on this machine — the half
 //! tank's settle, its modal analysis at the settled state (linearization and
 //! eigen-solution), a short ride on either integrator, and (without `--quick`) the full tank's settle and
-//! modal analysis — and reports wall times, steps per second and real-time factors, the
-//! median of `repeats` runs each. Speed is measured here and in `benches/`, never asserted
+//! modal analysis — and reports wall times, steps per second, real-time factors and the
+//! implicit ride's Newton work per step, the median of `repeats` runs each. Speed is measured here and in `benches/`, never asserted
 //! in tests.
 
 use super::Scenario;
@@ -27,6 +27,34 @@ pub struct BenchRow {
     /// Simulated seconds per wall second (0 where nothing is simulated).
     pub real_time_factor: f64,
     pub repeats: usize,
+    /// The implicit ride's Newton work per step (`None` for other work).
+    pub newton: Option<NewtonPerStep>,
+}
+
+/// What an implicit step cost, per accepted step of the ride (the summary's
+/// `integrator` divided out).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct NewtonPerStep {
+    pub iterations: f64,
+    /// Evaluations of `f`, the line searches' included.
+    pub evaluations: f64,
+    pub line_searches: f64,
+    pub refreshes: f64,
+    /// Steps retaken in halves.
+    pub halvings: f64,
+}
+
+impl NewtonPerStep {
+    fn of(stats: &crate::engine::integrator::IntegratorStats) -> Option<Self> {
+        let n = stats.steps as f64;
+        (stats.kind == "generalized_alpha" && n > 0.0).then(|| Self {
+            iterations: stats.newton_iterations_mean,
+            evaluations: stats.evaluations_mean,
+            line_searches: stats.line_searches as f64 / n,
+            refreshes: stats.jacobian_refreshes as f64 / n,
+            halvings: stats.rejected_steps as f64 / n,
+        })
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -59,6 +87,7 @@ fn row(work: &str, scenario: &str, walls: Vec<f64>, steps: u64, simulated_s: f64
         steps_per_s: steps as f64 / wall_s,
         real_time_factor: simulated_s / wall_s,
         repeats,
+        newton: None,
     }
 }
 
@@ -116,7 +145,7 @@ fn timed_ride(ride: &Scenario, work: &str, repeats: usize) -> Result<BenchRow, B
     let out_dir: PathBuf =
         std::env::temp_dir().join(format!("trackdyn-bench-{}", std::process::id()));
     let stop = AtomicBool::new(false);
-    let (mut walls, mut steps, mut simulated) = (Vec::new(), 0, 0.0);
+    let (mut walls, mut steps, mut simulated, mut newton) = (Vec::new(), 0, 0.0, None);
     for _ in 0..repeats {
         let (summary, _) = run(ride, &out_dir, &stop)?;
         if summary.status != super::runner::Status::Completed {
@@ -125,9 +154,13 @@ fn timed_ride(ride: &Scenario, work: &str, repeats: usize) -> Result<BenchRow, B
         walls.push(summary.wall_s);
         steps = summary.steps;
         simulated = summary.t_end;
+        newton = summary.integrator.as_ref().and_then(NewtonPerStep::of);
     }
     let _ = std::fs::remove_dir_all(&out_dir);
-    Ok(row(work, &ride.name, walls, steps, simulated))
+    Ok(BenchRow {
+        newton,
+        ..row(work, &ride.name, walls, steps, simulated)
+    })
 }
 
 /// Runs the benchmark from the project folder `root` (its `scenarios/`); `quick`: one run
