@@ -52,9 +52,9 @@ pub struct Anchor {
     /// tangential force is the projection of an affine trial onto a fixed disc: the
     /// gradient of a convex (Huber-type) function of the point's motion, with an exact,
     /// symmetric tangent. A cap on the current `N` couples the disc to the depth and the
-    /// approach rate and is neither (on a planar 12-shoe chain at 1e-3 s the lagged cap
-    /// and a line search took Newton from 5.85 to 2.89 iterations a step). The lag is one
-    /// step, like the regime's.
+    /// approach rate and is neither (with the lagged cap and the integrator's line search,
+    /// `ride_iso_e` at 2.5e-4 s takes 2.71 Newton iterations a step instead of 3.22). The
+    /// lag is one step, like the regime's.
     pub normal_n: f64,
 }
 
