@@ -7,6 +7,7 @@ use crate::common;
 
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
+use trackdyn::engine::integrator::{StepSection, generalized_alpha};
 use trackdyn::output::log_read::Log;
 use trackdyn::output::ride_report::ride_report;
 use trackdyn::scenario::Scenario;
@@ -80,7 +81,7 @@ fn smoke_ride_tracks_its_speed_and_reports() {
     // Energy over the ride: the drive's work equals the change of kinetic, elastic
     // (bushings, torsion bars, tensioner), gravity and contact-spring energy plus what the
     // dampers, friction and the sliding or lifted ground anchors dissipated. Measured on
-    // generalized-α at its default 2.5e-4 s +34.9 J of 42 553 J of drive work (0.082 %;
+    // generalized-α at its default 5e-4 s +14.3 J of 41 938 J of drive work (0.034 %;
     // on the explicit step +29.4 J of 42 603 J, and +0.33 % while the stick springs' power
     // was integrated instead of their energy taken back exactly); bound 0.5 %, the
     // issue's acceptance for a ride's ledger.
@@ -145,14 +146,17 @@ fn smoke_ride_tracks_its_speed_and_reports() {
     assert!((r.meshing_hz.unwrap() / meshing - 1.0).abs() < 1e-12);
 }
 
-/// The same ride at twice the default step (generalized-α at 5e-4 s), its first 2 s (the
+/// The same ride at twice the default step (generalized-α at 1e-3 s), its first 2 s (the
 /// ramp and 1 s at speed): the energy ledger closes as at the default step, within 0.5 % of
-/// the drive work (measured +18.7 J of 36 004 J, 0.05 %; +99 J with the trapezoid of the
-/// end powers instead of the midpoint's). Over the whole 4 s it is +0.21 / +0.14 / +0.06 %
-/// at 1e-3 / 5e-4 / 2.5e-4 s: the scheme's own error, falling with the step.
+/// the drive work (measured −26.7 J of 36 006 J, 0.074 %). Over the whole 4 s it is +0.21 / +0.14 / +0.06 %
+/// at 1e-3 / 5e-4 / 2.5e-4 s (before the lagged friction cap): the scheme's own error,
+/// falling with the step.
 #[test]
 fn implicit_ride_closes_its_energy_ledger() {
-    let scenario = common::implicit_smoke(2.0, Vec::new());
+    let mut scenario = common::implicit_smoke(2.0, Vec::new());
+    if let StepSection::Implicit { dt_s, .. } = &mut scenario.step {
+        *dt_s = 2.0 * generalized_alpha::default_dt_s();
+    }
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("ride_implicit");
     let (summary, _) = run(&scenario, &dir, &AtomicBool::new(false)).unwrap();
     assert_eq!(summary.status, Status::Completed, "{}", summary.message);

@@ -193,15 +193,16 @@ pub fn bench(root: &Path, quick: bool, ride_s: Option<f64>) -> Result<Vec<BenchR
     explicit.step = StepSection::Explicit { dt_s: None };
     let mut implicit = ride;
     implicit.step = StepSection::default();
+    let implicit_work = format!(
+        "ride, implicit {:e} s (settle + ride, logged), half tank",
+        crate::engine::integrator::generalized_alpha::default_dt_s()
+    );
     for (ride, work) in [
         (
             &explicit,
             "ride, explicit (settle + ride, logged), half tank",
         ),
-        (
-            &implicit,
-            "ride, implicit 2.5e-4 s (settle + ride, logged), half tank",
-        ),
+        (&implicit, implicit_work.as_str()),
     ] {
         rows.push(timed_ride(ride, work, repeats)?);
     }

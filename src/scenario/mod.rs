@@ -211,7 +211,7 @@ pub struct Scenario {
     /// Gravity acts along world −z with this magnitude; 0 switches it off [m/s²].
     #[serde(default = "standard_gravity")]
     pub gravity_mps2: f64,
-    /// The integrator and its step: `Implicit(dt_s: 2.5e-4)` (generalized-α, the default,
+    /// The integrator and its step: `Implicit(dt_s: 5e-4)` (generalized-α, the default,
     /// at its default step) or `Explicit(dt_s: ..)` (semi-implicit Euler, the reference;
     /// its step defaults to the stability estimate from the model's stiffness-to-mass
     /// ratios).

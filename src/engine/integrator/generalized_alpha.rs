@@ -62,12 +62,11 @@
 //! a step of the parked, settled tank costs 52 µs (one iteration and the midpoint's
 //! evaluation), the Jacobian blocks 0.19 ms (all analytic), summing and factoring
 //! 10.5 µs and a solve 1 µs (`benches/engine.rs`). On `ride_iso_e` at the default step
-//! ([`default_dt_s`]) it takes 2.7 iterations and 0.34 refreshes a step, 52–53 s for the
-//! 44 s simulated on a slow day of the machine (`smoke_short`: 4.9 s against the explicit
-//! scheme's 9.2 s on a fast day, 6.8 s against 13.0 s on a slow one, `trackdyn bench`),
-//! with the ride's statistics within their own scatter between starts and the energy
-//! ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.07 % of the drive work (the
-//! README's "Integrators"). Once running, a step allocates nothing
+//! ([`default_dt_s`], 5e-4 s) it takes 4.0 iterations, 5.96 evaluations of `f` and
+//! 0.91 refreshes a step, 62–67 s for the 44 s simulated (2.5e-4 s: 2.71, 3.74 and 0.34,
+//! 69–75 s, alone, one after the other), with the ride's RMS +1.4 % over the explicit
+//! scheme's and the energy ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.35 % of
+//! the drive work (the README's "The ride's step"). Once running, a step allocates nothing
 //! outside rapier's pair finding (`tests/allocation.rs`).
 //!
 //! **Why more than 2 iterations** (measured before the line search, at 3.2 a step). Half the ride's steps take 1 or 2 (1 where the last
@@ -113,11 +112,12 @@ const MAX_LINE_SEARCH: u32 = 4;
 /// The least contraction rate the first correction's convergence test assumes.
 const MIN_FIRST_RATE: f64 = 0.05;
 
-/// The largest step whose rides meet the acceptance against the explicit scheme:
-/// at 5e-4 s `ride_iso_e`'s energy ledger is off by 0.74 % of the drive work (bound
-/// 0.5 %), at 2.5e-4 s by 0.44–0.49 % (the README's step table and "The factorization").
+/// The largest step whose rides meet the acceptance against the explicit scheme (the
+/// README's "The ride's step"): `ride_iso_e` from four starts at 5e-4 s, RMS and
+/// Wk-weighted RMS +1.40 / +1.37 % (bound 2 %), the energy ledger −0.30 to −0.35 % of the
+/// drive work (bound 0.5 %); at 1e-3 s +2.67 / +3.23 % and −0.87 to −0.94 %.
 pub fn default_dt_s() -> f64 {
-    2.5e-4
+    5e-4
 }
 
 pub fn default_rho_inf() -> f64 {

@@ -125,9 +125,9 @@ fn some_f64<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Er
 }
 
 impl Default for StepSection {
-    /// Generalized-α at its default step and ρ∞: on `ride_iso_e` 1.15× faster than the
-    /// explicit reference, and with it on average over four starts (the README's
-    /// "Integrators").
+    /// Generalized-α at its default step and ρ∞: the largest step whose `ride_iso_e`
+    /// stays within the acceptance of the explicit reference (the README's "The ride's
+    /// step").
     fn default() -> Self {
         Self::Implicit {
             dt_s: generalized_alpha::default_dt_s(),
