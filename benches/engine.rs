@@ -4,7 +4,8 @@
 //! eigen-solution; the implicit engine's parts on the tank settled at 15 kN (half and
 //! full vehicle): the settle itself, one generalized-α step, the Jacobian's element
 //! blocks, the factorization of the iteration matrix and one solve; and a 2 s implicit
-//! ride (`smoke_short`, class-D road, from its settled state). `cargo bench --bench
+//! ride (`smoke_short`, class-D road, from its settled state); the evaluation and the ride on two
+//! threads too. `cargo bench --bench
 //! engine` (about 10 minutes; `cargo bench --bench engine -- ride_2s` for one).
 
 #[path = "../tests/common/mod.rs"]
@@ -13,6 +14,7 @@ mod common;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
+use std::time::Instant;
 use trackdyn::engine::energy::Ledger;
 use trackdyn::engine::integrator::sparse::SparseCholesky;
 use trackdyn::engine::integrator::{GeneralizedAlpha, NewtonOptions};
@@ -21,6 +23,10 @@ use trackdyn::engine::{Integrator, SemiImplicitEuler, Workspace, dynamics, evalu
 use trackdyn::modal::{DifferenceSteps, eigen, state_matrix};
 use trackdyn::scenario::Scenario;
 use trackdyn::scenario::study::{Prepared, starting_state};
+
+fn two_threads() -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap()
+}
 
 fn prepared(scenario: &str) -> Prepared {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -82,6 +88,19 @@ fn tank(c: &mut Criterion) {
     dynamics::ensure_history(&p.mechanism, &mut state, &mut ws);
     c.bench_function("half_tank/evaluate", |b| {
         b.iter(|| evaluate(&p.mechanism, black_box(&state), &mut ws))
+    });
+    // The ground's forces beside the rest (`engine::parallel`), timed inside the pool.
+    let pool = two_threads();
+    c.bench_function("half_tank/evaluate_two_threads", |b| {
+        b.iter_custom(|iters| {
+            pool.install(|| {
+                let start = Instant::now();
+                for _ in 0..iters {
+                    evaluate(&p.mechanism, black_box(&state), &mut ws);
+                }
+                start.elapsed()
+            })
+        })
     });
     step_and_modes(c, "half_tank", &p, 10);
 }
@@ -145,17 +164,18 @@ fn ride(c: &mut Criterion) {
     let mut g = c.benchmark_group("smoke_short_implicit");
     g.sample_size(10);
     g.measurement_time(std::time::Duration::from_secs(60));
-    g.bench_function("ride_2s", |b| {
-        b.iter(|| {
-            let mut state = settled.clone();
-            let ride = scenario.ride(&p, &mut state).unwrap();
-            let mut integ = p.integrator();
-            let t_end = state.t_s + 2.0;
-            ride.advance(integ.as_mut(), &mut state, &mut Ledger::default(), t_end)
-                .unwrap();
-            state
-        })
-    });
+    let ride_2s = || {
+        let mut state = settled.clone();
+        let ride = scenario.ride(&p, &mut state).unwrap();
+        let mut integ = p.integrator();
+        let t_end = state.t_s + 2.0;
+        ride.advance(integ.as_mut(), &mut state, &mut Ledger::default(), t_end)
+            .unwrap();
+        state
+    };
+    g.bench_function("ride_2s", |b| b.iter(ride_2s));
+    let pool = two_threads();
+    g.bench_function("ride_2s_two_threads", |b| b.iter(|| pool.install(ride_2s)));
     g.finish();
 }
 

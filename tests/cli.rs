@@ -336,8 +336,8 @@ fn bench_json_lists_the_timed_work() {
     let rows = v.as_array().expect("an array of rows");
     assert_eq!(
         rows.len(),
-        5,
-        "settle, linearize, eigen, explicit and implicit ride"
+        6,
+        "settle, linearize, eigen, explicit and implicit ride, the implicit one on two threads"
     );
     for r in rows {
         for key in [
@@ -353,9 +353,11 @@ fn bench_json_lists_the_timed_work() {
         }
         assert!(r["wall_s"].as_f64().unwrap() > 0.0);
     }
-    // The implicit ride carries its Newton work per step, the others none.
+    // The implicit rides carry their Newton work per step, the others none; two threads
+    // take the same Newton path as one.
     let newton: Vec<bool> = rows.iter().map(|r| r["newton"].is_object()).collect();
-    assert_eq!(newton, [false, false, false, false, true]);
+    assert_eq!(newton, [false, false, false, false, true, true]);
+    assert_eq!(rows[4]["newton"], rows[5]["newton"]);
     let n = &rows[4]["newton"];
     assert!(n["iterations"].as_f64().unwrap() >= 1.0, "{n}");
     assert!(n["evaluations"].as_f64().unwrap() >= n["iterations"].as_f64().unwrap());

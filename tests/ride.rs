@@ -169,3 +169,24 @@ fn implicit_ride_closes_its_energy_ledger() {
         "energy drift {drift} J of {drive_work} J"
     );
 }
+
+/// One thread and two give the same log, byte for byte: the step's halves (the ground
+/// beside the rest, `engine::parallel`) are fixed by the model and summed in a fixed
+/// order, and the modal analysis at the ride's end runs its inverse iterations on the
+/// pool's threads. 1 s of the implicit smoke ride and its modes at the end.
+#[test]
+fn one_and_two_threads_write_the_same_log() {
+    let scenario = common::implicit_smoke(1.0, vec![1.0]);
+    let log_with = |threads: usize| {
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("ride_threads_{threads}"));
+        let (summary, _) = trackdyn::engine::parallel::with_threads(threads, || {
+            run(&scenario, &dir, &AtomicBool::new(false)).unwrap()
+        })
+        .unwrap();
+        assert_eq!(summary.status, Status::Completed, "{}", summary.message);
+        std::fs::read(dir.join("smoke_short.mcap")).unwrap()
+    };
+    let (one, two) = (log_with(1), log_with(2));
+    assert!(one.len() > 10_000, "a log of {} bytes", one.len());
+    assert!(one == two, "the logs differ ({} and {} bytes)", one.len(), two.len());
+}

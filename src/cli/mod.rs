@@ -83,11 +83,24 @@ struct ScenarioArgs {
     quiet: bool,
 }
 
+/// The threads of one simulation.
+#[derive(clap::Args, Clone, Copy)]
+struct Threads {
+    /// Threads of the simulation: from 2 on, a step's force evaluation and Jacobian blocks
+    /// run in two fixed halves side by side, and a modal analysis's inverse iterations
+    /// use all N; the output is the same bits on any count [default: the step on one
+    /// thread, the inverse iterations on all cores].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Linearize at the scenario's instants and print the modes.
     Modal {
         scenario: PathBuf,
+        #[command(flatten)]
+        threads: Threads,
         /// Instants to linearize at [s] (default: the scenario's modal instants, else t = 0).
         #[arg(long = "at", num_args = 1..)]
         at: Vec<f64>,
@@ -105,6 +118,8 @@ enum Command {
     /// The analytic chain models for a scenario's or a model file's spans.
     Analytic {
         file: PathBuf,
+        #[command(flatten)]
+        threads: Threads,
         /// Chain tension [N] (default: the scenario's, or the settled span tensions; required for a model file).
         #[arg(long = "tension-n")]
         tension_n: Option<f64>,
@@ -116,6 +131,8 @@ enum Command {
     /// Run a scenario: settle, then simulate; writes DIR/<name>.mcap and DIR/<name>.summary.json.
     Run {
         scenario: PathBuf,
+        #[command(flatten)]
+        threads: Threads,
         /// Output folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
@@ -160,6 +177,8 @@ enum Command {
     /// Wrap the track and settle the vehicle to static equilibrium.
     Settle {
         scenario: PathBuf,
+        #[command(flatten)]
+        threads: Threads,
         #[command(flatten)]
         target: ScenarioArgs,
         #[arg(long, value_enum, default_value_t = Format::Table)]
@@ -228,7 +247,22 @@ enum Command {
 }
 
 pub fn run() -> Result<()> {
-    match Cli::parse().command {
+    let command = Cli::parse().command;
+    let threads = match &command {
+        Command::Modal { threads, .. }
+        | Command::Analytic { threads, .. }
+        | Command::Run { threads, .. }
+        | Command::Settle { threads, .. } => threads.threads,
+        _ => None,
+    };
+    match threads {
+        Some(n) => trackdyn::engine::parallel::with_threads(n.into(), || dispatch(command))?,
+        None => dispatch(command),
+    }
+}
+
+fn dispatch(command: Command) -> Result<()> {
+    match command {
         Command::Bench {
             quick,
             ride_s,
@@ -241,22 +275,26 @@ pub fn run() -> Result<()> {
             format,
             animate,
             out,
+            ..
         } => modal(&scenario, &at, &target, format, &animate, out.as_deref()),
         Command::Analytic {
             file,
             tension_n,
             target,
             format,
+            ..
         } => analytic(&file, tension_n, &target, format),
         Command::Settle {
             scenario,
             target,
             format,
+            ..
         } => settle(&scenario, &target, format),
         Command::Run {
             scenario,
             out,
             target,
+            ..
         } => run_scenario(&scenario, &out, &target),
         Command::Sweep {
             scenario,

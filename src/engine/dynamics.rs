@@ -9,8 +9,8 @@
 use super::contact::dispatch::ContactTotals;
 use super::contact::history::ContactHistory;
 use super::contact::pairs::PairFinder;
-use super::force::{ForceElement, Power, Wrenches};
-use super::{Mechanism, State, Vec3};
+use super::force::{ForceElement, PointLoads, Power, Wrenches};
+use super::{Mechanism, State, Vec3, parallel};
 
 /// Per-kind force buffers, their sum and the resulting accelerations. Preallocated per
 /// mechanism; every field is overwritten by [`evaluate`].
@@ -21,7 +21,10 @@ pub struct Workspace {
     pub loads: Wrenches,
     pub tensioners: Wrenches,
     pub drives: Wrenches,
+    /// The contacts' forces: the near pairs' (shoes on wheels), then the ground's.
     pub contacts: Wrenches,
+    /// The ground's point forces on the shoes, evaluated beside the rest.
+    pub ground: PointLoads,
     pub total: Wrenches,
     /// Contact pair finding (rapier), run by [`ContactHistory::sync`] at step boundaries;
     /// `None` when the mechanism has no contact model.
@@ -45,6 +48,9 @@ impl Workspace {
             tensioners: Wrenches::zeros(n),
             drives: Wrenches::zeros(n),
             contacts: Wrenches::zeros(n),
+            ground: PointLoads::with_capacity(
+                mech.contact.as_ref().map_or(0, |c| c.ground_points()),
+            ),
             pair_finder: mech
                 .contact
                 .as_ref()
@@ -71,24 +77,45 @@ fn apply_all<E: ForceElement>(
 }
 
 /// Evaluates every force element at `state` and the bodies' accelerations.
+///
+/// The ground's forces are evaluated beside the rest ([`parallel::join`]) as point loads,
+/// then added to the pairs' buffer in order: the same bits on one thread or two, and the
+/// same forces as one buffer filled pair by pair, then point by point.
 pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
-    let mut power = Power::default();
-    apply_all(
-        std::slice::from_ref(&mech.gravity),
-        state,
-        &mut ws.gravity,
-        &mut power,
-    );
-    apply_all(&mech.bushings, state, &mut ws.bushings, &mut power);
-    apply_all(&mech.loads, state, &mut ws.loads, &mut power);
-    apply_all(&mech.tensioners, state, &mut ws.tensioners, &mut power);
-    apply_all(&mech.drives, state, &mut ws.drives, &mut power);
-    if let Some(model) = &mech.contact {
-        let (p, totals) = model.apply(state, &mut ws.contacts);
+    let Workspace {
+        gravity,
+        bushings,
+        loads,
+        tensioners,
+        drives,
+        contacts,
+        ground,
+        ..
+    } = ws;
+    let mut elements = || {
+        let mut power = Power::default();
+        apply_all(std::slice::from_ref(&mech.gravity), state, gravity, &mut power);
+        apply_all(&mech.bushings, state, bushings, &mut power);
+        apply_all(&mech.loads, state, loads, &mut power);
+        apply_all(&mech.tensioners, state, tensioners, &mut power);
+        apply_all(&mech.drives, state, drives, &mut power);
+        let pairs = mech.contact.as_ref().map(|m| m.apply_pairs(state, contacts));
+        (power, pairs)
+    };
+    let ((mut power, pairs), on_ground) = match mech.contact.as_ref().filter(|m| m.ground.is_some()) {
+        Some(model) => {
+            let (a, b) = parallel::join(elements, || model.apply_ground(state, ground));
+            (a, Some(b))
+        }
+        None => (elements(), None),
+    };
+    let mut totals = ContactTotals::default();
+    for (p, t) in pairs.into_iter().chain(on_ground) {
         power += p;
-        ws.contact_totals = totals;
+        totals += t;
     }
     ws.power = power;
+    ws.contact_totals = totals;
 
     ws.total.clear();
     ws.total.accumulate(&ws.gravity);
@@ -97,6 +124,7 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
     ws.total.accumulate(&ws.tensioners);
     ws.total.accumulate(&ws.drives);
     if mech.contact.is_some() {
+        ws.ground.add_into(&mut ws.contacts);
         ws.total.accumulate(&ws.contacts);
     }
 

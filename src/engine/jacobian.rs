@@ -228,13 +228,29 @@ pub fn push_pair_blocks(blocks: &PairBlocks, out: &mut Vec<BlockEntry>) {
     }
 }
 
-fn contact_blocks(model: &ContactModel, scratch: &mut JacobianScratch, out: &mut Vec<BlockEntry>) {
+/// Which contact elements a call assembles: the near pairs, or the ground points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ContactPart {
+    Pairs,
+    Ground,
+}
+
+fn contact_blocks(
+    model: &ContactModel,
+    part: ContactPart,
+    scratch: &mut JacobianScratch,
+    out: &mut Vec<BlockEntry>,
+) {
     let JacobianScratch {
         state,
         wrenches,
         contacts,
     } = scratch;
-    model.elements_into(state, contacts);
+    contacts.clear();
+    match part {
+        ContactPart::Pairs => contacts.extend(model.pair_elements(state)),
+        ContactPart::Ground => contacts.extend(model.ground_elements()),
+    }
     // The entry the last ground point's shoe sums into.
     let mut shoe_entry: Option<usize> = None;
     for &(element, bodies) in contacts.iter() {
@@ -306,16 +322,28 @@ pub fn assemble_elements(mech: &Mechanism, state: &State, out: &mut Vec<BlockEnt
 }
 
 /// The contacts' blocks at `state` (its contact history frozen), appended to `out`: what
-/// the wheels and the ground hold each body with.
+/// the wheels and the ground hold each body with (the pairs', then the ground's).
 pub fn append_contacts(
     mech: &Mechanism,
     state: &State,
     scratch: &mut JacobianScratch,
     out: &mut Vec<BlockEntry>,
 ) {
+    append_contact_part(mech, state, ContactPart::Pairs, scratch, out);
+    append_contact_part(mech, state, ContactPart::Ground, scratch, out);
+}
+
+/// One part of [`append_contacts`]: the two run side by side on their own scratch.
+pub fn append_contact_part(
+    mech: &Mechanism,
+    state: &State,
+    part: ContactPart,
+    scratch: &mut JacobianScratch,
+    out: &mut Vec<BlockEntry>,
+) {
     scratch.state.clone_from(state);
     if let Some(model) = &mech.contact {
-        contact_blocks(model, scratch, out);
+        contact_blocks(model, part, scratch, out);
     }
 }
 

@@ -16,6 +16,7 @@ pub mod force;
 pub mod integrator;
 pub mod jacobian;
 pub mod mechanism;
+pub mod parallel;
 pub mod rotation;
 pub mod state;
 pub mod statics;

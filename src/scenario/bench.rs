@@ -69,6 +69,8 @@ pub enum BenchError {
     Ride(String, String),
     #[error("--ride-s {0}: expected a positive number of seconds")]
     RideDuration(f64),
+    #[error("no pool of two threads for the bench: {0}")]
+    Threads(String),
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -206,5 +208,11 @@ pub fn bench(root: &Path, quick: bool, ride_s: Option<f64>) -> Result<Vec<BenchR
     ] {
         rows.push(timed_ride(ride, work, repeats)?);
     }
+    let two_threads = format!("{implicit_work}, two threads");
+    let threaded = crate::engine::parallel::with_threads(2, || {
+        timed_ride(&implicit, &two_threads, repeats)
+    })
+    .map_err(|e| BenchError::Threads(e.to_string()))?;
+    rows.push(threaded?);
     Ok(rows)
 }

@@ -14,7 +14,7 @@ use super::guide::GuideLaw;
 use super::law::{NormalLaw, step};
 use super::pairs::Collider;
 use super::stick::{Anchor, Anchoring, StickLaw, return_map};
-use crate::engine::force::{Power, Wrenches};
+use crate::engine::force::{LoadSink, PointLoads, Power, Wrenches};
 use crate::engine::{BodyId, State, Vec3};
 use std::f64::consts::TAU;
 use std::sync::Arc;
@@ -175,6 +175,15 @@ pub struct ContactTotals {
     pub stick_energy_j: f64,
 }
 
+impl std::ops::AddAssign for ContactTotals {
+    fn add_assign(&mut self, o: Self) {
+        self.ground_force_n += o.ground_force_n;
+        self.points += o.points;
+        self.energy_j += o.energy_j;
+        self.stick_energy_j += o.stick_energy_j;
+    }
+}
+
 pub(super) fn world_point(state: &State, body: BodyId, local: &Vec3) -> Vec3 {
     let b = &state.bodies[body.0];
     b.position_m + b.orientation * local
@@ -251,7 +260,7 @@ impl ContactModel {
         shoe: &ShoeContact,
         axis: &Vec3,
         engagement: f64,
-        sink: &mut Sink<'_>,
+        sink: &mut Sink<'_, impl LoadSink>,
     ) {
         let (law, local) = self.guide_of(wheel, shoe);
         let (w, s) = (&state.bodies[wheel.body.0], &state.bodies[shoe.body.0]);
@@ -280,18 +289,23 @@ impl ContactModel {
             .flat_map(|shoe| shoe.ground_points_m.iter().map(move |p| (shoe.body, p)))
     }
 
-    /// Adds the forces of the near pairs and of the ground at `state` (its contact history
-    /// read, not changed) to `out`.
-    pub fn apply(&self, state: &State, out: &mut Wrenches) -> (Power, ContactTotals) {
+    /// The forces of the near pairs at `state` (its contact history read, not changed),
+    /// into `out` (cleared first).
+    pub fn apply_pairs(&self, state: &State, out: &mut Wrenches) -> (Power, ContactTotals) {
         out.clear();
-        let mut sink = Sink {
-            out,
-            power: Power::default(),
-            totals: ContactTotals::default(),
-        };
+        let mut sink = Sink::new(out);
         for &pair in &state.contact.pairs {
             self.apply_pair(state, pair, &mut sink);
         }
+        (sink.power, sink.totals)
+    }
+
+    /// The forces of the ground on the shoes at `state` (its anchors read, not changed),
+    /// into `out` (cleared first) point by point: added to the pairs' buffer they give the
+    /// bits of one buffer for both.
+    pub fn apply_ground(&self, state: &State, out: &mut PointLoads) -> (Power, ContactTotals) {
+        out.clear();
+        let mut sink = Sink::new(out);
         if let Some(ground) = &self.ground {
             let ceiling = ground.surface.ceiling_m();
             let mut k = 0;
@@ -315,7 +329,7 @@ impl ContactModel {
 
     /// The near pair (shoe collider `ci`, wheel collider `cj`): the shoe's face on the
     /// wheel, its guide horn between the flanges and its pin on the teeth.
-    fn apply_pair(&self, state: &State, pair: (usize, usize), sink: &mut Sink<'_>) {
+    fn apply_pair(&self, state: &State, pair: (usize, usize), sink: &mut Sink<'_, impl LoadSink>) {
         let Some((rim, teeth)) = super::pair_blocks::pair_points(self, state, pair) else {
             return;
         };
@@ -362,7 +376,7 @@ impl ContactModel {
         k: usize,
         body: BodyId,
         sample: &GroundSample,
-        sink: &mut Sink<'_>,
+        sink: &mut Sink<'_, impl LoadSink>,
     ) -> Vec3 {
         let cp = Self::ground_contact(ground, sample.point_m);
         match &ground.stick {
@@ -375,11 +389,7 @@ impl ContactModel {
 
     /// The forces of one contact element alone (for its Jacobian blocks).
     pub fn apply_element(&self, state: &State, element: ContactElement, out: &mut Wrenches) {
-        let mut sink = Sink {
-            out,
-            power: Power::default(),
-            totals: ContactTotals::default(),
-        };
+        let mut sink = Sink::new(out);
         match element {
             ContactElement::Pair(ci, cj) => self.apply_pair(state, (ci, cj), &mut sink),
             ContactElement::GroundPoint {
@@ -403,14 +413,24 @@ impl ContactModel {
         out
     }
 
-    /// [`Self::elements`] into `out` (cleared first), reusing its buffer.
+    /// [`Self::elements`] into `out` (cleared first), reusing its buffer: the near pairs,
+    /// then the ground points.
     pub fn elements_into(
         &self,
         state: &State,
         out: &mut Vec<(ContactElement, [Option<BodyId>; 2])>,
     ) {
         out.clear();
-        out.extend(state.contact.pairs.iter().filter_map(|&(ci, cj)| {
+        out.extend(self.pair_elements(state));
+        out.extend(self.ground_elements());
+    }
+
+    /// The near pairs of `state`'s history as contact elements, in its order.
+    pub fn pair_elements<'a>(
+        &'a self,
+        state: &'a State,
+    ) -> impl Iterator<Item = (ContactElement, [Option<BodyId>; 2])> + 'a {
+        state.contact.pairs.iter().filter_map(|&(ci, cj)| {
             match (self.owners[ci], self.owners[cj]) {
                 (Owner::Shoe(s), Owner::Wheel(w)) => Some((
                     ContactElement::Pair(ci, cj),
@@ -418,23 +438,25 @@ impl ContactModel {
                 )),
                 _ => None,
             }
-        }));
-        if self.ground.is_some() {
-            out.extend(
-                self.ground_point_list()
-                    .enumerate()
-                    .map(|(index, (body, p))| {
-                        (
-                            ContactElement::GroundPoint {
-                                index,
-                                body,
-                                local_m: *p,
-                            },
-                            [None, Some(body)],
-                        )
-                    }),
-            );
-        }
+        })
+    }
+
+    /// The ground sample points as contact elements, in anchor order (none without a
+    /// ground).
+    pub fn ground_elements(
+        &self,
+    ) -> impl Iterator<Item = (ContactElement, [Option<BodyId>; 2])> + '_ {
+        let points = self.ground.is_some().then(|| self.ground_point_list());
+        points.into_iter().flatten().enumerate().map(|(index, (body, p))| {
+            (
+                ContactElement::GroundPoint {
+                    index,
+                    body,
+                    local_m: *p,
+                },
+                [None, Some(body)],
+            )
+        })
     }
 
     /// Moves the `anchors` (one per ground point) to `state`: set where a point touched
@@ -503,13 +525,21 @@ pub(super) fn anchor_of(state: &State, k: usize) -> Option<Anchor> {
 }
 
 /// Where an evaluation's contact forces, power and totals go.
-struct Sink<'a> {
-    out: &'a mut Wrenches,
+struct Sink<'a, L: LoadSink> {
+    out: &'a mut L,
     power: Power,
     totals: ContactTotals,
 }
 
-impl Sink<'_> {
+impl<'a, L: LoadSink> Sink<'a, L> {
+    fn new(out: &'a mut L) -> Self {
+        Self {
+            out,
+            power: Power::default(),
+            totals: ContactTotals::default(),
+        }
+    }
+
     /// Forces of the point `cp` between body 1 (the wheel, `None` for the ground) and
     /// body 2 (the shoe); returns the force on body 2.
     fn point(
@@ -542,7 +572,7 @@ impl Sink<'_> {
     }
 }
 
-impl Sink<'_> {
+impl<L: LoadSink> Sink<'_, L> {
     /// Forces of the ground point `cp` on the shoe `body` with elastic–plastic stiction
     /// to `anchor` (`None`: anchored where it is, the spring carrying nothing); returns
     /// the force on the shoe.

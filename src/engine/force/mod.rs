@@ -62,6 +62,55 @@ impl Wrenches {
     }
 }
 
+/// Where a contact's point forces go.
+pub trait LoadSink {
+    /// Adds `force` applied at `arm` (world vector from `body`'s centre of mass to the
+    /// point).
+    fn add_force_at(&mut self, body: BodyId, force: Vec3, arm: Vec3);
+}
+
+impl LoadSink for Wrenches {
+    fn add_force_at(&mut self, body: BodyId, force: Vec3, arm: Vec3) {
+        Wrenches::add_force_at(self, body, force, arm);
+    }
+}
+
+/// Point forces kept one by one, in the order they were applied, with their torques:
+/// added to a [`Wrenches`] later ([`PointLoads::add_into`]) they give the very bits of
+/// adding them there directly, so work that fills one beside the rest of an evaluation
+/// changes nothing in the sums.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PointLoads {
+    loads: Vec<(BodyId, Vec3, Vec3)>,
+}
+
+impl PointLoads {
+    /// Room for `n` loads before the buffer grows.
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            loads: Vec::with_capacity(n),
+        }
+    }
+
+    pub fn clear(&mut self) {
+        self.loads.clear();
+    }
+
+    /// Adds every load to `out`, in order.
+    pub fn add_into(&self, out: &mut Wrenches) {
+        for &(body, force, torque) in &self.loads {
+            out.force_n[body.0] += force;
+            out.torque_nm[body.0] += torque;
+        }
+    }
+}
+
+impl LoadSink for PointLoads {
+    fn add_force_at(&mut self, body: BodyId, force: Vec3, arm: Vec3) {
+        self.loads.push((body, force, arm.cross(&force)));
+    }
+}
+
 /// Power an element exchanges with the mechanism besides its potential energy.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Power {

@@ -97,8 +97,8 @@
 use super::sparse::{FactorError, SparseCholesky};
 use super::{Integrator, IntegratorStats, StepError};
 use crate::engine::force::Power;
-use crate::engine::jacobian::{self, BlockEntry, JacobianScratch};
-use crate::engine::{Mechanism, State, Vec3, Workspace, dynamics, rotation};
+use crate::engine::jacobian::{self, BlockEntry, ContactPart, JacobianScratch};
+use crate::engine::{Mechanism, State, Vec3, Workspace, dynamics, parallel, rotation};
 use serde::{Deserialize, Serialize};
 
 /// A failed step is retaken in halves down to `dt / 2^MAX_HALVINGS` (1/1024: the wrap's
@@ -272,7 +272,11 @@ pub struct GeneralizedAlpha {
     /// `element_blocks` entries, from the step's start), then the contacts'.
     blocks: Vec<BlockEntry>,
     element_blocks: Option<usize>,
-    jac_scratch: Option<JacobianScratch>,
+    /// The ground points' blocks of a refresh, assembled beside the rest and then
+    /// appended to `blocks` (the order of one thread's assembly).
+    ground_blocks: Vec<BlockEntry>,
+    /// Scratch of the pairs' and of the ground's blocks.
+    jac_scratch: Option<Box<[JacobianScratch; 2]>>,
     trial: State,
     newton_scratch: NewtonScratch,
     /// One per halving level in use (the retaken step recurses).
@@ -305,6 +309,7 @@ impl GeneralizedAlpha {
             chol: SparseCholesky::default(),
             blocks: Vec::new(),
             element_blocks: None,
+            ground_blocks: Vec::new(),
             jac_scratch: None,
             trial: State::new(0.0, Vec::new()),
             newton_scratch: NewtonScratch::default(),
@@ -347,17 +352,33 @@ impl GeneralizedAlpha {
         contacts_only: bool,
     ) -> Result<(), FactorError> {
         let c = self.coefficients;
-        let scratch = self
+        let [pairs_scratch, ground_scratch] = &mut **self
             .jac_scratch
-            .get_or_insert_with(|| JacobianScratch::new(mech));
-        match self.element_blocks {
-            Some(n) if contacts_only => self.blocks.truncate(n),
-            _ => {
-                jacobian::assemble_elements(mech, state, &mut self.blocks);
-                self.element_blocks = Some(self.blocks.len());
-            }
-        }
-        jacobian::append_contacts(mech, state, scratch, &mut self.blocks);
+            .get_or_insert_with(|| Box::new([JacobianScratch::new(mech), JacobianScratch::new(mech)]));
+        let (blocks, ground, kept) = (&mut self.blocks, &mut self.ground_blocks, self.element_blocks);
+        // The force elements' and the pairs' blocks beside the ground's (`parallel::join`).
+        let (elements, ()) = parallel::join(
+            || {
+                let elements = match kept {
+                    Some(n) if contacts_only => {
+                        blocks.truncate(n);
+                        n
+                    }
+                    _ => {
+                        jacobian::assemble_elements(mech, state, blocks);
+                        blocks.len()
+                    }
+                };
+                jacobian::append_contact_part(mech, state, ContactPart::Pairs, pairs_scratch, blocks);
+                elements
+            },
+            || {
+                ground.clear();
+                jacobian::append_contact_part(mech, state, ContactPart::Ground, ground_scratch, ground);
+            },
+        );
+        self.element_blocks = Some(elements);
+        self.blocks.extend_from_slice(&self.ground_blocks);
         self.factored_for = None;
         self.chol.factor(
             &mech.bodies,
