@@ -20,6 +20,7 @@ mod implicit_settle;
 mod jacobian;
 mod mcap_log;
 mod modal_numerics;
+mod pair_finding;
 mod model_check;
 mod ride;
 mod ride_studies;
