@@ -6,6 +6,9 @@
 //! buffers and the caller combines them in a fixed order, so a run gives the same bits on
 //! one thread as on two.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
 /// `(a(), b())`, possibly at the same time.
 pub fn join<A, B, RA, RB>(a: A, b: B) -> (RA, RB)
 where
@@ -24,6 +27,10 @@ where
 /// Runs `f` inside a rayon pool of `threads` threads (at least 1): [`join`]'s halves run
 /// side by side from 2 on, and rayon's other work inside `f` (a modal analysis's inverse
 /// iterations) uses the same threads.
+///
+/// The pool's other threads wait actively while `f` runs: a rayon worker left idle goes
+/// to sleep within tens of microseconds, about the time between two evaluations, and was
+/// then woken too late to take its half, which the first thread ran itself.
 pub fn with_threads<R: Send>(
     threads: usize,
     f: impl FnOnce() -> R + Send,
@@ -32,5 +39,38 @@ pub fn with_threads<R: Send>(
         .num_threads(threads.max(1))
         .thread_name(|i| format!("trackdyn-{i}"))
         .build()?;
+    let done = Arc::new(AtomicBool::new(false));
+    let waiting = Arc::clone(&done);
+    pool.spawn_broadcast(move |ctx| {
+        if ctx.index() != 0 {
+            wait_actively(&waiting);
+        }
+    });
+    // Ends the waits however `f` ends (a panic included).
+    struct Done(Arc<AtomicBool>);
+    impl Drop for Done {
+        fn drop(&mut self) {
+            self.0.store(true, Ordering::Release);
+        }
+    }
+    let _done = Done(done);
     Ok(pool.install(f))
+}
+
+/// Runs the pool's jobs as they come until `done`; yields the core now and then to
+/// threads outside the pool (the log's writer).
+fn wait_actively(done: &AtomicBool) {
+    let mut idle = 0u32;
+    while !done.load(Ordering::Acquire) {
+        if rayon::yield_now() == Some(rayon::Yield::Executed) {
+            idle = 0;
+        } else {
+            idle += 1;
+            if idle % 64 == 0 {
+                std::thread::yield_now();
+            } else {
+                std::hint::spin_loop();
+            }
+        }
+    }
 }
