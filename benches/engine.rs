@@ -25,7 +25,10 @@ use trackdyn::scenario::Scenario;
 use trackdyn::scenario::study::{Prepared, starting_state};
 
 fn two_threads() -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap()
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap()
 }
 
 fn prepared(scenario: &str) -> Prepared {

@@ -113,6 +113,12 @@ fn rapier_pairs_hold_every_contact_of_a_ride() {
     // The check saw the ride: each step has at least the five road wheels on a shoe each,
     // and the sprocket and the idler on their wraps (measured 16.8 contacts a step); the
     // pairs are found every third step (measured 27 a finding).
-    assert!(contacts > 10 * steps, "{contacts} contacts in {steps} steps");
-    assert!(findings * 4 > steps && found > 10 * findings, "{findings} findings, {found} pairs");
+    assert!(
+        contacts > 10 * steps,
+        "{contacts} contacts in {steps} steps"
+    );
+    assert!(
+        findings * 4 > steps && found > 10 * findings,
+        "{findings} findings, {found} pairs"
+    );
 }

@@ -188,5 +188,10 @@ fn one_and_two_threads_write_the_same_log() {
     };
     let (one, two) = (log_with(1), log_with(2));
     assert!(one.len() > 10_000, "a log of {} bytes", one.len());
-    assert!(one == two, "the logs differ ({} and {} bytes)", one.len(), two.len());
+    assert!(
+        one == two,
+        "the logs differ ({} and {} bytes)",
+        one.len(),
+        two.len()
+    );
 }

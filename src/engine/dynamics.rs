@@ -94,15 +94,24 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
     } = ws;
     let mut elements = || {
         let mut power = Power::default();
-        apply_all(std::slice::from_ref(&mech.gravity), state, gravity, &mut power);
+        apply_all(
+            std::slice::from_ref(&mech.gravity),
+            state,
+            gravity,
+            &mut power,
+        );
         apply_all(&mech.bushings, state, bushings, &mut power);
         apply_all(&mech.loads, state, loads, &mut power);
         apply_all(&mech.tensioners, state, tensioners, &mut power);
         apply_all(&mech.drives, state, drives, &mut power);
-        let pairs = mech.contact.as_ref().map(|m| m.apply_pairs(state, contacts));
+        let pairs = mech
+            .contact
+            .as_ref()
+            .map(|m| m.apply_pairs(state, contacts));
         (power, pairs)
     };
-    let ((mut power, pairs), on_ground) = match mech.contact.as_ref().filter(|m| m.ground.is_some()) {
+    let ((mut power, pairs), on_ground) = match mech.contact.as_ref().filter(|m| m.ground.is_some())
+    {
         Some(model) => {
             let (a, b) = parallel::join(elements, || model.apply_ground(state, ground));
             (a, Some(b))

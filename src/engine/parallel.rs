@@ -66,7 +66,7 @@ fn wait_actively(done: &AtomicBool) {
             idle = 0;
         } else {
             idle += 1;
-            if idle % 64 == 0 {
+            if idle.is_multiple_of(64) {
                 std::thread::yield_now();
             } else {
                 std::hint::spin_loop();

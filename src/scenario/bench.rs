@@ -209,10 +209,9 @@ pub fn bench(root: &Path, quick: bool, ride_s: Option<f64>) -> Result<Vec<BenchR
         rows.push(timed_ride(ride, work, repeats)?);
     }
     let two_threads = format!("{implicit_work}, two threads");
-    let threaded = crate::engine::parallel::with_threads(2, || {
-        timed_ride(&implicit, &two_threads, repeats)
-    })
-    .map_err(|e| BenchError::Threads(e.to_string()))?;
+    let threaded =
+        crate::engine::parallel::with_threads(2, || timed_ride(&implicit, &two_threads, repeats))
+            .map_err(|e| BenchError::Threads(e.to_string()))?;
     rows.push(threaded?);
     Ok(rows)
 }

@@ -447,16 +447,20 @@ impl ContactModel {
         &self,
     ) -> impl Iterator<Item = (ContactElement, [Option<BodyId>; 2])> + '_ {
         let points = self.ground.is_some().then(|| self.ground_point_list());
-        points.into_iter().flatten().enumerate().map(|(index, (body, p))| {
-            (
-                ContactElement::GroundPoint {
-                    index,
-                    body,
-                    local_m: *p,
-                },
-                [None, Some(body)],
-            )
-        })
+        points
+            .into_iter()
+            .flatten()
+            .enumerate()
+            .map(|(index, (body, p))| {
+                (
+                    ContactElement::GroundPoint {
+                        index,
+                        body,
+                        local_m: *p,
+                    },
+                    [None, Some(body)],
+                )
+            })
     }
 
     /// Moves the `anchors` (one per ground point) to `state`: set where a point touched

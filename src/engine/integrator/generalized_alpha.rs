@@ -352,10 +352,14 @@ impl GeneralizedAlpha {
         contacts_only: bool,
     ) -> Result<(), FactorError> {
         let c = self.coefficients;
-        let [pairs_scratch, ground_scratch] = &mut **self
-            .jac_scratch
-            .get_or_insert_with(|| Box::new([JacobianScratch::new(mech), JacobianScratch::new(mech)]));
-        let (blocks, ground, kept) = (&mut self.blocks, &mut self.ground_blocks, self.element_blocks);
+        let [pairs_scratch, ground_scratch] = &mut **self.jac_scratch.get_or_insert_with(|| {
+            Box::new([JacobianScratch::new(mech), JacobianScratch::new(mech)])
+        });
+        let (blocks, ground, kept) = (
+            &mut self.blocks,
+            &mut self.ground_blocks,
+            self.element_blocks,
+        );
         // The force elements' and the pairs' blocks beside the ground's (`parallel::join`).
         let (elements, ()) = parallel::join(
             || {
@@ -369,12 +373,24 @@ impl GeneralizedAlpha {
                         blocks.len()
                     }
                 };
-                jacobian::append_contact_part(mech, state, ContactPart::Pairs, pairs_scratch, blocks);
+                jacobian::append_contact_part(
+                    mech,
+                    state,
+                    ContactPart::Pairs,
+                    pairs_scratch,
+                    blocks,
+                );
                 elements
             },
             || {
                 ground.clear();
-                jacobian::append_contact_part(mech, state, ContactPart::Ground, ground_scratch, ground);
+                jacobian::append_contact_part(
+                    mech,
+                    state,
+                    ContactPart::Ground,
+                    ground_scratch,
+                    ground,
+                );
             },
         );
         self.element_blocks = Some(elements);
