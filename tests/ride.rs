@@ -81,7 +81,7 @@ fn smoke_ride_tracks_its_speed_and_reports() {
     // Energy over the ride: the drive's work equals the change of kinetic, elastic
     // (bushings, torsion bars, tensioner), gravity and contact-spring energy plus what the
     // dampers, friction and the sliding or lifted ground anchors dissipated. Measured on
-    // generalized-α at its default 5e-4 s +14.3 J of 41 938 J of drive work (0.034 %;
+    // generalized-α at its default 5e-4 s +59.6 J of 42 562 J of drive work (0.14 %;
     // on the explicit step +29.4 J of 42 603 J, and +0.33 % while the stick springs' power
     // was integrated instead of their energy taken back exactly); bound 0.5 %, the
     // issue's acceptance for a ride's ledger.
@@ -148,7 +148,7 @@ fn smoke_ride_tracks_its_speed_and_reports() {
 
 /// The same ride at twice the default step (generalized-α at 1e-3 s), its first 2 s (the
 /// ramp and 1 s at speed): the energy ledger closes as at the default step, within 0.5 % of
-/// the drive work (measured −26.7 J of 36 006 J, 0.074 %). Over the whole 4 s it is +0.21 / +0.14 / +0.06 %
+/// the drive work (measured −17.1 J of 35 978 J, 0.048 %). Over the whole 4 s it is +0.21 / +0.14 / +0.06 %
 /// at 1e-3 / 5e-4 / 2.5e-4 s (before the lagged friction cap): the scheme's own error,
 /// falling with the step.
 #[test]

@@ -64,9 +64,10 @@
 //! 10.5 µs and a solve 1 µs (`benches/engine.rs`). On `ride_iso_e` at the default step
 //! ([`default_dt_s`], 5e-4 s) it takes 4.0 iterations, 5.96 evaluations of `f` and
 //! 0.91 refreshes a step, 62–67 s for the 44 s simulated (2.5e-4 s: 2.71, 3.74 and 0.34,
-//! 69–75 s, alone, one after the other), with the ride's RMS +1.4 % over the explicit
-//! scheme's and the energy ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.35 % of
-//! the drive work (the README's "The ride's step"). Once running, a step allocates nothing
+//! 69–75 s, alone, one after the other; with [`FULL_STEP_RISE`] 5.13–5.19 evaluations
+//! and 4 % less time), with the ride's RMS +1.2–1.4 % over the explicit scheme's and the
+//! energy ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.35 % of the drive work
+//! (the README's "The ride's step"). Once running, a step allocates nothing
 //! outside rapier's pair finding (`tests/allocation.rs`).
 //!
 //! **Why more than 2 iterations** (measured before the line search, at 3.2 a step). Half the ride's steps take 1 or 2 (1 where the last
@@ -108,6 +109,15 @@ const MAX_HALVINGS: u32 = 10;
 
 /// Evaluations of `f` a line search may add to the full step's.
 const MAX_LINE_SEARCH: u32 = 4;
+
+/// The full Newton step is taken while the residual's directional derivative there has
+/// risen to at most this fraction of its start's magnitude, `g(1) ≤ c·|g(0)|` (a curvature
+/// condition, looser than the search's own stop at ½ inside the bracket). On `ride_iso_e`
+/// (10 s, 5e-4 s) c = 0 searched 34 000 times, 5.40 evaluations of `f` a step;
+/// c = 0.1: 19 900 searches, 4.71 evaluations, 3.659 → 3.670 iterations and 0.814 →
+/// 0.819 refreshes a step; c = 0.5: 4.41 evaluations but 3.82 iterations, 0.94 refreshes
+/// and 483 halvings instead of 298.
+const FULL_STEP_RISE: f64 = 0.1;
 
 /// The least contraction rate the first correction's convergence test assumes.
 const MIN_FIRST_RATE: f64 = 0.05;
@@ -632,8 +642,8 @@ impl GeneralizedAlpha {
     /// The exact line search along the correction `dir` from `from`: the root in (0, 1] of
     /// the residual's directional derivative `g(α) = dirᵀ r(from + α·dir)`, which starts
     /// negative (`g(0) = −rᵀS⁻¹r`, `S` positive definite). The full step is taken when
-    /// `g(1) ≤ 0`; otherwise regula falsi (Illinois) on the bracket until `|g| ≤ ½|g(0)|`,
-    /// at most [`MAX_LINE_SEARCH`] more evaluations. `r` is `f` itself at every trial
+    /// `g(1) ≤ c·|g(0)|` ([`FULL_STEP_RISE`]); otherwise regula falsi (Illinois) on the
+    /// bracket until `|g| ≤ ½|g(0)|`, at most [`MAX_LINE_SEARCH`] more evaluations. `r` is `f` itself at every trial
     /// (geometry and contacts re-evaluated): what replaced the rule "halve the last
     /// correction when it grew". Leaves `acc_new`, `self.trial` and `residual` at the
     /// point taken.
@@ -660,7 +670,7 @@ impl GeneralizedAlpha {
         at(acc_new, 1.0);
         self.residual_at(mech, start, h, ws, acc_new, aux_new, trial_acc, residual);
         let g1 = dot(residual);
-        if g0.is_nan() || g0 >= 0.0 || g1 <= 0.0 {
+        if g0.is_nan() || g0 >= 0.0 || g1 <= FULL_STEP_RISE * g0.abs() {
             return;
         }
         self.stats.line_searches += 1;
