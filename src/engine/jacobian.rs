@@ -23,7 +23,7 @@ use super::contact::dispatch::{ContactElement, ContactModel};
 use super::contact::ground_blocks::ground_point_blocks;
 use super::contact::pair_blocks::{PairBlocks, pair_blocks};
 use super::force::{Block12, Bushing, ForceElement, Wrenches};
-use super::{BodyId, BodyState, Mechanism, State, Vec3, rotation};
+use super::{BodyId, BodyState, Mechanism, State, Vec3, parallel, rotation};
 use nalgebra::{SMatrix, Vector6};
 
 pub type Block6 = SMatrix<f64, 6, 6>;
@@ -230,7 +230,7 @@ pub fn push_pair_blocks(blocks: &PairBlocks, out: &mut Vec<BlockEntry>) {
 
 /// Which contact elements a call assembles: the near pairs, or the ground points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ContactPart {
+enum ContactPart {
     Pairs,
     Ground,
 }
@@ -329,12 +329,15 @@ pub fn append_contacts(
     scratch: &mut JacobianScratch,
     out: &mut Vec<BlockEntry>,
 ) {
-    append_contact_part(mech, state, ContactPart::Pairs, scratch, out);
-    append_contact_part(mech, state, ContactPart::Ground, scratch, out);
+    scratch.state.clone_from(state);
+    if let Some(model) = &mech.contact {
+        contact_blocks(model, ContactPart::Pairs, scratch, out);
+        contact_blocks(model, ContactPart::Ground, scratch, out);
+    }
 }
 
-/// One part of [`append_contacts`]: the two run side by side on their own scratch.
-pub fn append_contact_part(
+/// One part of [`append_contacts`], on a scratch of its own.
+fn append_contact_part(
     mech: &Mechanism,
     state: &State,
     part: ContactPart,
@@ -356,6 +359,60 @@ pub fn assemble_contacts(
 ) {
     out.clear();
     append_contacts(mech, state, scratch, out);
+}
+
+/// Scratch of [`assemble_split`]: the pairs' and the ground's, and the ground's blocks.
+#[derive(Debug, Clone)]
+pub struct SplitScratch {
+    pairs: JacobianScratch,
+    ground: JacobianScratch,
+    ground_blocks: Vec<BlockEntry>,
+}
+
+impl SplitScratch {
+    pub fn new(mech: &Mechanism) -> Self {
+        Self {
+            pairs: JacobianScratch::new(mech),
+            ground: JacobianScratch::new(mech),
+            ground_blocks: Vec::new(),
+        }
+    }
+}
+
+/// [`assemble`] with the ground points' blocks assembled beside the rest
+/// ([`parallel::join`]) and appended after them: the same entries in the same order on one
+/// thread or two. With `kept_elements`, the first that many entries of `out` are the force
+/// elements' blocks of an earlier call, kept. Returns the number of the force elements'
+/// entries.
+pub fn assemble_split(
+    mech: &Mechanism,
+    state: &State,
+    kept_elements: Option<usize>,
+    scratch: &mut SplitScratch,
+    out: &mut Vec<BlockEntry>,
+) -> usize {
+    let SplitScratch {
+        pairs,
+        ground,
+        ground_blocks,
+    } = scratch;
+    let (elements, ()) = parallel::join(
+        || {
+            match kept_elements {
+                Some(n) => out.truncate(n),
+                None => assemble_elements(mech, state, out),
+            }
+            let elements = out.len();
+            append_contact_part(mech, state, ContactPart::Pairs, pairs, out);
+            elements
+        },
+        || {
+            ground_blocks.clear();
+            append_contact_part(mech, state, ContactPart::Ground, ground, ground_blocks);
+        },
+    );
+    out.extend_from_slice(ground_blocks);
+    elements
 }
 
 /// Every element's blocks at `state` (its contact history frozen), into `out` (cleared

@@ -16,7 +16,6 @@ use super::pairs::Collider;
 use super::stick::{Anchor, Anchoring, StickLaw, return_map};
 use crate::engine::force::{LoadSink, PointLoads, Power, Wrenches};
 use crate::engine::{BodyId, State, Vec3};
-use std::f64::consts::TAU;
 use std::sync::Arc;
 
 /// Normal law and friction of a pair kind.
@@ -69,7 +68,7 @@ pub struct ShoeContact {
 impl ShoeContact {
     /// None of the shoe's ground points can reach a road whose highest point is at
     /// `ceiling_m`.
-    fn clear_of(&self, state: &State, ceiling_m: f64) -> bool {
+    pub(super) fn clear_of(&self, state: &State, ceiling_m: f64) -> bool {
         state.bodies[self.body.0].position_m.z - self.ground_reach_m > ceiling_m
     }
 }
@@ -462,61 +461,6 @@ impl ContactModel {
                 )
             })
     }
-
-    /// Moves the `anchors` (one per ground point) to `state`: set where a point touched
-    /// down, dragged along a stretch past the static limit, cleared where it lifted off.
-    /// Returns the stick springs' energy at `state` with the moved anchors [J] (what an
-    /// evaluation there counts in [`ContactTotals::stick_energy_j`]).
-    pub fn evolve_anchors(&self, state: &State, anchors: &mut [Option<Anchor>]) -> f64 {
-        let Some(ground) = &self.ground else {
-            return 0.0;
-        };
-        let Some(stick) = &ground.stick else {
-            return 0.0;
-        };
-        let mut stored = 0.0;
-        let ceiling = ground.surface.ceiling_m();
-        let mut anchors = anchors.iter_mut();
-        for shoe in &self.shoes {
-            let points = &shoe.ground_points_m;
-            if shoe.clear_of(state, ceiling) {
-                anchors.by_ref().take(points.len()).for_each(|a| *a = None);
-                continue;
-            }
-            for (sample, anchor) in ground_samples(state, shoe.body, points).zip(anchors.by_ref()) {
-                stored += Self::evolve_anchor(ground, stick, &sample, anchor);
-            }
-        }
-        stored
-    }
-
-    /// [`Self::evolve_anchors`] for one ground point at `sample`; returns its spring's
-    /// energy [J].
-    fn evolve_anchor(
-        ground: &Ground,
-        stick: &StickLaw,
-        sample: &GroundSample,
-        anchor: &mut Option<Anchor>,
-    ) -> f64 {
-        let cp = Self::ground_contact(ground, sample.point_m);
-        if cp.depth_m <= 0.0 {
-            *anchor = None;
-            return 0.0;
-        }
-        let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
-        let (approach, slip) = normal_and_slip(&cp.normal, &sample.velocity_mps);
-        let normal = ground.law.normal.force_n(cp.depth_m, approach);
-        let fresh = Anchor {
-            point_m: foot,
-            sliding: false,
-            normal_n: normal.max(0.0),
-        };
-        let moved = anchor.map_or(fresh, |a| {
-            stick.drag(&ground.law.friction, normal, &a, &foot, &cp.normal, &slip)
-        });
-        *anchor = Some(moved);
-        stick.energy_j(&moved.point_m, &foot, &cp.normal)
-    }
 }
 
 /// The anchor ground point `k` is held by at `state` (`None`: released or just touched
@@ -623,16 +567,4 @@ impl<L: LoadSink> Sink<'_, L> {
         self.power.dissipated_w += (normal - elastic) * approach - friction.dot(&slip);
         f
     }
-}
-
-/// Centres (sprocket body frame) of the two teeth either side of a point at `local`.
-pub(super) fn nearest_teeth(teeth: &Teeth, local: &Vec3) -> [Vec3; 2] {
-    let spacing = TAU / teeth.count as f64;
-    let angle = local.z.atan2(local.x) - teeth.seat_phase_rad;
-    // Teeth sit half a spacing from the seats: k + ½.
-    let k = (angle / spacing - 0.5).floor();
-    [k, k + 1.0].map(|j| {
-        let a = teeth.seat_phase_rad + (j + 0.5) * spacing;
-        teeth.pitch_radius_m * Vec3::new(a.cos(), 0.0, a.sin())
-    })
 }

@@ -6,9 +6,10 @@
 //! boundaries: pairs again when due, anchors set on touch-down, dragged while sliding,
 //! cleared on lift-off.
 
-use super::dispatch::ContactModel;
+use super::dispatch::{ContactModel, Ground, GroundSample, ground_samples};
+use super::geometry::normal_and_slip;
 use super::pairs::PairFinder;
-use super::stick::{Anchor, Anchoring};
+use super::stick::{Anchor, Anchoring, StickLaw};
 use crate::engine::State;
 
 #[derive(Debug, Default, PartialEq)]
@@ -69,12 +70,67 @@ impl ContactHistory {
         }
         h.anchors.resize(model.ground_points(), None);
         let released = match h.anchoring {
-            Anchoring::Evolve => model.evolve_anchors(state, &mut h.anchors),
+            Anchoring::Evolve => evolve_anchors(model, state, &mut h.anchors),
             Anchoring::Released => 0.0,
         };
         state.contact = h;
         released
     }
+}
+
+/// Moves the `anchors` (one per ground point) to `state`: set where a point touched
+/// down, dragged along a stretch past the static limit, cleared where it lifted off.
+/// Returns the stick springs' energy at `state` with the moved anchors [J] (what an
+/// evaluation there counts in [`ContactTotals::stick_energy_j`](super::dispatch::ContactTotals::stick_energy_j)).
+fn evolve_anchors(model: &ContactModel, state: &State, anchors: &mut [Option<Anchor>]) -> f64 {
+    let Some(ground) = &model.ground else {
+        return 0.0;
+    };
+    let Some(stick) = &ground.stick else {
+        return 0.0;
+    };
+    let mut stored = 0.0;
+    let ceiling = ground.surface.ceiling_m();
+    let mut anchors = anchors.iter_mut();
+    for shoe in &model.shoes {
+        let points = &shoe.ground_points_m;
+        if shoe.clear_of(state, ceiling) {
+            anchors.by_ref().take(points.len()).for_each(|a| *a = None);
+            continue;
+        }
+        for (sample, anchor) in ground_samples(state, shoe.body, points).zip(anchors.by_ref()) {
+            stored += evolve_anchor(ground, stick, &sample, anchor);
+        }
+    }
+    stored
+}
+
+/// [`evolve_anchors`] for one ground point at `sample`; returns its spring's
+/// energy [J].
+fn evolve_anchor(
+    ground: &Ground,
+    stick: &StickLaw,
+    sample: &GroundSample,
+    anchor: &mut Option<Anchor>,
+) -> f64 {
+    let cp = ContactModel::ground_contact(ground, sample.point_m);
+    if cp.depth_m <= 0.0 {
+        *anchor = None;
+        return 0.0;
+    }
+    let foot = cp.point_m + cp.normal * (0.5 * cp.depth_m);
+    let (approach, slip) = normal_and_slip(&cp.normal, &sample.velocity_mps);
+    let normal = ground.law.normal.force_n(cp.depth_m, approach);
+    let fresh = Anchor {
+        point_m: foot,
+        sliding: false,
+        normal_n: normal.max(0.0),
+    };
+    let moved = anchor.map_or(fresh, |a| {
+        stick.drag(&ground.law.friction, normal, &a, &foot, &cp.normal, &slip)
+    });
+    *anchor = Some(moved);
+    stick.energy_j(&moved.point_m, &foot, &cp.normal)
 }
 
 /// Pairs are found again at a step boundary `since_s` after the last finding once the

@@ -32,14 +32,14 @@
 //! torque per lateral wheel translation, 2.7e5 N·m/m against 9.4e7 N/m).
 
 use super::dispatch::{
-    ContactModel, MAX_STATIONS, Owner, PairLaw, ShoeContact, WheelContact, nearest_teeth,
-    world_point,
+    ContactModel, MAX_STATIONS, Owner, PairLaw, ShoeContact, Teeth, WheelContact, world_point,
 };
 use super::geometry::{ContactPoint, circle_circle, circle_segment};
 use super::law::{step, step_slope};
 use crate::engine::rotation::skew;
 use crate::engine::{BodyId, BodyState, Mat3, State, Vec3};
 use nalgebra::SMatrix;
+use std::f64::consts::TAU;
 
 /// A 12 × 12 map over (wheel, shoe) × (translation, rotation).
 pub type Block12 = SMatrix<f64, 12, 12>;
@@ -72,6 +72,18 @@ pub fn deepest(rim: &RimPoints) -> Option<(ContactPoint, f64)> {
             Some(b) if b.0.depth_m >= p.0.depth_m => Some(b),
             _ => Some(p),
         })
+}
+
+/// Centres (sprocket body frame) of the two teeth either side of a point at `local`.
+fn nearest_teeth(teeth: &Teeth, local: &Vec3) -> [Vec3; 2] {
+    let spacing = TAU / teeth.count as f64;
+    let angle = local.z.atan2(local.x) - teeth.seat_phase_rad;
+    // Teeth sit half a spacing from the seats: k + ½.
+    let k = (angle / spacing - 0.5).floor();
+    [k, k + 1.0].map(|j| {
+        let a = teeth.seat_phase_rad + (j + 0.5) * spacing;
+        teeth.pitch_radius_m * Vec3::new(a.cos(), 0.0, a.sin())
+    })
 }
 
 /// The contact points of the pair (shoe collider `ci`, wheel collider `cj`) at `state`,

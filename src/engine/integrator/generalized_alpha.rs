@@ -64,7 +64,7 @@
 //! 10.5 µs and a solve 1 µs (`benches/engine.rs`). On `ride_iso_e` at the default step
 //! ([`default_dt_s`], 5e-4 s) it takes 4.0 iterations, 5.96 evaluations of `f` and
 //! 0.91 refreshes a step, 62–67 s for the 44 s simulated (2.5e-4 s: 2.71, 3.74 and 0.34,
-//! 69–75 s, alone, one after the other; with [`FULL_STEP_RISE`] 5.13–5.19 evaluations
+//! 69–75 s, alone, one after the other; with `FULL_STEP_RISE` 5.13–5.19 evaluations
 //! and 4 % less time), with the ride's RMS +1.2–1.4 % over the explicit scheme's and the
 //! energy ledger ([`GeneralizedAlpha::midpoint_power`]) within 0.35 % of the drive work
 //! (the README's "The ride's step"). Once running, a step allocates nothing
@@ -98,8 +98,8 @@
 use super::sparse::{FactorError, SparseCholesky};
 use super::{Integrator, IntegratorStats, StepError};
 use crate::engine::force::Power;
-use crate::engine::jacobian::{self, BlockEntry, ContactPart, JacobianScratch};
-use crate::engine::{Mechanism, State, Vec3, Workspace, dynamics, parallel, rotation};
+use crate::engine::jacobian::{self, BlockEntry, SplitScratch};
+use crate::engine::{Mechanism, State, Vec3, Workspace, dynamics, rotation};
 use serde::{Deserialize, Serialize};
 
 /// A failed step is retaken in halves down to `dt / 2^MAX_HALVINGS` (1/1024: the wrap's
@@ -282,11 +282,7 @@ pub struct GeneralizedAlpha {
     /// `element_blocks` entries, from the step's start), then the contacts'.
     blocks: Vec<BlockEntry>,
     element_blocks: Option<usize>,
-    /// The ground points' blocks of a refresh, assembled beside the rest and then
-    /// appended to `blocks` (the order of one thread's assembly).
-    ground_blocks: Vec<BlockEntry>,
-    /// Scratch of the pairs' and of the ground's blocks.
-    jac_scratch: Option<Box<[JacobianScratch; 2]>>,
+    jac_scratch: Option<SplitScratch>,
     trial: State,
     newton_scratch: NewtonScratch,
     /// One per halving level in use (the retaken step recurses).
@@ -319,7 +315,6 @@ impl GeneralizedAlpha {
             chol: SparseCholesky::default(),
             blocks: Vec::new(),
             element_blocks: None,
-            ground_blocks: Vec::new(),
             jac_scratch: None,
             trial: State::new(0.0, Vec::new()),
             newton_scratch: NewtonScratch::default(),
@@ -362,49 +357,17 @@ impl GeneralizedAlpha {
         contacts_only: bool,
     ) -> Result<(), FactorError> {
         let c = self.coefficients;
-        let [pairs_scratch, ground_scratch] = &mut **self.jac_scratch.get_or_insert_with(|| {
-            Box::new([JacobianScratch::new(mech), JacobianScratch::new(mech)])
-        });
-        let (blocks, ground, kept) = (
+        let scratch = self
+            .jac_scratch
+            .get_or_insert_with(|| SplitScratch::new(mech));
+        let kept = self.element_blocks.filter(|_| contacts_only);
+        self.element_blocks = Some(jacobian::assemble_split(
+            mech,
+            state,
+            kept,
+            scratch,
             &mut self.blocks,
-            &mut self.ground_blocks,
-            self.element_blocks,
-        );
-        // The force elements' and the pairs' blocks beside the ground's (`parallel::join`).
-        let (elements, ()) = parallel::join(
-            || {
-                let elements = match kept {
-                    Some(n) if contacts_only => {
-                        blocks.truncate(n);
-                        n
-                    }
-                    _ => {
-                        jacobian::assemble_elements(mech, state, blocks);
-                        blocks.len()
-                    }
-                };
-                jacobian::append_contact_part(
-                    mech,
-                    state,
-                    ContactPart::Pairs,
-                    pairs_scratch,
-                    blocks,
-                );
-                elements
-            },
-            || {
-                ground.clear();
-                jacobian::append_contact_part(
-                    mech,
-                    state,
-                    ContactPart::Ground,
-                    ground_scratch,
-                    ground,
-                );
-            },
-        );
-        self.element_blocks = Some(elements);
-        self.blocks.extend_from_slice(&self.ground_blocks);
+        ));
         self.factored_for = None;
         self.chol.factor(
             &mech.bodies,
