@@ -55,6 +55,12 @@ const EXPECTED: &[(&str, Place, &str)] = &[
     ("scenario_rho_inf.ron", Field("step.Implicit.rho_inf"), "must be within [0, 1]"),
     ("scenario_drive_times.ron", Field("drive.target_mps[1]"), "times must increase, got 1 after 5"),
     ("scenario_negative_duration.ron", Field("duration_s"), "must be zero or positive, got -4"),
+    // steps that are not numbers, negative, or too small for the clock to advance (they used to
+    // skip the settle, run backwards, or hang)
+    ("scenario_settle_step_nan.ron", Field("settle.step.Implicit.dt_s"), "must be a positive number, got NaN"),
+    ("scenario_settle_step_negative.ron", Field("settle.step.Explicit.dt_s"), "must be a positive number, got -0.0001"),
+    ("scenario_step_clock_stalls.ron", Field("step.Implicit.dt_s"), "1e-300 s is too small for the clock to advance: the run ends at 7 s, where a step must be at least 1.6e-9 s"),
+    ("scenario_step_too_many.ron", Field("step.Explicit.dt_s"), "1e-8 s would take 2.0e9 steps to the run's end at 20 s (at most 1e9)"),
     // impossible geometry
     ("model_idler_inside_road_wheel.ron", Field("stations[0]"), "overlaps idler: centres 0.0000 m apart, radii add up to 0.5700 m"),
     ("model_shoe_count.ron", Field("track.shoes"), "the left track cannot be wrapped: 60 shoes cannot close the loop within the idler travel [-0.150, +0.150] m"),

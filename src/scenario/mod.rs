@@ -347,32 +347,11 @@ impl Scenario {
         c.positive("settle.newton_tolerance", self.settle.newton_tolerance);
         c.non_negative("settle.dynamics_s", self.settle.dynamics_s);
         c.non_negative("gravity_mps2", self.gravity_mps2);
-        use crate::engine::integrator::StepSection;
-        match self.step {
-            StepSection::Explicit { dt_s: Some(dt) } => c.positive("step.Explicit.dt_s", dt),
-            StepSection::Explicit { dt_s: None } => {}
-            StepSection::Implicit {
-                dt_s,
-                rho_inf,
-                newton,
-            } => {
-                c.positive("step.Implicit.dt_s", dt_s);
-                if !(0.0..=1.0).contains(&rho_inf) {
-                    c.fail("step.Implicit.rho_inf", "must be within [0, 1]");
-                }
-                c.positive(
-                    "step.Implicit.newton.velocity_tol_mps",
-                    newton.velocity_tol_mps,
-                );
-                c.positive(
-                    "step.Implicit.newton.angular_velocity_tol_radps",
-                    newton.angular_velocity_tol_radps,
-                );
-                c.non_negative("step.Implicit.newton.rel_tol", newton.rel_tol);
-                if newton.max_iterations == 0 {
-                    c.fail("step.Implicit.newton.max_iterations", "must be at least 1");
-                }
-            }
+        // The run's clock ends at the settle's relaxation and dynamics plus the ride.
+        let end_s = self.settle.duration_s + self.settle.dynamics_s + self.duration_s;
+        check_step(&mut c, "step", &self.step, end_s);
+        if let Some(step) = &self.settle.step {
+            check_step(&mut c, "settle.step", step, end_s);
         }
         for (i, t) in self.modal.instants_s.iter().enumerate() {
             c.non_negative(&format!("modal.instants_s[{i}]"), *t);
@@ -427,6 +406,76 @@ impl Scenario {
             Rig::StraightChain(_) => c.fail(field, "a straight chain carries its own tension_n"),
         }
         c.finish(Path::new("command line"))
+    }
+}
+
+/// The least step the clock can take at the run's end `end_s`: `t + h` must keep six
+/// digits of `h` (a step below `t·ε` would not move the clock, and the run would hang).
+fn least_step_s(end_s: f64) -> f64 {
+    1e6 * f64::EPSILON * end_s.max(1.0)
+}
+
+/// More steps than this in one run are refused: 10⁹ implicit steps of the half tank take
+/// weeks on this kind of machine, so such a step is a typo, not a study.
+const MAX_STEPS: f64 = 1e9;
+
+/// The integrator section `step` at `prefix` (`step` or `settle.step`) of a run whose
+/// clock ends at `end_s`: a finite, positive step the clock advances by, at most
+/// [`MAX_STEPS`] of them, and sane Newton settings.
+fn check_step(
+    c: &mut Checker,
+    prefix: &str,
+    step: &crate::engine::integrator::StepSection,
+    end_s: f64,
+) {
+    use crate::engine::integrator::StepSection;
+    let dt = match *step {
+        StepSection::Explicit { dt_s: Some(dt) } => Some((format!("{prefix}.Explicit.dt_s"), dt)),
+        StepSection::Explicit { dt_s: None } => None,
+        StepSection::Implicit {
+            dt_s,
+            rho_inf,
+            newton,
+        } => {
+            let field = |f: &str| format!("{prefix}.Implicit.{f}");
+            if !(0.0..=1.0).contains(&rho_inf) {
+                c.fail(field("rho_inf"), "must be within [0, 1]");
+            }
+            c.positive(&field("newton.velocity_tol_mps"), newton.velocity_tol_mps);
+            c.positive(
+                &field("newton.angular_velocity_tol_radps"),
+                newton.angular_velocity_tol_radps,
+            );
+            c.non_negative(&field("newton.rel_tol"), newton.rel_tol);
+            if newton.max_iterations == 0 {
+                c.fail(field("newton.max_iterations"), "must be at least 1");
+            }
+            c.finite(&field("newton.refresh_rate"), newton.refresh_rate);
+            Some((field("dt_s"), dt_s))
+        }
+    };
+    let Some((field, dt)) = dt else {
+        return;
+    };
+    if !(dt.is_finite() && dt > 0.0) {
+        c.positive(&field, dt);
+    } else if end_s.is_finite() && dt < least_step_s(end_s) {
+        c.fail(
+            field,
+            format!(
+                "{dt:e} s is too small for the clock to advance: the run ends at {end_s} s, \
+                 where a step must be at least {:.1e} s",
+                least_step_s(end_s)
+            ),
+        );
+    } else if end_s / dt > MAX_STEPS {
+        c.fail(
+            field,
+            format!(
+                "{dt:e} s would take {:.1e} steps to the run's end at {end_s} s (at most {MAX_STEPS:.0e})",
+                end_s / dt
+            ),
+        );
     }
 }
 
