@@ -29,6 +29,11 @@ pub enum InputError {
         col: usize,
         message: String,
     },
+    #[error(
+        "{}: larger than {} MiB, the most an input file may hold (is it the right file?)",
+        path.display(), MAX_INPUT_BYTES >> 20
+    )]
+    TooLarge { path: PathBuf },
     #[error("{}: {}", path.display(), Violations(violations))]
     Invalid {
         path: PathBuf,
@@ -68,15 +73,38 @@ impl fmt::Display for Violations<'_> {
     }
 }
 
+/// The most an input file (model, road, scenario, profile CSV) may hold [bytes]: 64 MiB,
+/// a profile CSV of about 1.5 million rows (15 km at 1 cm). The shipped files are a few
+/// kB; a larger one is a wrong path (`/dev/zero`) or a unit mistake, and reading it
+/// whole would take the memory.
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+
+/// The text of the input file at `path`, refused past [`MAX_INPUT_BYTES`] (an endless
+/// file included) before more is read.
+pub fn read_text(path: &Path) -> Result<String, InputError> {
+    use std::io::Read;
+    let io = |source| InputError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut text = String::new();
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(io)?;
+    if text.len() as u64 > MAX_INPUT_BYTES {
+        return Err(InputError::TooLarge {
+            path: path.to_owned(),
+        });
+    }
+    Ok(text)
+}
+
 /// Parses a RON file into `T`. Enum variants holding one struct may be written
 /// `Variant(field: ..)` (RON's `unwrap_variant_newtypes`) and optional values without
 /// `Some(..)` (`implicit_some`).
 pub fn parse_ron<T: DeserializeOwned>(path: &Path) -> Result<T, InputError> {
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
-    parse_ron_str(&text, path)
+    parse_ron_str(&read_text(path)?, path)
 }
 
 /// Parses RON text; `path` only names the source in errors.

@@ -17,10 +17,23 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", message(&e));
             ExitCode::from(if bad_input(&e) { 2 } else { 1 })
         }
     }
+}
+
+/// The error and its causes, each cause once: most errors name their cause in their own
+/// message already (`cannot read X: No such file`), and `{:#}` would repeat it.
+fn message(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let cause = cause.to_string();
+        if !text.contains(&cause) {
+            text = format!("{text}: {cause}");
+        }
+    }
+    text
 }
 
 /// Unreadable files, bad fields, logs that lack what was asked for and sweep folders that
@@ -28,6 +41,7 @@ fn main() -> ExitCode {
 /// wrappers are transparent: their inner error is not a `source` to walk to).
 fn bad_input(e: &anyhow::Error) -> bool {
     use trackdyn::input::InputError;
+    use trackdyn::output::lock::LockError;
     use trackdyn::output::log_read::LogReadError;
     use trackdyn::output::ride_report::RideReportError;
     use trackdyn::output::sweep_report::SweepReportError;
@@ -36,6 +50,8 @@ fn bad_input(e: &anyhow::Error) -> bool {
     use trackdyn::scenario::sweep::SweepError;
     let run = |r: &RunError| matches!(r, RunError::Input(_));
     e.downcast_ref::<InputError>().is_some()
+        || e.downcast_ref::<LockError>()
+            .is_some_and(|l| matches!(l, LockError::Held { .. }))
         || e.downcast_ref::<LogReadError>().is_some()
         || e.downcast_ref::<RideReportError>().is_some()
         || e.downcast_ref::<SweepReportError>().is_some_and(|e| {

@@ -449,3 +449,50 @@ fn mutated_scenarios_never_panic_the_loader() {
         trackdyn::scenario::Scenario::load(p).map(|_| ())
     });
 }
+
+/// Endless and oversized input files are refused after at most 64 MiB read, with exit 2
+/// and the file named: `check /dev/zero` used to take 8 GB in 30 s.
+#[cfg(unix)]
+#[test]
+fn endless_and_oversized_inputs_are_refused() {
+    let check = |path: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_trackdyn"))
+            .args(["check", path.to_str().unwrap()])
+            .output()
+            .unwrap()
+    };
+    let o = check(Path::new("/dev/zero"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("/dev/zero: larger than 64 MiB"), "{err}");
+    // A scenario whose model is endless is refused the same way, through its field.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad_input_endless");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("endless_model.ron");
+    std::fs::write(
+        &scenario,
+        r#"Scenario(name: "endless", rig: Vehicle(model: "/dev/zero", ground_z_m: -0.82))"#,
+    )
+    .unwrap();
+    let o = check(&scenario);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("rig.Vehicle.model") && err.contains("larger than 64 MiB"),
+        "{err}"
+    );
+}
+
+/// An I/O error names its file and says its cause once (`error: {e:#}` used to print the
+/// OS error twice).
+#[test]
+fn an_io_error_names_the_file_and_its_cause_once() {
+    let o = Command::new(env!("CARGO_BIN_EXE_trackdyn"))
+        .args(["check", "/nonexistent/model.ron"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("/nonexistent/model.ron: cannot read"), "{err}");
+    assert_eq!(err.matches("(os error 2)").count(), 1, "{err}");
+}

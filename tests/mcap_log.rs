@@ -160,9 +160,11 @@ fn sigint_leaves_a_finished_log() {
         ])
         .spawn()
         .unwrap();
-    // Wait until the run is under way (its first chunk is on disk), then interrupt.
+    // Wait until the run is under way (its first chunk is on disk under the log's partial
+    // name), then interrupt.
+    let partial = trackdyn::output::atomic::partial_path(&mcap);
     let t0 = std::time::Instant::now();
-    while std::fs::metadata(&mcap).map(|m| m.len()).unwrap_or(0) < 2 << 20 {
+    while std::fs::metadata(&partial).map(|m| m.len()).unwrap_or(0) < 2 << 20 {
         assert!(t0.elapsed().as_secs() < 120, "the run never got going");
         std::thread::sleep(std::time::Duration::from_millis(100));
     }

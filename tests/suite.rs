@@ -21,6 +21,7 @@ mod jacobian;
 mod mcap_log;
 mod modal_numerics;
 mod model_check;
+mod outputs;
 mod pair_finding;
 mod ride;
 mod ride_studies;

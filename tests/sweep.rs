@@ -267,3 +267,78 @@ fn every_study_case_checks() {
     }
     assert!(n >= 9, "{n} study scenarios");
 }
+
+/// A folder mixing one run's case files with another's log (a rerun killed half-way, files
+/// copied over) is refused by `sweep-merge`, naming the case; the files of one run merge.
+#[test]
+fn a_stale_mix_of_case_files_is_refused() {
+    let d = dir("stale_mix");
+    sweep(CHAIN, &d, &["--jobs", "1"]);
+    let (a, b) = (
+        d.join("tension_n-9000.mcap"),
+        d.join("tension_n-15000.mcap"),
+    );
+    std::fs::copy(&b, &a).unwrap();
+    let o = trackdyn(&["sweep-merge", d.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("case `tension_n-9000`'s files are not from one run"),
+        "{err}"
+    );
+}
+
+/// A sweep with cases missing (interrupted, or one shard alone) tabulates what it has,
+/// lists the rest as `missing` in its table and says `incomplete`.
+#[test]
+fn an_incomplete_sweep_marks_its_missing_cases() {
+    let d = dir("incomplete");
+    sweep(CHAIN, &d, &["--jobs", "1", "--shard", "0/3"]);
+    let report = trackdyn::output::sweep_report::build(std::slice::from_ref(&d), false).unwrap();
+    assert_eq!(report.status, "incomplete");
+    assert_eq!(report.cases.len(), 2);
+    let missing: Vec<&str> = report.missing.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(missing.len(), 3, "{missing:?}");
+    let md = report.markdown();
+    assert!(
+        md.contains("**Incomplete**: 3 of 5 cases have no results"),
+        "{md}"
+    );
+    for name in &missing {
+        assert!(
+            md.lines()
+                .any(|l| l.starts_with(&format!("| {name} |")) && l.contains("| missing |")),
+            "{name} not marked in\n{md}"
+        );
+        assert!(
+            report
+                .csv()
+                .lines()
+                .any(|l| l.starts_with(&format!("{name},")) && l.contains(",missing"))
+        );
+    }
+}
+
+/// `--jobs` past the cores is capped with a warning (a million used to crash a worker and
+/// hang the sweep).
+#[test]
+fn jobs_past_the_cores_are_capped() {
+    let d = dir("jobs_capped");
+    let o = trackdyn(&[
+        "sweep",
+        CHAIN,
+        "--quiet",
+        "--out",
+        d.to_str().unwrap(),
+        "--jobs",
+        "1000000",
+        "--shard",
+        "0/5",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("warning: --jobs 1000000 capped at the"),
+        "{err}"
+    );
+}

@@ -12,10 +12,7 @@ pub(super) fn analytic(
     args: &ScenarioArgs,
     format: Format,
 ) -> Result<()> {
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let text = trackdyn::input::read_text(path)?;
     let (name, report) = if trackdyn::input::top_level_name(&text) == Some("Vehicle") {
         // A model file's own fields, as `model.` paths (the same as from a scenario).
         let sets: Vec<(&str, &Override)> = args

@@ -1,16 +1,12 @@
 //! `trackdyn check`: validates a model, road or scenario file (and every case of its sweep).
 
 use super::*;
-use trackdyn::input::InputError;
 use trackdyn::model::vehicle::VehicleSpec;
 use trackdyn::road::Road;
 
 /// Validates a scenario, vehicle model or road file, told apart by their top-level name.
 pub(super) fn check(path: &Path) -> Result<()> {
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let text = trackdyn::input::read_text(path)?;
     let top = trackdyn::input::top_level_name(&text);
     if top == Some("Vehicle") {
         let v = VehicleSpec::load(path)?;

@@ -248,6 +248,11 @@ enum Command {
 
 pub fn run() -> Result<()> {
     let command = Cli::parse().command;
+    if matches!(command, Command::Run { .. } | Command::Sweep { .. }) {
+        // Before any work, so a signal during the loading still ends in a summary that
+        // says `interrupted`.
+        ctrlc::set_handler(|| STOP.store(true, std::sync::atomic::Ordering::Relaxed))?;
+    }
     let threads = match &command {
         Command::Modal { threads, .. }
         | Command::Analytic { threads, .. }
@@ -306,6 +311,7 @@ fn dispatch(command: Command) -> Result<()> {
         } => sweep(&scenario, jobs, shard, out, &target, format),
         Command::SweepMerge { dirs, out, format } => {
             let out = out.unwrap_or_else(|| dirs[0].clone());
+            let _lock = lock_output(&out)?;
             sweep_table(&dirs, &out, format, true)
         }
         Command::Inspect { log, format } => inspect(&log, format),
@@ -343,6 +349,26 @@ fn load_scenario(path: &Path, args: &ScenarioArgs) -> Result<Scenario> {
         scenario.set_target_tension(t, "--target-tension-n")?;
     }
     Ok(scenario)
+}
+
+/// Locks the output folder `dir` for this command (a second writer is refused, exit 2),
+/// once its path is known to fit the summaries (UTF-8) — before any work.
+fn lock_output(dir: &Path) -> Result<trackdyn::output::lock::OutputLock> {
+    if dir.to_str().is_none() {
+        return Err(usage(
+            "--out",
+            format!(
+                "`{}` is not valid UTF-8: the summaries record the output paths as text",
+                dir.display()
+            ),
+        )
+        .into());
+    }
+    let (lock, warning) = trackdyn::output::lock::OutputLock::acquire(dir)?;
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
+    }
+    Ok(lock)
 }
 
 /// Set by SIGINT/SIGTERM; the run loop stops at the next step and finishes its log.

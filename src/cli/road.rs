@@ -10,16 +10,22 @@ pub(super) fn export_profile(road: &Road, path: &Path) -> Result<()> {
     use std::io::Write;
     let (a, b) = road.extent_m();
     let p = road.profile(a, b, road.spacing_m());
-    let mut out = std::io::BufWriter::new(
-        std::fs::File::create(path)
-            .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))?,
-    );
-    writeln!(out, "x_m,z_left_m,z_right_m")?;
+    // Streamed to the partial name, renamed once complete (`output::atomic`).
+    let partial = trackdyn::output::atomic::partial_path(path);
+    let named = |e: std::io::Error| anyhow::anyhow!("{}: cannot write: {e}", path.display());
+    let mut out = std::io::BufWriter::new(std::fs::File::create(&partial).map_err(named)?);
+    let mut done = trackdyn::output::atomic::Pending::default();
+    done.add_written(path);
+    writeln!(out, "x_m,z_left_m,z_right_m").map_err(named)?;
     for i in 0..p.x_m.len() {
         // Shortest round-trip formatting: read back, the numbers are the same bits.
-        writeln!(out, "{},{},{}", p.x_m[i], p.z_left_m[i], p.z_right_m[i])?;
+        writeln!(out, "{},{},{}", p.x_m[i], p.z_left_m[i], p.z_right_m[i]).map_err(named)?;
     }
-    out.flush()?;
+    out.into_inner()
+        .map_err(|e| named(e.into_error()))?
+        .sync_all()
+        .map_err(named)?;
+    done.commit()?;
     eprintln!(
         "exported {} rows ({} to {} m every {} m) to {}",
         p.x_m.len(),

@@ -4,8 +4,8 @@ use super::*;
 
 pub(super) fn run_scenario(path: &Path, out: &Path, args: &ScenarioArgs) -> Result<()> {
     let quiet = args.quiet;
+    let _lock = lock_output(out)?;
     let scenario = load_scenario(path, args)?;
-    ctrlc::set_handler(|| STOP.store(true, std::sync::atomic::Ordering::Relaxed))?;
     if !quiet {
         eprintln!(
             "running `{}` → {}",

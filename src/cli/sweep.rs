@@ -21,10 +21,18 @@ pub(super) fn sweep(
     }
     let name = Scenario::load_with(path, &sets)?.name;
     let out = out.unwrap_or_else(|| Path::new("out").join(&name));
-    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    // More cases at a time than cores only share them (and a million threads is a crash).
+    let jobs = match jobs {
+        Some(j) if j > cores => {
+            eprintln!("warning: --jobs {j} capped at the {cores} cores available");
+            cores
+        }
+        j => j.unwrap_or(cores),
+    };
     let shard = shard.unwrap_or(Shard::ALL);
     let quiet = args.quiet;
-    ctrlc::set_handler(|| STOP.store(true, std::sync::atomic::Ordering::Relaxed))?;
+    let _lock = lock_output(&out)?;
     if !quiet {
         eprintln!("sweep of `{name}` → {}, {jobs} at a time", out.display());
     }

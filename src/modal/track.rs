@@ -109,6 +109,14 @@ pub fn track(solutions: &[Vec<ModePoint>], max_harmonic: usize) -> Vec<Track> {
     // The mode each track holds in the previous solution.
     let mut last: Vec<Option<ModePoint>> = Vec::new();
     for (k, modes) in solutions.iter().enumerate() {
+        if modes.is_empty() {
+            // A solution without modes (a sweep case whose modal analysis failed) is blank
+            // itself; the tracks go on from the solution before it.
+            for t in &mut tracks {
+                t.points.push(None);
+            }
+            continue;
+        }
         let mut taken = vec![false; modes.len()];
         let mut now: Vec<Option<(usize, TrackPoint)>> = vec![None; tracks.len()];
         // Greedy pairing by falling MAC, ties broken by track then mode order.
@@ -270,5 +278,24 @@ mod tests {
         assert_eq!(t[1].track_id, "vertical_s1_h3");
         assert_eq!(t[1].points[0], None);
         assert!(t[1].points[1].is_some());
+    }
+
+    /// A solution without modes blanks its own points only: the tracks pick up again
+    /// after it, by MAC to the solution before.
+    #[test]
+    fn a_solution_without_modes_blanks_only_itself() {
+        let a = vec![1.0, 0.0, 0.1];
+        let t = track(
+            &[
+                vec![mode(0, 10.0, 1, a.clone())],
+                Vec::new(),
+                vec![mode(0, 10.2, 1, a.clone())],
+            ],
+            5,
+        );
+        assert_eq!(t.len(), 1);
+        assert!(t[0].points[0].is_some() && t[0].points[1].is_none());
+        let p = t[0].points[2].as_ref().expect("the track goes on");
+        assert!((p.mac_to_previous.unwrap() - 1.0).abs() < 1e-12 && !p.broken);
     }
 }

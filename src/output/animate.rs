@@ -61,7 +61,8 @@ pub fn write(
     state: &State,
     modes: &[&Mode],
 ) -> Result<(), LogError> {
-    let mut log = McapLog::create(path)?;
+    // Written under its partial name and renamed once complete (`output::atomic`).
+    let mut log = McapLog::create(&super::atomic::partial_path(path))?;
     log.write_typed("/scene", 0.0, scene::scene(mech, 0.0))?;
     let mut t = 0.0;
     let dt = 1.0 / FRAMES_PER_CYCLE as f64;
@@ -108,5 +109,8 @@ pub fn write(
             t += dt;
         }
     }
-    log.finish().map(|_| ())
+    log.finish()?;
+    let mut done = super::atomic::Pending::default();
+    done.add_written(path);
+    done.commit().map_err(LogError::Commit)
 }

@@ -55,6 +55,8 @@ pub struct McapLog {
     writer: Option<JoinHandle<(u64, Result<(), LogError>)>>,
     /// Message payload written [bytes], known once the writer has stopped.
     payload_bytes: u64,
+    /// The file, for the writer's errors.
+    path: std::path::PathBuf,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -66,6 +68,16 @@ pub enum LogError {
     },
     #[error("MCAP: {0}")]
     Mcap(#[from] mcap::McapError),
+    #[error("flushing the log to the disk: {0}")]
+    Sync(std::io::Error),
+    #[error(transparent)]
+    Commit(super::atomic::WriteError),
+    /// An error of the writer thread, with the file it was writing.
+    #[error("{}: {error}", path.display())]
+    At {
+        path: std::path::PathBuf,
+        error: Box<LogError>,
+    },
     #[error("encoding a {0} message failed")]
     Encode(&'static str),
     #[error("the MCAP writer thread {0}")]
@@ -145,7 +157,12 @@ impl Sink {
         let ran = jobs.iter().try_for_each(|job| job(&mut self));
         drop(jobs); // a failed writer refuses further work
         let finished = self.writer.finish().map(|_| ()).map_err(LogError::from);
-        (self.payload_bytes, ran.and(finished))
+        // On the disk before anyone renames it into place (`output::atomic`).
+        let synced = match self.writer.into_inner().into_inner() {
+            Ok(file) => file.sync_all().map_err(LogError::Sync),
+            Err(e) => Err(LogError::Sync(e.into_error())),
+        };
+        (self.payload_bytes, ran.and(finished).and(synced))
     }
 }
 
@@ -161,6 +178,7 @@ impl McapLog {
             queue: Some(queue),
             writer: Some(writer),
             payload_bytes: 0,
+            path: path.to_owned(),
         })
     }
 
@@ -180,7 +198,10 @@ impl McapLog {
         };
         let (bytes, result) = w.join().unwrap_or((0, Err(LogError::Writer("panicked"))));
         self.payload_bytes = bytes;
-        result
+        result.map_err(|error| LogError::At {
+            path: self.path.clone(),
+            error: Box::new(error),
+        })
     }
 
     /// Writes a Foxglove message (`foxglove.FrameTransforms`, `SceneUpdate`, `Log`, ...).
@@ -388,7 +409,11 @@ mod tests {
                 break;
             }
         }
-        assert!(matches!(error, Some(LogError::Encode("JSON"))), "{error:?}");
+        assert!(
+            matches!(&error, Some(LogError::At { error, path: at })
+                if matches!(**error, LogError::Encode("JSON")) && at == &p),
+            "{error:?}"
+        );
         assert!(log.finish().is_ok(), "the error is reported once");
         let (times, _) = read_back(&p);
         assert_eq!(times.first(), Some(&0));

@@ -1,7 +1,9 @@
 //! What trackdyn writes: the JSON shapes of CLI.md and their tables for people.
 
 pub mod animate;
+pub mod atomic;
 pub mod inspect;
+pub mod lock;
 pub mod log_read;
 pub mod mcap_log;
 pub mod plot;

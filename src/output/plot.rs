@@ -408,13 +408,24 @@ fn axes(fig: &Figure) -> Result<(Axis, Axis), PlotError> {
 
 /// Writes `fig` to `path` as a 960×600 SVG.
 pub fn write_svg(fig: &Figure, path: &Path) -> Result<(), PlotError> {
+    let mut svg = String::new();
+    draw_svg(fig, path, &mut svg)?;
+    // Whole or not at all (`output::atomic`).
+    super::atomic::write_file(path, svg.as_bytes()).map_err(|e| PlotError::Draw {
+        path: path.to_owned(),
+        message: e.source.to_string(),
+    })
+}
+
+/// Draws `fig` as SVG into `svg`; `path` names the figure in errors.
+fn draw_svg(fig: &Figure, path: &Path, svg: &mut String) -> Result<(), PlotError> {
     ensure_font()?;
     let (xa, ya) = axes(fig)?;
     let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
         path: path.to_owned(),
         message: e.to_string(),
     };
-    let root = SVGBackend::new(path, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
+    let root = SVGBackend::with_string(svg, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| draw_err(&e))?;
     let mut chart = ChartBuilder::on(&root)
         .caption(&fig.title, (FONT, 28))

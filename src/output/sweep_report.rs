@@ -40,11 +40,22 @@ pub enum SweepReportError {
 pub struct SweepReport {
     pub scenario: String,
     pub parameters: Vec<String>,
+    /// `complete`, or `incomplete` when cases are missing (an interrupted sweep).
+    pub status: &'static str,
     pub cases: Vec<CaseRow>,
+    /// The cases of the sweep that have no files (not run, or interrupted).
+    pub missing: Vec<MissingCase>,
     /// Every tracked mode, one point per case.
     pub tracks: Vec<Track>,
     #[serde(skip)]
     sweep: SweepSection,
+}
+
+/// A case of the sweep without files.
+#[derive(Debug, Clone, Serialize)]
+pub struct MissingCase {
+    pub name: String,
+    pub values: BTreeMap<String, SetValue>,
 }
 
 /// One case's row.
@@ -73,12 +84,15 @@ pub struct CaseMode {
     pub point: TrackPoint,
 }
 
+/// A case file and the folder it is in.
+type FoundCase = (PathBuf, CaseFile);
+
 /// Case files found in `dirs`, in case order; refused when they belong to different sweeps,
 /// repeat a case or (with `complete`) miss one.
 fn case_files(
     dirs: &[PathBuf],
     complete: bool,
-) -> Result<Vec<(PathBuf, CaseFile)>, SweepReportError> {
+) -> Result<(Vec<FoundCase>, Vec<MissingCase>), SweepReportError> {
     let mut found: Vec<(PathBuf, CaseFile)> = Vec::new();
     for dir in dirs {
         let entries = std::fs::read_dir(dir).map_err(|e| SweepReportError::Read {
@@ -129,20 +143,75 @@ fn case_files(
         )));
     }
     let n = sweep.count();
-    let missing: Vec<String> = sweep
+    let missing: Vec<MissingCase> = sweep
         .cases()
         .into_iter()
         .filter(|c| !found.iter().any(|(_, f)| f.case.index == c.index))
-        .map(|c| c.name)
+        .map(|c| MissingCase {
+            name: c.name,
+            values: c.values.into_iter().collect(),
+        })
         .collect();
     if complete && !missing.is_empty() {
         return Err(SweepReportError::Mismatch(format!(
             "{} of {n} cases missing: {} (every shard's folder must be given)",
             missing.len(),
-            missing.join(", ")
+            missing
+                .iter()
+                .map(|m| m.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
         )));
     }
-    Ok(found)
+    Ok((found, missing))
+}
+
+/// Refuses a case whose files are not from one run: the summary, signatures and case
+/// file carry the same run id, and the log beside them has the size and CRC-32 its
+/// summary recorded (a rerun killed half-way, or files copied over from elsewhere).
+fn check_belongs_together(
+    dir: &Path,
+    file: &CaseFile,
+    summary: &Value,
+    signatures: &Signatures,
+) -> Result<(), SweepReportError> {
+    if file.run_id.is_empty() {
+        return Ok(()); // written before run ids
+    }
+    let name = &file.case.name;
+    let stale = |what: String| {
+        SweepReportError::Mismatch(format!(
+            "{}: case `{name}`'s files are not from one run: {what} (run the case again, or the \
+             sweep into a fresh --out)",
+            dir.display()
+        ))
+    };
+    let summary_id = summary["run_id"].as_str().unwrap_or_default();
+    if summary_id != file.run_id || signatures.run_id != file.run_id {
+        return Err(stale(format!(
+            "run ids {} (case), {summary_id} (summary), {} (signatures)",
+            file.run_id, signatures.run_id
+        )));
+    }
+    let log = dir.join(format!("{name}.mcap"));
+    let (bytes, crc) =
+        crate::scenario::runner::file_crc32(&log).map_err(|e| SweepReportError::Read {
+            path: log.clone(),
+            what: e.to_string(),
+        })?;
+    let (want_bytes, want_crc) = (
+        summary.pointer("/log/file_bytes").and_then(Value::as_u64),
+        summary.pointer("/log/crc32").and_then(Value::as_str),
+    );
+    if want_bytes != Some(bytes) || want_crc != Some(crc.as_str()) {
+        return Err(stale(format!(
+            "{} has {bytes} bytes, CRC-32 {crc}; its summary recorded {} bytes, {}",
+            log.display(),
+            want_bytes.map_or("no".into(), |b| b.to_string()),
+            want_crc.unwrap_or("none")
+        )));
+    }
+    Ok(())
 }
 
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, SweepReportError> {
@@ -183,7 +252,7 @@ fn mode_points(summary: &Value, signatures: &Signatures) -> Vec<ModePoint> {
 
 /// Reads the cases in `dirs` and tracks their modes (`complete`: every case must be there).
 pub fn build(dirs: &[PathBuf], complete: bool) -> Result<SweepReport, SweepReportError> {
-    let files = case_files(dirs, complete)?;
+    let (files, missing) = case_files(dirs, complete)?;
     let mut rows = Vec::new();
     let mut solutions = Vec::new();
     for (dir, file) in &files {
@@ -191,6 +260,7 @@ pub fn build(dirs: &[PathBuf], complete: bool) -> Result<SweepReport, SweepRepor
         let summary_name = format!("{name}.summary.json");
         let summary: Value = read_json(&dir.join(&summary_name))?;
         let signatures: Signatures = read_json(&dir.join(format!("{name}.signatures.json")))?;
+        check_belongs_together(dir, file, &summary, &signatures)?;
         solutions.push(mode_points(&summary, &signatures));
         let spans = summary
             .pointer("/settle/spans")
@@ -234,7 +304,13 @@ pub fn build(dirs: &[PathBuf], complete: bool) -> Result<SweepReport, SweepRepor
             .iter()
             .map(|p| p.path.clone())
             .collect(),
+        status: if missing.is_empty() {
+            "complete"
+        } else {
+            "incomplete"
+        },
         cases: rows,
+        missing,
         tracks,
         sweep: first.sweep.clone(),
     })
@@ -305,6 +381,14 @@ impl SweepReport {
             }
             out += &(row.join(",") + "\n");
         }
+        // Cases without results: their parameters and `missing`, the rest blank.
+        for m in &self.missing {
+            let mut row: Vec<String> = vec![m.name.clone()];
+            row.extend(self.parameters.iter().map(|p| m.values[p].to_string()));
+            row.push("missing".into());
+            row.resize(head.len(), String::new());
+            out += &(row.join(",") + "\n");
+        }
         out
     }
 
@@ -344,6 +428,20 @@ impl SweepReport {
                 row.extend(Self::RIDE_KEYS.iter().map(|key| num(self.ride(c, key), 4)));
             }
             out += &format!("| {} |\n", row.join(" | "));
+        }
+        for m in &self.missing {
+            let mut row: Vec<String> = vec![m.name.clone()];
+            row.extend(self.parameters.iter().map(|p| m.values[p].to_string()));
+            row.push("missing".into());
+            row.resize(head.len(), String::new());
+            out += &format!("| {} |\n", row.join(" | "));
+        }
+        if !self.missing.is_empty() {
+            out += &format!(
+                "\n**Incomplete**: {} of {} cases have no results (not run, or interrupted).\n",
+                self.missing.len(),
+                self.missing.len() + self.cases.len()
+            );
         }
         out += "\nMAC: modal assurance criterion of the upper run's motion to the same track in the \
                 previous case. † the MAC fell below 0.8 and the mode was taken by its label; \
@@ -498,9 +596,11 @@ impl SweepReport {
         let mut written = Vec::new();
         let mut put = |name: &str, text: String| -> Result<(), SweepReportError> {
             let path = out.join(name);
-            std::fs::write(&path, text).map_err(|source| SweepReportError::Write {
-                path: path.clone(),
-                source,
+            super::atomic::write_file(&path, text.as_bytes()).map_err(|e| {
+                SweepReportError::Write {
+                    path: e.path,
+                    source: e.source,
+                }
             })?;
             written.push(path);
             Ok(())

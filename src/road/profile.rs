@@ -26,11 +26,7 @@ pub struct ProfileData {
 
 /// Reads and checks a profile CSV.
 pub fn read_csv(path: &Path) -> Result<ProfileData, InputError> {
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
-    parse_csv(&text, path)
+    parse_csv(&crate::input::read_text(path)?, path)
 }
 
 /// Parses profile CSV text; `path` only names the source in errors.

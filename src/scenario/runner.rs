@@ -19,6 +19,7 @@ use crate::engine::integrator::IntegratorStats;
 use crate::engine::{State, Vec3, Workspace};
 use crate::input::InputError;
 use crate::output::InstantReport;
+use crate::output::atomic::{Pending, WriteError, partial_path};
 use crate::output::mcap_log::{Level, LogError, McapLog};
 use crate::output::ride_report::{MODAL_ATTACHMENT, RIDE_METADATA, ROAD_ATTACHMENT, accel_metrics};
 use crate::output::{scene, signals};
@@ -41,6 +42,8 @@ pub enum Status {
 #[derive(Debug, Clone, Serialize)]
 pub struct LogStats {
     pub file_bytes: u64,
+    /// CRC-32 of the log file's bytes (hex): which log this summary describes.
+    pub crc32: String,
     pub payload_bytes: u64,
     pub samples: u64,
     /// Wall time the simulation spent building messages and handing them to the writer
@@ -53,6 +56,9 @@ pub struct LogStats {
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
     pub scenario: String,
+    /// The run's inputs (scenario and version) as an id, also in the log's
+    /// `trackdyn.run` metadata: a summary and a log belong together when both match.
+    pub run_id: String,
     pub status: Status,
     pub message: String,
     /// Simulated time reached, the settle included [s].
@@ -98,6 +104,8 @@ pub enum RunError {
         path: PathBuf,
         source: std::io::Error,
     },
+    #[error(transparent)]
+    Write(#[from] WriteError),
 }
 
 /// Writes the samples of a run.
@@ -301,19 +309,21 @@ pub fn run(
     out_dir: &Path,
     stop: &AtomicBool,
 ) -> Result<(RunSummary, Option<State>), RunError> {
-    let (summary, last) = simulate(scenario, out_dir, stop)?;
+    let (summary, last, mut outputs) = simulate(scenario, out_dir, stop)?;
     let path = out_dir.join(format!("{}.summary.json", scenario.name));
     let text = serde_json::to_string_pretty(&summary).expect("the summary serializes");
-    std::fs::write(&path, text).map_err(|source| RunError::Summary { path, source })?;
+    outputs.write(&path, text.as_bytes())?;
+    outputs.commit()?;
     Ok((summary, last))
 }
 
-/// [`run`] without writing the summary.
+/// [`run`] without the summary: the log is left complete under its partial name, in the
+/// returned set, for the caller to add its files to and commit (`output::atomic`).
 pub fn simulate(
     scenario: &Scenario,
     out_dir: &Path,
     stop: &AtomicBool,
-) -> Result<(RunSummary, Option<State>), RunError> {
+) -> Result<(RunSummary, Option<State>, Pending), RunError> {
     let output = scenario.output.clone().ok_or_else(|| {
         InputError::invalid(
             &scenario.file,
@@ -328,7 +338,20 @@ pub fn simulate(
         source,
     })?;
     let mcap_path = out_dir.join(format!("{}.mcap", scenario.name));
-    let mut log = McapLog::create(&mcap_path)?;
+    let partial = partial_path(&mcap_path);
+    let run_id = run_id(scenario);
+    let mut log = McapLog::create(&partial)?;
+    log.metadata(
+        RUN_METADATA,
+        [
+            ("run_id", run_id.clone()),
+            ("scenario", scenario.name.clone()),
+            ("version", env!("CARGO_PKG_VERSION").to_string()),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect(),
+    )?;
     log.write_typed("/scene", 0.0, scene::scene(&p.mechanism, 0.0))?;
     if let Rig::Vehicle(rig) = &scenario.rig {
         let hull = p
@@ -338,9 +361,9 @@ pub fn simulate(
         match &rig.road_built {
             None => log.write_typed("/road", 0.0, scene::flat_road(rig.ground_z_m, &hull, 0.0))?,
             Some(road) => {
-                // The road from behind the vehicle to its end, as the contacts see it.
-                let (x0, x1) = road.extent_m();
-                let (x0, x1) = (x0.min(hull.x) - 10.0, x1.max(hull.x + 10.0));
+                // The road the vehicle can reach, as the contacts see it: a 400 km road
+                // drawn whole took 5 GB and wrote 1.7 GB for a 2.5 s run.
+                let (x0, x1) = reach_m(scenario, road.extent_m(), hull.x);
                 let height = |x: f64, y: f64| rig.ground_z_m + road.height(x, y);
                 let xs: Vec<f64> = (0..=((x1 - x0) / 0.1).ceil() as usize)
                     .map(|i| x0 + 0.1 * i as f64)
@@ -544,10 +567,16 @@ pub fn simulate(
     }
     let _ = log.log(t_reached, level, &message);
     let payload = log.finish()?;
-    let file_bytes = std::fs::metadata(&mcap_path).map(|m| m.len()).unwrap_or(0);
+    let mut outputs = Pending::default();
+    outputs.add_written(&mcap_path);
+    let (file_bytes, crc32) = file_crc32(&partial).map_err(|source| RunError::Summary {
+        path: partial.clone(),
+        source,
+    })?;
     let settle_integrator = settle.as_ref().map(|s| s.integrator.clone());
     let summary = RunSummary {
         scenario: scenario.name.clone(),
+        run_id,
         status,
         message,
         t_end: t_reached,
@@ -564,6 +593,7 @@ pub fn simulate(
             .and_then(|r| ride_metrics(&logger_ride_samples, r.steady_from_s())),
         log: LogStats {
             file_bytes,
+            crc32,
             payload_bytes: payload,
             samples,
             writer_wall_s: writer_s,
@@ -577,7 +607,56 @@ pub fn simulate(
         settle_integrator,
         timings,
     };
-    Ok((summary, last.filter(State::is_finite)))
+    Ok((summary, last.filter(State::is_finite), outputs))
+}
+
+/// The stretch of road `[x0, x1]` (within the road's `extent`) a vehicle starting at
+/// `hull_x` can reach in the run: 10 m behind it to 10 m past the farthest it can go at
+/// twice the drive's top target speed (the drive overshoots a step in its target by
+/// much less), the whole road's extent clipped to that.
+fn reach_m(scenario: &Scenario, extent: (f64, f64), hull_x: f64) -> (f64, f64) {
+    let top_mps = scenario.drive.as_ref().map_or(0.0, |d| {
+        d.target_mps
+            .iter()
+            .map(|&(_, v)| v.abs())
+            .fold(0.0, f64::max)
+    });
+    let ahead = 2.0 * top_mps * (scenario.duration_s + scenario.settle.dynamics_s);
+    let (lo, hi) = (hull_x - ahead - 10.0, hull_x + ahead + 10.0);
+    (
+        extent.0.max(lo).min(hull_x - 10.0),
+        extent.1.min(hi).max(hull_x + 10.0),
+    )
+}
+
+/// The log's metadata record naming its run (`run_id`, `scenario`, `version`).
+pub const RUN_METADATA: &str = "trackdyn.run";
+
+/// An id of the run's inputs: the CRC-32 of the resolved scenario (its JSON) and the
+/// program's version. The same inputs give the same log (runs are deterministic), so the
+/// id names the log a summary was written with.
+pub fn run_id(scenario: &Scenario) -> String {
+    let mut h = crc32fast::Hasher::new();
+    h.update(env!("CARGO_PKG_VERSION").as_bytes());
+    h.update(&serde_json::to_vec(scenario).unwrap_or_default());
+    format!("{:08x}", h.finalize())
+}
+
+/// The size [bytes] and CRC-32 (hex) of the file at `path`, read in pieces.
+pub fn file_crc32(path: &Path) -> std::io::Result<(u64, String)> {
+    use std::io::Read;
+    let mut f = std::fs::File::open(path)?;
+    let (mut h, mut buf, mut n) = (crc32fast::Hasher::new(), vec![0u8; 1 << 16], 0u64);
+    loop {
+        match f.read(&mut buf)? {
+            0 => break,
+            k => {
+                h.update(&buf[..k]);
+                n += k as u64;
+            }
+        }
+    }
+    Ok((n, format!("{:08x}", h.finalize())))
 }
 
 /// CLI.md's `ride` block of the summary: the hull's vertical acceleration and speed after

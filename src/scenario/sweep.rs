@@ -249,12 +249,19 @@ pub struct CaseFile {
     /// How the case ended (`completed`, ...).
     pub status: String,
     pub message: String,
+    /// The run id of the case's summary and log (`RunSummary::run_id`): the case's files
+    /// belong together when they all carry it. Empty in files from before it was written.
+    #[serde(default)]
+    pub run_id: String,
 }
 
 /// `<case>.signatures.json`: per modal instant, every mode's upper-run signature.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Signatures {
     pub instants: Vec<InstantSignatures>,
+    /// As [`CaseFile::run_id`].
+    #[serde(default)]
+    pub run_id: String,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -373,10 +380,17 @@ fn run_case(
     out: &Path,
     stop: &AtomicBool,
 ) -> Result<CaseOutcome, SweepError> {
-    let (summary, _) = runner::simulate(scenario, out, stop)?;
-    let write = |suffix: &str, text: String| {
+    // The case's files replace an earlier run's together, `case.json` (what `sweep-merge`
+    // looks for) last (`output::atomic`).
+    let (summary, _, mut outputs) = runner::simulate(scenario, out, stop)?;
+    let mut write = |suffix: &str, text: String| {
         let path = out.join(format!("{}.{suffix}", case.name));
-        std::fs::write(&path, text).map_err(|source| SweepError::Write { path, source })
+        outputs
+            .write(&path, text.as_bytes())
+            .map_err(|e| SweepError::Write {
+                path: e.path,
+                source: e.source,
+            })
     };
     write("summary.json", pretty(&reproducible(&summary)))?;
     write(
@@ -389,6 +403,7 @@ fn run_case(
         })),
     )?;
     let signatures = Signatures {
+        run_id: summary.run_id.clone(),
         instants: summary
             .modal
             .iter()
@@ -415,8 +430,13 @@ fn run_case(
             case: case.clone(),
             status: status.as_str().unwrap_or_default().to_string(),
             message: summary.message.clone(),
+            run_id: summary.run_id.clone(),
         }),
     )?;
+    outputs.commit().map_err(|e| SweepError::Write {
+        path: e.path,
+        source: e.source,
+    })?;
     Ok(CaseOutcome {
         case: case.clone(),
         status: summary.status,
