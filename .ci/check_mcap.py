@@ -43,6 +43,7 @@ import os
 import re
 import shutil
 import subprocess
+import zlib
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -90,7 +91,7 @@ OPTIONAL_TOPICS: dict[str, tuple[Optional[str], str, str]] = {
 RELAXED_ORDER_TOPICS = {"/scene", "/road", "/log"}
 
 # Keys that `trackdyn run` writes into <name>.summary.json (CLI notes, "run").
-SUMMARY_KEYS = ["scenario", "status", "message", "t_end", "steps", "dt", "wall_s",
+SUMMARY_KEYS = ["scenario", "run_id", "status", "message", "t_end", "steps", "dt", "wall_s",
                 "real_time_factor", "mcap"]
 SUMMARY_NUMERIC_KEYS = ["t_end", "steps", "dt", "wall_s", "real_time_factor"]
 
@@ -491,6 +492,19 @@ def check_run_summary(rep: Report, path: Path, mcap_path: Path, expect_status: O
     rep.check(not wrong, "summary.json numbers", f"not numbers: {', '.join(wrong)}")
     if isinstance(data.get("mcap"), str) and Path(data["mcap"]).name != mcap_path.name:
         rep.warn(f"summary.json names log {data['mcap']!r}, checking {mcap_path.name!r}")
+    # The summary describes this very log: its size and CRC-32, and the run id the log's
+    # `trackdyn.run` metadata carries.
+    raw = mcap_path.read_bytes()
+    log = data.get("log") if isinstance(data.get("log"), dict) else {}
+    rep.check(log.get("file_bytes") == len(raw) and log.get("crc32") == f"{zlib.crc32(raw):08x}",
+              "summary.json describes the log",
+              f"log.file_bytes {log.get('file_bytes')} / crc32 {log.get('crc32')!r} against "
+              f"{len(raw)} bytes / {zlib.crc32(raw):08x}")
+    with mcap_path.open("rb") as f:
+        meta = {m.name: dict(m.metadata) for m in make_reader(f).iter_metadata()}
+    rep.check(meta.get("trackdyn.run", {}).get("run_id") == data.get("run_id"),
+              "summary.json run_id matches the log",
+              f"summary {data.get('run_id')!r}, log metadata {meta.get('trackdyn.run')}")
     if expect_status is not None:
         rep.check(data.get("status") == expect_status, "summary.json status",
                   f"status {data.get('status')!r} (message {data.get('message')!r}), "
