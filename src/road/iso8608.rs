@@ -142,7 +142,9 @@ pub struct IsoSpec {
     pub taper_m: f64,
 }
 
-/// Grid sizes above this are refused (memory, and certainly a unit mistake).
+/// Grid sizes above this are refused (memory, and certainly a unit mistake). The synthesis
+/// takes about 120 B a sample at its peak: a 399 km road at 2 cm (2e7 samples) peaked at
+/// 2.3–2.6 GB (`trackdyn road`, and a 1 s run on it), which bounds a road's memory.
 const MAX_SAMPLES: f64 = 2e7;
 
 impl IsoSpec {
