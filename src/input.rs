@@ -17,10 +17,12 @@ pub struct Violation {
 /// Why an input file was refused.
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
-    #[error("{}: cannot read: {source}", path.display())]
+    // The cause is in the message, not chained (a field named `source` would be):
+    // `error: {e:#}` would print it twice.
+    #[error("{}: cannot read: {error}", path.display())]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
     #[error("{}:{line}:{col}: {message}", path.display())]
     Syntax {
@@ -72,9 +74,9 @@ impl fmt::Display for Violations<'_> {
 /// `Variant(field: ..)` (RON's `unwrap_variant_newtypes`) and optional values without
 /// `Some(..)` (`implicit_some`).
 pub fn parse_ron<T: DeserializeOwned>(path: &Path) -> Result<T, InputError> {
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
+    let text = std::fs::read_to_string(path).map_err(|error| InputError::Io {
         path: path.to_owned(),
-        source,
+        error,
     })?;
     parse_ron_str(&text, path)
 }

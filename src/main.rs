@@ -1,9 +1,11 @@
 //! The `trackdyn` command line: parses arguments and calls the library.
-//! Exit codes: 0 success, 1 the simulation failed, 2 bad input or usage.
+//! Exit codes: 0 success, 1 the simulation failed (or a damaged log was read only up to its
+//! damage), 2 bad input or usage.
 
 mod cli;
 
 use std::process::ExitCode;
+use trackdyn::output::log_stream::Damaged;
 
 fn main() -> ExitCode {
     return_large_blocks_when_freed();
@@ -16,6 +18,11 @@ fn main() -> ExitCode {
         {
             ExitCode::SUCCESS
         }
+        // A damaged log read up to its damage: the output is there, but not all of it.
+        Err(e) if e.downcast_ref::<Damaged>().is_some_and(|d| !d.strict) => {
+            eprintln!("warning: {e:#}");
+            ExitCode::from(1)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(if bad_input(&e) { 2 } else { 1 })
@@ -23,12 +30,14 @@ fn main() -> ExitCode {
     }
 }
 
-/// Unreadable files, bad fields, logs that lack what was asked for and sweep folders that
+/// Unreadable files, bad fields, logs that lack what was asked for (or are damaged, with
+/// `--strict`) and sweep folders that
 /// do not make one sweep are input errors (exit 2), whatever error wraps them (the
 /// wrappers are transparent: their inner error is not a `source` to walk to).
 fn bad_input(e: &anyhow::Error) -> bool {
     use trackdyn::input::InputError;
     use trackdyn::output::log_read::LogReadError;
+    use trackdyn::output::log_stream::StreamError;
     use trackdyn::output::ride_report::RideReportError;
     use trackdyn::output::sweep_report::SweepReportError;
     use trackdyn::scenario::bench::BenchError;
@@ -37,6 +46,8 @@ fn bad_input(e: &anyhow::Error) -> bool {
     let run = |r: &RunError| matches!(r, RunError::Input(_));
     e.downcast_ref::<InputError>().is_some()
         || e.downcast_ref::<LogReadError>().is_some()
+        || e.downcast_ref::<StreamError>().is_some()
+        || e.downcast_ref::<Damaged>().is_some_and(|d| d.strict)
         || e.downcast_ref::<RideReportError>().is_some()
         || e.downcast_ref::<SweepReportError>().is_some_and(|e| {
             matches!(

@@ -1,8 +1,8 @@
 //! The integration tests in one binary: one link instead of one per file, and the test
 //! harness runs every file's tests side by side on all cores (`cargo test --release`; one
 //! file's tests: `cargo test --release --test suite tank_static::`). Only
-//! `tests/allocation.rs` stays its own binary: its counting global allocator must not see
-//! other tests.
+//! `tests/allocation.rs` and `tests/log_fuzz.rs` stay binaries of their own: their
+//! counting global allocators must not see other tests.
 
 mod common;
 
@@ -18,6 +18,7 @@ mod ground_friction;
 mod implicit;
 mod implicit_settle;
 mod jacobian;
+mod log_damage;
 mod mcap_log;
 mod modal_numerics;
 mod model_check;

@@ -12,9 +12,9 @@ pub(super) fn analytic(
     args: &ScenarioArgs,
     format: Format,
 ) -> Result<()> {
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
+    let text = std::fs::read_to_string(path).map_err(|error| InputError::Io {
         path: path.to_owned(),
-        source,
+        error,
     })?;
     let (name, report) = if trackdyn::input::top_level_name(&text) == Some("Vehicle") {
         // A model file's own fields, as `model.` paths (the same as from a scenario).

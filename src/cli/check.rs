@@ -7,9 +7,9 @@ use trackdyn::road::Road;
 
 /// Validates a scenario, vehicle model or road file, told apart by their top-level name.
 pub(super) fn check(path: &Path) -> Result<()> {
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
+    let text = std::fs::read_to_string(path).map_err(|error| InputError::Io {
         path: path.to_owned(),
-        source,
+        error,
     })?;
     let top = trackdyn::input::top_level_name(&text);
     if top == Some("Vehicle") {

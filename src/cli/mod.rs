@@ -35,6 +35,7 @@ use anyhow::Result;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use trackdyn::input::InputError;
+use trackdyn::output::log_stream::{Damage, Damaged};
 use trackdyn::scenario::Scenario;
 use trackdyn::scenario::overrides::Override;
 use trackdyn::scenario::sweep::Shard;
@@ -173,6 +174,10 @@ enum Command {
         log: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Refuse a damaged log (cut short, corrupt) with exit 2 instead of reading it up
+        /// to the damage (a warning, exit 1).
+        #[arg(long)]
+        strict: bool,
     },
     /// Wrap the track and settle the vehicle to static equilibrium.
     Settle {
@@ -216,6 +221,10 @@ enum Command {
         from: Option<f64>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Refuse a damaged log (cut short, corrupt) with exit 2 instead of reading it up
+        /// to the damage (a warning, exit 1).
+        #[arg(long)]
+        strict: bool,
     },
     /// Time the standard work (settle, modal, a short ride; half and full tank) and print
     /// wall times, steps/s and real-time factors. Run from the project folder.
@@ -243,6 +252,10 @@ enum Command {
         overlap: f64,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Refuse a damaged log (cut short, corrupt) with exit 2 instead of reading it up
+        /// to the damage (a warning, exit 1).
+        #[arg(long)]
+        strict: bool,
     },
 }
 
@@ -308,7 +321,11 @@ fn dispatch(command: Command) -> Result<()> {
             let out = out.unwrap_or_else(|| dirs[0].clone());
             sweep_table(&dirs, &out, format, true)
         }
-        Command::Inspect { log, format } => inspect(&log, format),
+        Command::Inspect {
+            log,
+            format,
+            strict,
+        } => inspect(&log, format, strict),
         Command::Road {
             road,
             export,
@@ -324,14 +341,16 @@ fn dispatch(command: Command) -> Result<()> {
             overlap,
             from,
             format,
-        } => psd(&log, &topic, &field, window, overlap, from, format),
+            strict,
+        } => psd(&log, &topic, &field, window, overlap, from, format, strict),
         Command::RideReport {
             log,
             plot,
             window,
             overlap,
             format,
-        } => ride_report(&log, plot.as_deref(), window, overlap, format),
+            strict,
+        } => ride_report(&log, plot.as_deref(), window, overlap, format, strict),
     }
 }
 
@@ -356,4 +375,38 @@ fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
 /// Bad analysis input (a window longer than the record, a negative overlap): exit 2.
 fn usage(field: &str, rule: String) -> InputError {
     InputError::invalid("command line", field, rule)
+}
+
+/// How a command that read a log goes on if the log is damaged (cut short, corrupt):
+/// `--strict` refuses it (exit 2) before any output; otherwise the command's `result` is
+/// what it made of the part before the damage, and an error it met says where the log
+/// stopped (what it looked for may have been in the part lost).
+fn check_damage<T, E: Into<anyhow::Error>>(
+    path: &Path,
+    damage: Option<&Damage>,
+    strict: bool,
+    result: Result<T, E>,
+) -> Result<T> {
+    match damage {
+        Some(d) if strict => Err(damaged(path, d, true).into()),
+        Some(d) => result.map_err(|e| e.into().context(format!("{}: {d}", path.display()))),
+        None => result.map_err(Into::into),
+    }
+}
+
+/// The end of a command that printed what it read of a damaged log: a warning naming the
+/// file and the offset, exit 1 (`main`).
+fn partial(path: &Path, damage: Option<&Damage>) -> Result<()> {
+    match damage {
+        Some(d) => Err(damaged(path, d, false).into()),
+        None => Ok(()),
+    }
+}
+
+fn damaged(path: &Path, damage: &Damage, strict: bool) -> Damaged {
+    Damaged {
+        path: path.to_owned(),
+        damage: damage.clone(),
+        strict,
+    }
 }

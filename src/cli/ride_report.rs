@@ -9,6 +9,7 @@ pub(super) fn ride_report(
     window_s: f64,
     overlap: f64,
     format: Format,
+    strict: bool,
 ) -> Result<()> {
     use trackdyn::output::ride_report;
     if !(window_s.is_finite() && window_s > 0.0 && (0.0..1.0).contains(&overlap)) {
@@ -21,14 +22,16 @@ pub(super) fn ride_report(
         .into());
     }
     let log = trackdyn::output::log_read::Log::open(path)?;
-    let r = ride_report::ride_report(&log, window_s, overlap)?;
+    let r = ride_report::ride_report(&log, window_s, overlap);
+    let r = check_damage(path, log.damage(), strict, r)?;
     if let Some(dir) = plot {
         for file in ride_report::write_plots(&r, dir)? {
             eprintln!("wrote {}", file.display());
         }
     }
     if format == Format::Json {
-        return print_json(&r);
+        print_json(&r)?;
+        return partial(path, log.damage());
     }
     outln!(
         "{} (`{}`): ride analysed over t = {:.2} … {:.2} s at {:.3} m/s mean, {:.0} Hz samples",
@@ -91,5 +94,5 @@ pub(super) fn ride_report(
     if r.frf.is_none() {
         outln!("\nno road profile in the log: no road PSD or FRF");
     }
-    Ok(())
+    partial(path, log.damage())
 }

@@ -1,24 +1,13 @@
 //! `trackdyn inspect`: what an MCAP log holds — channels with their schemas, message
-//! counts, time range, and one decoded sample of each JSON channel.
+//! counts, time range, and one decoded sample of each JSON channel; of a damaged log,
+//! what comes before the damage.
 
 use super::Table;
+use super::log_stream::{self, Damage, End, Item, StreamError};
 use std::collections::BTreeMap;
 use std::fmt::Write;
+use std::ops::ControlFlow;
 use std::path::Path;
-
-#[derive(Debug, thiserror::Error)]
-pub enum InspectError {
-    #[error("{path}: cannot read: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
-    #[error("{path}: not a readable MCAP log: {source}")]
-    Mcap {
-        path: String,
-        source: mcap::McapError,
-    },
-}
 
 /// One channel of a log (`inspect --format json`).
 #[derive(Debug, Default, serde::Serialize)]
@@ -38,48 +27,44 @@ pub struct Topic {
 pub struct Inspection {
     pub log: String,
     pub bytes: usize,
-    /// Summary and footer present: the writer finished the file.
+    /// Read through to a footer that points at a summary: the writer finished the file.
     pub finished: bool,
+    /// Where the log is damaged (cut short, corrupt): the topics are what comes before it.
+    /// Absent from the JSON of an intact log.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damaged: Option<Damage>,
     pub topics: BTreeMap<String, Topic>,
 }
 
-/// Reads the channels of the log at `path`.
-pub fn read(path: &Path) -> Result<Inspection, InspectError> {
-    let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| InspectError::Io {
-        path: name.clone(),
-        source,
-    })?;
+/// Reads the channels of the log at `path`, up to its first damage if it has one.
+pub fn read(path: &Path) -> Result<Inspection, StreamError> {
     let mut topics: BTreeMap<String, Topic> = BTreeMap::new();
-    for message in mcap::MessageStream::new(&bytes).map_err(|source| InspectError::Mcap {
-        path: name.clone(),
-        source,
-    })? {
-        let m = message.map_err(|source| InspectError::Mcap {
-            path: name.clone(),
-            source,
-        })?;
-        let t = topics.entry(m.channel.topic.clone()).or_default();
-        if t.count == 0 {
-            t.schema = m
-                .channel
-                .schema
-                .as_ref()
-                .map_or("-".into(), |s| s.name.clone());
-            t.encoding = m.channel.message_encoding.clone();
-            t.first_ns = m.log_time;
-            if t.encoding == "json" {
-                t.sample = Some(String::from_utf8_lossy(&m.data).into_owned());
+    let scan = log_stream::scan(path, |item| {
+        if let Item::Message {
+            channel,
+            log_time,
+            data,
+        } = item
+        {
+            let t = topics.entry(channel.topic.clone()).or_default();
+            if t.count == 0 {
+                t.schema = channel.schema.clone().unwrap_or_else(|| "-".into());
+                t.encoding = channel.message_encoding.clone();
+                t.first_ns = log_time;
+                if t.encoding == "json" {
+                    t.sample = Some(String::from_utf8_lossy(data).into_owned());
+                }
             }
+            t.count += 1;
+            t.last_ns = log_time;
         }
-        t.count += 1;
-        t.last_ns = m.log_time;
-    }
-    let finished = mcap::Summary::read(&bytes).ok().flatten().is_some();
+        ControlFlow::Continue(())
+    })?;
     Ok(Inspection {
-        log: name,
-        bytes: bytes.len(),
-        finished,
+        log: path.display().to_string(),
+        bytes: scan.bytes as usize,
+        finished: scan.end == End::Complete { summary: true },
+        damaged: scan.damage().cloned(),
         topics,
     })
 }
@@ -90,10 +75,10 @@ impl std::fmt::Display for Inspection {
             "{}: {} bytes, {}\n\n",
             self.log,
             self.bytes,
-            if self.finished {
-                "finished (summary and footer present)"
-            } else {
-                "NOT finished (no summary)"
+            match (&self.damaged, self.finished) {
+                (Some(d), _) => format!("NOT finished: {d} (the table covers the log up to there)"),
+                (None, true) => "finished (summary and footer present)".into(),
+                (None, false) => "NOT finished (no summary)".into(),
             }
         );
         let mut table = Table::new([

@@ -1,29 +1,31 @@
 //! Reading signals back from a trackdyn log: a JSON channel's field as a time series
 //! (dotted paths, array indices as numbers: `sprockets.0.omega_radps`), attachments and
-//! metadata records. Records are scanned in file order, so a log cut short (no summary)
-//! still reads up to its last complete record.
+//! metadata records. Each read streams the file in record order ([`super::log_stream`]),
+//! so a log cut short or damaged still reads up to its first damage, which
+//! [`Log::damage`] then names.
 
-use mcap::records::Record;
+use super::log_stream::{self, Damage, End, Item, StreamError};
 use std::collections::BTreeMap;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 #[derive(Debug, thiserror::Error)]
 pub enum LogReadError {
-    // The causes are in the message, not chained: `error: {e:#}` would print them twice.
-    #[error("{}: cannot read: {error}", path.display())]
-    Io {
-        path: PathBuf,
-        error: std::io::Error,
-    },
-    #[error("{}: not a readable MCAP file: {error}", path.display())]
-    Mcap {
-        path: PathBuf,
-        error: mcap::McapError,
-    },
+    #[error(transparent)]
+    Stream(#[from] StreamError),
     #[error("{}: no messages on topic `{topic}` (see `trackdyn inspect`)", path.display())]
     NoTopic { path: PathBuf, topic: String },
     #[error("{}: topic `{topic}` is not JSON", path.display())]
     NotJson { path: PathBuf, topic: String },
+    // The parser's message is in ours, not chained: `error: {e:#}` would print it twice.
+    #[error("{}: the message on `{topic}` at log time {t_s} s is not valid JSON: {error}", path.display())]
+    BadJson {
+        path: PathBuf,
+        topic: String,
+        t_s: f64,
+        error: String,
+    },
     #[error("{}: `{topic}` has no numeric field `{field}` (first message: {sample})", path.display())]
     NoField {
         path: PathBuf,
@@ -60,10 +62,11 @@ impl Series {
     }
 }
 
-/// A log read into memory.
+/// A log on disk, read again by each query (nothing of it is held in memory).
 pub struct Log {
     pub path: PathBuf,
-    bytes: Vec<u8>,
+    /// Where the log is damaged, once a read has gone through it (`None` inside: intact).
+    damage: OnceLock<Option<Damage>>,
 }
 
 /// The value at a dotted path of a JSON document.
@@ -74,87 +77,177 @@ fn field<'a>(v: &'a serde_json::Value, path: &str) -> Option<&'a serde_json::Val
     })
 }
 
+/// Why a message holds no JSON document.
+enum Unreadable {
+    NotJson,
+    BadJson(String),
+}
+
+/// The JSON document of a message.
+fn parse(channel: &log_stream::Channel, data: &[u8]) -> Result<serde_json::Value, Unreadable> {
+    if channel.message_encoding != "json" {
+        return Err(Unreadable::NotJson);
+    }
+    serde_json::from_slice(data).map_err(|e| Unreadable::BadJson(e.to_string()))
+}
+
 impl Log {
+    /// The log at `path`, checked to open and to start as an MCAP file.
     pub fn open(path: &Path) -> Result<Self, LogReadError> {
-        let bytes = std::fs::read(path).map_err(|error| LogReadError::Io {
-            path: path.to_owned(),
-            error,
-        })?;
+        log_stream::check(path)?;
         Ok(Self {
             path: path.to_owned(),
-            bytes,
+            damage: OnceLock::new(),
         })
     }
 
-    fn mcap_error(&self, error: mcap::McapError) -> LogReadError {
-        LogReadError::Mcap {
-            path: self.path.clone(),
-            error,
+    /// Where the log is damaged (cut short, corrupt), if it is and a read went through it:
+    /// the reads return what comes before it.
+    pub fn damage(&self) -> Option<&Damage> {
+        self.damage.get().and_then(Option::as_ref)
+    }
+
+    /// Streams the log through `visit`, noting its damage when the scan reaches it.
+    fn scan(&self, visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> Result<(), LogReadError> {
+        let scan = log_stream::scan(&self.path, visit)?;
+        if scan.end != End::Stopped {
+            let _ = self.damage.set(scan.damage().cloned());
         }
+        Ok(())
+    }
+
+    /// In one pass over the log: the numeric fields `series` (topic, dotted field path) of
+    /// every message on their JSON channels, and the attachments and metadata records named.
+    pub fn read<const S: usize, const A: usize, const M: usize>(
+        &self,
+        wanted_series: [(&str, &str); S],
+        wanted_attachments: [&str; A],
+        wanted_metadata: [&str; M],
+    ) -> Result<Contents<S, A, M>, LogReadError> {
+        let mut series = std::array::from_fn(|_| Ok(Series::default()));
+        let mut attachments = std::array::from_fn(|_| None);
+        let mut metadata = std::array::from_fn(|_| None);
+        self.scan(|item| {
+            match item {
+                Item::Message {
+                    channel,
+                    log_time,
+                    data,
+                } => {
+                    // Parsed once for all the series of its topic.
+                    let mut doc = None;
+                    for (k, (topic, field_path)) in wanted_series.iter().enumerate() {
+                        let Ok(out): &mut Result<Series, _> = &mut series[k] else {
+                            continue;
+                        };
+                        if channel.topic != *topic {
+                            continue;
+                        }
+                        let doc = doc.get_or_insert_with(|| parse(channel, data));
+                        match self.number(doc, channel, log_time, field_path) {
+                            Ok(value) => {
+                                out.t_s.push(log_time as f64 * 1e-9);
+                                out.values.push(value);
+                            }
+                            // The first bad message settles the series.
+                            Err(e) => series[k] = Err(e),
+                        }
+                    }
+                }
+                Item::Attachment { name, data } => {
+                    for (k, wanted) in wanted_attachments.iter().enumerate() {
+                        if name == *wanted && attachments[k].is_none() {
+                            attachments[k] = Some(data.to_vec());
+                        }
+                    }
+                }
+                Item::Metadata { name, metadata: m } => {
+                    for (k, wanted) in wanted_metadata.iter().enumerate() {
+                        if name == *wanted && metadata[k].is_none() {
+                            metadata[k] = Some(m.clone());
+                        }
+                    }
+                }
+            }
+            ControlFlow::Continue(())
+        })?;
+        for (s, (topic, _)) in series.iter_mut().zip(wanted_series) {
+            if s.as_ref().is_ok_and(|s| s.t_s.is_empty()) {
+                *s = Err(LogReadError::NoTopic {
+                    path: self.path.clone(),
+                    topic: topic.to_string(),
+                });
+            }
+        }
+        Ok(Contents {
+            series,
+            attachments,
+            metadata,
+        })
+    }
+
+    /// The numeric field `field_path` of a message, `doc` as [`parse`] made it.
+    fn number(
+        &self,
+        doc: &Result<serde_json::Value, Unreadable>,
+        channel: &log_stream::Channel,
+        log_time: u64,
+        field_path: &str,
+    ) -> Result<f64, LogReadError> {
+        let (path, topic) = (|| self.path.clone(), || channel.topic.clone());
+        let doc = match doc {
+            Ok(doc) => doc,
+            Err(Unreadable::NotJson) => {
+                return Err(LogReadError::NotJson {
+                    path: path(),
+                    topic: topic(),
+                });
+            }
+            Err(Unreadable::BadJson(error)) => {
+                return Err(LogReadError::BadJson {
+                    path: path(),
+                    topic: topic(),
+                    t_s: log_time as f64 * 1e-9,
+                    error: error.clone(),
+                });
+            }
+        };
+        field(doc, field_path)
+            .and_then(|v| v.as_f64())
+            .ok_or_else(|| LogReadError::NoField {
+                path: path(),
+                topic: topic(),
+                field: field_path.into(),
+                sample: doc.to_string().chars().take(300).collect(),
+            })
     }
 
     /// The numeric field `field_path` of every message on the JSON channel `topic`.
     pub fn series(&self, topic: &str, field_path: &str) -> Result<Series, LogReadError> {
-        let mut out = Series::default();
-        let mut seen = false;
-        let stream = mcap::MessageStream::new(&self.bytes).map_err(|e| self.mcap_error(e))?;
-        for message in stream {
-            let m = message.map_err(|e| self.mcap_error(e))?;
-            if m.channel.topic != topic {
-                continue;
-            }
-            if m.channel.message_encoding != "json" {
-                return Err(LogReadError::NotJson {
-                    path: self.path.clone(),
-                    topic: topic.into(),
-                });
-            }
-            let doc: serde_json::Value = serde_json::from_slice(&m.data).unwrap_or_default();
-            let Some(value) = field(&doc, field_path).and_then(|v| v.as_f64()) else {
-                return Err(LogReadError::NoField {
-                    path: self.path.clone(),
-                    topic: topic.into(),
-                    field: field_path.into(),
-                    sample: doc.to_string().chars().take(300).collect(),
-                });
-            };
-            seen = true;
-            out.t_s.push(m.log_time as f64 * 1e-9);
-            out.values.push(value);
-        }
-        if !seen {
-            return Err(LogReadError::NoTopic {
-                path: self.path.clone(),
-                topic: topic.into(),
-            });
-        }
-        Ok(out)
-    }
-
-    fn records(&self) -> Result<Vec<Record<'_>>, LogReadError> {
-        let reader = mcap::read::LinearReader::new(&self.bytes).map_err(|e| self.mcap_error(e))?;
-        reader
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| self.mcap_error(e))
+        let [series] = self.read([(topic, field_path)], [], [])?.series;
+        series
     }
 
     /// The data of the attachment `name`, if the log has one.
     pub fn attachment(&self, name: &str) -> Result<Option<Vec<u8>>, LogReadError> {
-        Ok(self.records()?.into_iter().find_map(|r| match r {
-            Record::Attachment { header, data, .. } if header.name == name => {
-                Some(data.into_owned())
-            }
-            _ => None,
-        }))
+        let [data] = self.read([], [name], [])?.attachments;
+        Ok(data)
     }
 
     /// The metadata record `name`, if the log has one.
     pub fn metadata(&self, name: &str) -> Result<Option<BTreeMap<String, String>>, LogReadError> {
-        Ok(self.records()?.into_iter().find_map(|r| match r {
-            Record::Metadata(m) if m.name == name => Some(m.metadata),
-            _ => None,
-        }))
+        let [metadata] = self.read([], [], [name])?.metadata;
+        Ok(metadata)
     }
+}
+
+/// What [`Log::read`] found, in the order asked: each series or why it could not be read,
+/// each attachment's data and each metadata record (the first of its name).
+#[derive(Debug)]
+pub struct Contents<const S: usize, const A: usize, const M: usize> {
+    pub series: [Result<Series, LogReadError>; S],
+    pub attachments: [Option<Vec<u8>>; A],
+    pub metadata: [Option<BTreeMap<String, String>>; M],
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 pub mod animate;
 pub mod inspect;
 pub mod log_read;
+pub mod log_stream;
 pub mod mcap_log;
 pub mod plot;
 pub mod report;

@@ -9,7 +9,8 @@
 //! The log carries what this needs: the metadata record `trackdyn.ride` (ride start,
 //! steady-state start, teeth), the attachments `road_profile.csv` and `modal.json`.
 
-use super::log_read::{Log, LogReadError, Series};
+use super::log_read::{Contents, Log, LogReadError, Series};
+use super::log_stream::Damage;
 use super::plot::{Figure, Marker, Series as PlotSeries, write_svg};
 use crate::signal::{self, Detrend, Spectrum, Weighting, WelchOptions, iso2631};
 use serde::Serialize;
@@ -86,6 +87,10 @@ pub struct RideReport {
     /// √(PSD_acc / PSD_road) [(m/s²)/m].
     pub frf: Option<Curve>,
     pub modal: Vec<ModalLine>,
+    /// Where the log is damaged (cut short, corrupt): the report covers what comes before.
+    /// Absent from the JSON of an intact log.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damaged: Option<Damage>,
 }
 
 /// The RMS about its mean of the window `acc[from..]` (a CG vertical acceleration sampled
@@ -174,15 +179,26 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
         path: name.clone(),
         what,
     };
-    let meta = log
-        .metadata(RIDE_METADATA)?
-        .ok_or_else(|| RideReportError::NotARide(name.clone()))?;
+    // One pass over the log for all of it.
+    let Contents {
+        series: [acc_all, speed, omega, x],
+        attachments: [road, modal],
+        metadata: [meta],
+    } = log.read(
+        [
+            ("/vehicle/hull", "acceleration.z"),
+            ("/drive", "speed_mps"),
+            ("/drive", "sprockets.0.omega_radps"),
+            ("/vehicle/hull", "position.x"),
+        ],
+        [ROAD_ATTACHMENT, MODAL_ATTACHMENT],
+        [RIDE_METADATA],
+    )?;
+    let meta = meta.ok_or_else(|| RideReportError::NotARide(name.clone()))?;
     let num = |k: &str| meta.get(k).and_then(|v| v.parse::<f64>().ok());
     let ride_start = num("ride_start_s").unwrap_or(0.0);
     let steady = num("steady_from_s").unwrap_or(ride_start);
-    let acc_all = log
-        .series("/vehicle/hull", "acceleration.z")?
-        .from(ride_start);
+    let acc_all = acc_all?.from(ride_start);
     let acc = acc_all.from(steady);
     if acc.values.len() < 16 {
         return Err(bad(format!(
@@ -191,11 +207,9 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
         )));
     }
     let fs = acc.rate_hz();
-    let speed = log.series("/drive", "speed_mps")?.from(steady);
+    let speed = speed?.from(steady);
     let mean_speed = signal::mean(&speed.values).map_err(|e| bad(e.to_string()))?;
-    let omega = log
-        .series("/drive", "sprockets.0.omega_radps")?
-        .from(steady);
+    let omega = omega?.from(steady);
     let meshing_hz = num("teeth").and_then(|n| {
         signal::mean(&omega.values)
             .ok()
@@ -209,11 +223,8 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
     let opts = options(segment_s, overlap, fs, centred.len()).map_err(|e| bad(e.to_string()))?;
     let psd = signal::welch(&centred, fs, &opts).map_err(|e| bad(e.to_string()))?;
 
-    let x = log.series("/vehicle/hull", "position.x")?.from(steady);
-    let road = match log.attachment(ROAD_ATTACHMENT)? {
-        Some(data) => road_profile(&data),
-        None => None,
-    };
+    let x = x?.from(steady);
+    let road = road.as_deref().and_then(road_profile);
     let road_psd =
         road.and_then(|(rx, rz)| road_time_psd(&rx, &rz, &x, mean_speed, segment_s, overlap));
     let f_max = 0.4 * fs;
@@ -234,10 +245,7 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
         h.density.truncate(keep);
         h
     });
-    let modal = match log.attachment(MODAL_ATTACHMENT)? {
-        Some(data) => modal_lines(&data),
-        None => Vec::new(),
-    };
+    let modal = modal.as_deref().map(modal_lines).unwrap_or_default();
     Ok(RideReport {
         log: name,
         scenario: meta.get("scenario").cloned().unwrap_or_default(),
@@ -255,6 +263,7 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
         road_psd_time: road_psd.as_ref().map(|r| Curve::of(r, 0.0, f_max)),
         frf: frf.as_ref().map(|h| Curve::of(h, 0.0, f_max)),
         modal,
+        damaged: log.damage().cloned(),
     })
 }
 

@@ -28,10 +28,11 @@ pub enum SweepReportError {
     Mismatch(String),
     #[error(transparent)]
     Plot(#[from] PlotError),
-    #[error("{}: {source}", path.display())]
+    // The cause in the message, not chained: `error: {e:#}` would print it twice.
+    #[error("{}: {error}", path.display())]
     Write {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 
@@ -491,16 +492,16 @@ impl SweepReport {
     /// Writes `sweep.json`, `sweep.csv`, `sweep.md` and the plots into `out`; returns the
     /// files written. `dirs` hold the cases' logs (for the PSD overlay).
     pub fn write(&self, out: &Path, dirs: &[PathBuf]) -> Result<Vec<PathBuf>, SweepReportError> {
-        std::fs::create_dir_all(out).map_err(|source| SweepReportError::Write {
+        std::fs::create_dir_all(out).map_err(|error| SweepReportError::Write {
             path: out.to_owned(),
-            source,
+            error,
         })?;
         let mut written = Vec::new();
         let mut put = |name: &str, text: String| -> Result<(), SweepReportError> {
             let path = out.join(name);
-            std::fs::write(&path, text).map_err(|source| SweepReportError::Write {
+            std::fs::write(&path, text).map_err(|error| SweepReportError::Write {
                 path: path.clone(),
-                source,
+                error,
             })?;
             written.push(path);
             Ok(())

@@ -26,9 +26,9 @@ pub struct ProfileData {
 
 /// Reads and checks a profile CSV.
 pub fn read_csv(path: &Path) -> Result<ProfileData, InputError> {
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
+    let text = std::fs::read_to_string(path).map_err(|error| InputError::Io {
         path: path.to_owned(),
-        source,
+        error,
     })?;
     parse_csv(&text, path)
 }
