@@ -1,9 +1,11 @@
 //! Reading an MCAP log record by record from its file, whatever state the file is in.
 //!
 //! Memory is bounded by the largest record and decompressed chunk, not by the file, and
-//! no byte sequence makes the reader panic or allocate more than [`MAX_RECORD_BYTES`] for
-//! a record: every length is checked against the bytes left (in the file, the chunk or
-//! the record) and the cap before anything is allocated or sliced.
+//! no byte sequence makes the reader panic or allocate on a length it has not checked:
+//! a record's length against the bytes left in the file and [`MAX_RECORD_BYTES`], a
+//! chunk's decompressed size against the cap, its records' lengths against the chunk,
+//! the strings and maps of a record against its body, all before anything is allocated
+//! or sliced.
 //!
 //! A log cut short (a killed run: no summary, no footer) or damaged (corrupt bytes, two
 //! writers on one file) is read up to its first damage: every complete record before it
@@ -138,7 +140,7 @@ fn open(path: &Path) -> Result<(BufReader<File>, u64), StreamError> {
     let len = file.metadata().map_err(io)?.len();
     let mut file = BufReader::with_capacity(1 << 16, file);
     let mut magic = [0u8; 8];
-    let n = magic.len().min(len as usize);
+    let n = len.min(magic.len() as u64) as usize;
     file.read_exact(&mut magic[..n]).map_err(io)?;
     if magic[..n] != mcap::MAGIC[..n] {
         return Err(StreamError::NotMcap {
