@@ -17,10 +17,12 @@ pub struct Violation {
 /// Why an input file was refused.
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
-    #[error("{}: cannot read: {source}", path.display())]
+    // The cause is in the message, not chained (a field named `source` would be):
+    // `error: {e:#}` would print it twice.
+    #[error("{}: cannot read: {error}", path.display())]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
     #[error("{}:{line}:{col}: {message}", path.display())]
     Syntax {
@@ -83,9 +85,9 @@ pub const MAX_INPUT_BYTES: u64 = 64 << 20;
 /// file included) before more is read.
 pub fn read_text(path: &Path) -> Result<String, InputError> {
     use std::io::Read;
-    let io = |source| InputError::Io {
+    let io = |error| InputError::Io {
         path: path.to_owned(),
-        source,
+        error,
     };
     let file = std::fs::File::open(path).map_err(io)?;
     let mut text = String::new();

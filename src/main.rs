@@ -1,9 +1,11 @@
 //! The `trackdyn` command line: parses arguments and calls the library.
-//! Exit codes: 0 success, 1 the simulation failed, 2 bad input or usage.
+//! Exit codes: 0 success, 1 the simulation failed (or a damaged log was read only up to its
+//! damage), 2 bad input or usage.
 
 mod cli;
 
 use std::process::ExitCode;
+use trackdyn::output::log_stream::Damaged;
 
 fn main() -> ExitCode {
     return_large_blocks_when_freed();
@@ -15,6 +17,11 @@ fn main() -> ExitCode {
                 .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) =>
         {
             ExitCode::SUCCESS
+        }
+        // A damaged log read up to its damage: the output is there, but not all of it.
+        Err(e) if e.downcast_ref::<Damaged>().is_some_and(|d| !d.strict) => {
+            eprintln!("warning: {e:#}");
+            ExitCode::from(1)
         }
         Err(e) => {
             eprintln!("error: {}", message(&e));
@@ -36,13 +43,15 @@ fn message(e: &anyhow::Error) -> String {
     text
 }
 
-/// Unreadable files, bad fields, logs that lack what was asked for and sweep folders that
-/// do not make one sweep are input errors (exit 2), whatever error wraps them (the
-/// wrappers are transparent: their inner error is not a `source` to walk to).
+/// Unreadable files, bad fields, logs that lack what was asked for (or are damaged, with
+/// `--strict`) and sweep folders that do not make one sweep are input errors (exit 2),
+/// whatever error wraps them (the wrappers are transparent: their inner error is not a
+/// `source` to walk to).
 fn bad_input(e: &anyhow::Error) -> bool {
     use trackdyn::input::InputError;
     use trackdyn::output::lock::LockError;
     use trackdyn::output::log_read::LogReadError;
+    use trackdyn::output::log_stream::StreamError;
     use trackdyn::output::ride_report::RideReportError;
     use trackdyn::output::sweep_report::SweepReportError;
     use trackdyn::scenario::bench::BenchError;
@@ -53,6 +62,8 @@ fn bad_input(e: &anyhow::Error) -> bool {
         || e.downcast_ref::<LockError>()
             .is_some_and(|l| matches!(l, LockError::Held { .. }))
         || e.downcast_ref::<LogReadError>().is_some()
+        || e.downcast_ref::<StreamError>().is_some()
+        || e.downcast_ref::<Damaged>().is_some_and(|d| d.strict)
         || e.downcast_ref::<RideReportError>().is_some()
         || e.downcast_ref::<SweepReportError>().is_some_and(|e| {
             matches!(

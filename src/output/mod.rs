@@ -5,6 +5,7 @@ pub mod atomic;
 pub mod inspect;
 pub mod lock;
 pub mod log_read;
+pub mod log_stream;
 pub mod mcap_log;
 pub mod plot;
 pub mod report;
