@@ -496,3 +496,32 @@ fn an_io_error_names_the_file_and_its_cause_once() {
     assert!(err.contains("/nonexistent/model.ron: cannot read"), "{err}");
     assert_eq!(err.matches("(os error 2)").count(), 1, "{err}");
 }
+
+/// Random mutations of a road profile CSV never make its reader panic: it reads, or it is
+/// refused with an error naming the file.
+#[test]
+fn mutated_profile_csvs_never_panic_the_reader() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad_input/csv");
+    std::fs::create_dir_all(&dir).unwrap();
+    let target = dir.join("mutated.csv");
+    let name = target.display().to_string();
+    let mut text = String::from("x_m,z_left_m,z_right_m\n");
+    for i in 0..60 {
+        let x = 0.05 * f64::from(i);
+        text += &format!("{x},{},{}\n", 1e-3 * x.sin(), -2e-3 * x.cos());
+    }
+    let mut runner = TestRunner::new(config());
+    let result = runner.run(&mutation(), |m| {
+        std::fs::write(&target, apply(&text, &m)).unwrap();
+        match std::panic::catch_unwind(|| trackdyn::road::profile::read_csv(&target)) {
+            Err(_) => Err(TestCaseError::fail(format!("{m:?} panicked"))),
+            Ok(Err(e)) if !e.to_string().contains(&name) => Err(TestCaseError::fail(format!(
+                "{m:?}: the error does not name {name}: {e}"
+            ))),
+            Ok(_) => Ok(()),
+        }
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+}

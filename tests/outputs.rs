@@ -199,3 +199,42 @@ fn a_signal_at_the_start_still_leaves_a_summary() {
     assert_eq!(summary["status"], "interrupted", "{summary}");
     assert_eq!(summary_matches_log(&dir), Some(true));
 }
+
+/// A run whose log would outgrow the budget (4 GiB of messages) says so, with the
+/// estimate, a simulated second in; here 400 000 s of ride, stopped once it warned.
+#[test]
+fn a_log_past_the_budget_is_warned_about_early() {
+    let dir = out_dir("budget");
+    let mut child = short_run(&dir, "1.5")
+        .args(["--set", "duration_s=4e5"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Without the warning the run would go on for days: a guard ends it (then the test
+    // fails on the missing line).
+    let pid = child.id().to_string();
+    let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let guard_done = std::sync::Arc::clone(&done);
+    std::thread::spawn(move || {
+        for _ in 0..3000 {
+            std::thread::sleep(Duration::from_millis(100));
+            if guard_done.load(std::sync::atomic::Ordering::Relaxed) {
+                return; // the pid may be another process's by now
+            }
+        }
+        let _ = Command::new("kill").args(["-KILL", &pid]).status();
+    });
+    let mut err = std::io::BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    use std::io::BufRead;
+    while err.read_line(&mut line).unwrap() > 0 && !line.contains("warning:") {
+        line.clear();
+    }
+    signal(&child, "-INT");
+    child.wait().unwrap();
+    done.store(true, std::sync::atomic::Ordering::Relaxed);
+    assert!(
+        line.contains("warning: the log will hold about") && line.contains("GB of messages"),
+        "{line}"
+    );
+}

@@ -17,6 +17,8 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
 
@@ -40,6 +42,8 @@ struct Sink {
     writer: mcap::Writer<BufWriter<File>>,
     channels: BTreeMap<String, Channel>,
     payload_bytes: u64,
+    /// `payload_bytes` as the simulation can read it while the writer runs.
+    written: Arc<AtomicU64>,
 }
 
 /// Work for the writer thread.
@@ -57,6 +61,8 @@ pub struct McapLog {
     payload_bytes: u64,
     /// The file, for the writer's errors.
     path: std::path::PathBuf,
+    /// Message payload written so far [bytes], as the writer thread reports it.
+    written: Arc<AtomicU64>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -114,6 +120,7 @@ impl Sink {
             writer,
             channels: BTreeMap::new(),
             payload_bytes: 0,
+            written: Arc::default(),
         })
     }
 
@@ -146,6 +153,7 @@ impl Sink {
         };
         c.sequence += 1;
         self.payload_bytes += data.len() as u64;
+        self.written.store(self.payload_bytes, Ordering::Relaxed);
         self.writer.write_to_known_channel(&header, data)?;
         Ok(())
     }
@@ -169,6 +177,7 @@ impl Sink {
 impl McapLog {
     pub fn create(path: &Path) -> Result<Self, LogError> {
         let sink = Sink::create(path)?;
+        let written = Arc::clone(&sink.written);
         let (queue, jobs) = sync_channel::<Job>(QUEUE);
         let writer = std::thread::Builder::new()
             .name("mcap-writer".into())
@@ -179,6 +188,7 @@ impl McapLog {
             writer: Some(writer),
             payload_bytes: 0,
             path: path.to_owned(),
+            written,
         })
     }
 
@@ -188,6 +198,12 @@ impl McapLog {
             Some(q) if q.send(job).is_ok() => Ok(()),
             _ => Err(self.join().err().unwrap_or(LogError::Writer("has stopped"))),
         }
+    }
+
+    /// Message payload the writer has written so far [bytes] (behind what was handed over
+    /// by the queue's length).
+    pub fn payload_so_far(&self) -> u64 {
+        self.written.load(Ordering::Relaxed)
     }
 
     /// Closes the queue and waits for the writer to finish the file; its error, once.

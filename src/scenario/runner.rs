@@ -134,7 +134,16 @@ struct Logger<'a> {
     /// state (the explicit scheme); `None` for the implicit one, whose workspace holds
     /// the accepted step's accelerations.
     sample_ws: Option<Workspace>,
+    /// The log-size check: the run's start, the instant to check at (a simulated second
+    /// in) and the run's end [s]; `None` once done.
+    size_check: Option<(f64, f64, f64)>,
 }
+
+/// A run whose log would carry more message payload than this is warned about, with the
+/// estimate, once its first simulated second shows the rate [bytes]: 4 GiB, beyond what a
+/// viewer opens comfortably (`smoke_short` logs 1.2 MB of messages a simulated second,
+/// 0.55 MB on disk).
+const LOG_BUDGET_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
 
 /// One output sample of a ride.
 #[derive(Debug, Clone, Copy)]
@@ -180,6 +189,20 @@ impl Logger<'_> {
             self.sample_ws = own;
             result.map_err(|e| SimError::Log(e.to_string()))?;
             self.writer += started.elapsed();
+        }
+        if let Some((start, _, end)) = self.size_check.filter(|&(_, at, _)| state.t_s >= at) {
+            self.size_check = None;
+            let estimate = self.log.payload_so_far() as f64 / (state.t_s - start) * (end - start);
+            if estimate > LOG_BUDGET_BYTES {
+                let message = format!(
+                    "the log will hold about {:.1} GB of messages by the run's end at {end:.1} s \
+                     (budget {:.1} GB): lower output.rate_hz or signal_rate_hz, or shorten the run",
+                    estimate / 1e9,
+                    LOG_BUDGET_BYTES / 1e9
+                );
+                eprintln!("warning: {message}");
+                let _ = self.log.log(state.t_s, Level::Warning, &message);
+            }
         }
         Ok(())
     }
@@ -413,6 +436,14 @@ pub fn simulate(
             crate::engine::integrator::StepSection::Explicit { .. }
         )
         .then(|| Workspace::new(&p.mechanism)),
+        size_check: Some((
+            p.initial.t_s,
+            p.initial.t_s + 1.0,
+            p.initial.t_s
+                + scenario.settle.duration_s
+                + scenario.settle.dynamics_s
+                + scenario.duration_s,
+        )),
     };
     let started = Instant::now();
     let mut settle: Option<SettleReport> = None;
