@@ -457,3 +457,76 @@ fn modal_tracks_modes_through_instants() {
         assert!((fb / fa - 1.0).abs() < 1e-6, "{}", t["track_id"]);
     }
 }
+
+/// The small errors a new user met: `--jobs 0` accepted silently, a sweep of a file with
+/// no sweep printing its start line first, a value from `--set` blamed on the file, Rust
+/// type names in messages, and "Completed: completed" on stderr.
+#[test]
+fn small_errors_say_what_and_where_once() {
+    let err = |o: &Output| String::from_utf8_lossy(&o.stderr).into_owned();
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli-small-errors");
+    let _ = std::fs::remove_dir_all(&out);
+    let out_s = out.to_str().unwrap();
+
+    let o = trackdyn(&[
+        "sweep",
+        "tests/data/sweep_chain.ron",
+        "--jobs",
+        "0",
+        "--out",
+        out_s,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(
+        err(&o).contains("--jobs: must be at least 1, got 0"),
+        "{}",
+        err(&o)
+    );
+
+    let o = trackdyn(&["sweep", "scenarios/smoke_short.ron", "--out", out_s]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(
+        err(&o).starts_with(
+            "error: scenarios/smoke_short.ron: sweep: `trackdyn sweep` needs a sweep section"
+        ),
+        "nothing before the error: {}",
+        err(&o)
+    );
+    assert!(!out.exists(), "nothing written");
+
+    let run = |set: &str| {
+        trackdyn(&[
+            "run",
+            "scenarios/smoke_short.ron",
+            "--quiet",
+            "--out",
+            out_s,
+            "--set",
+            set,
+        ])
+    };
+    let o = run(r#"step={"Implicit":{"dt_s":1e-300}}"#);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(
+        err(&o).contains("step.Implicit.dt_s (set by --set step): 1e-300 s"),
+        "{}",
+        err(&o)
+    );
+    let o = run(r#"duration_s="x""#);
+    assert!(
+        err(&o).contains("expected a number (set by --set duration_s)"),
+        "{}",
+        err(&o)
+    );
+    let o = run("output=3");
+    assert!(!err(&o).contains("OutputSection"), "{}", err(&o));
+
+    let o = trackdyn(&["run", "scenarios/smoke_settle.ron", "--out", out_s]);
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(
+        err(&o).contains("\ncompleted 2.500 s of simulated time — "),
+        "{}",
+        err(&o)
+    );
+    assert!(!err(&o).contains("Completed"), "{}", err(&o));
+}

@@ -17,10 +17,17 @@ pub(super) fn run_scenario(path: &Path, out: &Path, args: &ScenarioArgs) -> Resu
         trackdyn::scenario::runner::run(&scenario, out, &STOP)
     })?;
     if !quiet {
+        // The message names the outcome itself ("completed 2.500 s ...", "interrupted at
+        // ..."); a failure's does not always.
+        let status = serde_json::to_value(summary.status)?;
+        let status = status.as_str().unwrap_or_default();
+        let outcome = if summary.message.starts_with(status) {
+            summary.message.clone()
+        } else {
+            format!("{status}: {}", summary.message)
+        };
         eprintln!(
-            "{:?}: {} — {} steps of {:.3e} s in {:.2} s wall (real-time factor {:.3}, {:.0} steps/s); log {:.1} kB, {:.0} B per simulated s, writer {:.1} % of the wall time",
-            summary.status,
-            summary.message,
+            "{outcome} — {} steps of {:.3e} s in {:.2} s wall (real-time factor {:.3}, {:.0} steps/s); log {:.1} kB, {:.0} B per simulated s, writer {:.1} % of the wall time",
             summary.steps,
             summary.dt,
             summary.wall_s,

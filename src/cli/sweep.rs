@@ -19,11 +19,15 @@ pub(super) fn sweep(
             origin: "--target-tension-n".into(),
         });
     }
-    let name = Scenario::load_with(path, &sets)?.name;
+    let base = Scenario::load_with(path, &sets)?;
+    // Refused before anything is printed or locked.
+    trackdyn::scenario::sweep::section(&base, path)?;
+    let name = base.name;
     let out = out.unwrap_or_else(|| Path::new("out").join(&name));
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     // More cases at a time than cores only share them (and a million threads is a crash).
     let jobs = match jobs {
+        Some(0) => return Err(usage("--jobs", "must be at least 1, got 0".into()).into()),
         Some(j) if j > cores => {
             eprintln!("warning: --jobs {j} capped at the {cores} cores available");
             cores

@@ -274,7 +274,7 @@ impl Scenario {
             .collect();
         let mut s = overrides::apply(&parsed, &own, path)?;
         s.file = path.to_owned();
-        s.check(path)?;
+        s.check(path).map_err(|e| blame_overrides(e, &own))?;
         match &mut s.rig {
             Rig::StraightChain(_) if !model.is_empty() => {
                 let mut c = Checker::default();
@@ -407,6 +407,31 @@ impl Scenario {
         }
         c.finish(Path::new("command line"))
     }
+}
+
+/// Names the override a refused value came from: `step.Implicit.dt_s (set by --set
+/// step)`, so the file is not blamed for a value the command line gave.
+fn blame_overrides(e: InputError, own: &[(&str, &Override)]) -> InputError {
+    let InputError::Invalid {
+        path,
+        mut violations,
+    } = e
+    else {
+        return e;
+    };
+    for v in &mut violations {
+        // The last override of a path is the one that took effect.
+        let source = own.iter().rev().find(|(p, _)| {
+            v.field == *p
+                || v.field
+                    .strip_prefix(*p)
+                    .is_some_and(|rest| rest.starts_with(['.', '[']))
+        });
+        if let Some((p, o)) = source {
+            v.field = format!("{} (set by {} {p})", v.field, o.origin);
+        }
+    }
+    InputError::Invalid { path, violations }
 }
 
 /// The least step the clock can take at the run's end `end_s`: `t + h` must keep six

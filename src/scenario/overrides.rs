@@ -259,15 +259,46 @@ pub fn apply<T: Serialize + DeserializeOwned + Clone>(
             .map_or(String::new(), |(_, o)| format!(" (set by {})", o.label()));
         invalid(vec![Violation {
             field,
-            rule: format!("{}{by}", e.inner()),
+            rule: format!("{}{by}", plain_types(&e.inner().to_string())),
         }])
     })
+}
+
+/// serde's message with the Rust type it expected in words: `expected f64` → `expected
+/// a number`, `expected struct OutputSection` → `expected a section `(...)``.
+fn plain_types(message: &str) -> String {
+    let Some((head, expected)) = message.split_once("expected ") else {
+        return message.to_string();
+    };
+    let words = match expected {
+        "f32" | "f64" => "a number".to_string(),
+        "u8" | "u16" | "u32" | "u64" | "usize" => "a whole number, zero or more".to_string(),
+        "i8" | "i16" | "i32" | "i64" | "isize" => "a whole number".to_string(),
+        other => match other.strip_prefix("struct ") {
+            Some(_) => "a section `(field: value, ...)`".to_string(),
+            None => other.to_string(),
+        },
+    };
+    format!("{head}expected {words}")
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::scenario::{Rig, Scenario};
+
+    #[test]
+    fn rust_type_names_are_said_in_words() {
+        assert_eq!(
+            plain_types("invalid type: string \"x\", expected f64"),
+            "invalid type: string \"x\", expected a number"
+        );
+        assert_eq!(
+            plain_types("invalid type: integer `3`, expected struct OutputSection"),
+            "invalid type: integer `3`, expected a section `(field: value, ...)`"
+        );
+        assert_eq!(plain_types("missing field `x`"), "missing field `x`");
+    }
     use std::path::PathBuf;
 
     fn root(rel: &str) -> PathBuf {

@@ -329,10 +329,7 @@ pub fn run(
     observer: &dyn Observer,
 ) -> Result<(Scenario, Vec<CaseOutcome>), SweepError> {
     let base = Scenario::load_with(path, sets)?;
-    let Some(sweep) = base.sweep.clone() else {
-        return Err(InputError::invalid(path, "sweep", "`trackdyn sweep` needs a sweep section: `sweep: (parameters: [(path: \"..\", values: [..])])`")
-        .into());
-    };
+    let sweep = section(&base, path)?.clone();
     let cases: Vec<Case> = sweep
         .cases()
         .into_iter()
@@ -370,6 +367,17 @@ pub fn run(
             .collect::<Result<Vec<_>, _>>()
     })?;
     Ok((base, outcomes.into_iter().flatten().collect()))
+}
+
+/// The sweep section of `scenario` (the file at `path`), or the error that says it needs one.
+pub fn section<'a>(scenario: &'a Scenario, path: &Path) -> Result<&'a SweepSection, InputError> {
+    scenario.sweep.as_ref().ok_or_else(|| {
+        InputError::invalid(
+            path,
+            "sweep",
+            "`trackdyn sweep` needs a sweep section: `sweep: (parameters: [(path: \"..\", values: [..])])`",
+        )
+    })
 }
 
 fn run_case(
