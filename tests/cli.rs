@@ -530,3 +530,30 @@ fn small_errors_say_what_and_where_once() {
     );
     assert!(!err(&o).contains("Completed"), "{}", err(&o));
 }
+
+/// The modal table lists the classified families by default and counts the rest; rigid
+/// rows (numerically zero eigenvalues) show no damping ratio; `--all` lists every mode.
+#[test]
+fn the_modal_table_lists_the_families_and_counts_the_rest() {
+    let table = |extra: &[&str]| {
+        let mut args = vec!["modal", "scenarios/chain_span1.ron"];
+        args.extend_from_slice(extra);
+        let o = trackdyn(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let (short, all) = (table(&[]), table(&["--all"]));
+    let rows = |t: &str, class: &str| t.lines().filter(|l| l.contains(class)).count();
+    assert!(rows(&short, "vertical bending") > 0);
+    assert_eq!(
+        rows(&short, "vertical bending"),
+        rows(&all, "vertical bending")
+    );
+    assert_eq!(rows(&short, "  other  "), 0, "{short}");
+    assert!(short.contains("not listed: ") && short.contains("`--all` lists every mode"));
+    assert!(all.lines().count() > short.lines().count());
+    for l in all.lines().filter(|l| l.contains("rigid body")) {
+        let zeta = l.split_whitespace().nth(3).unwrap();
+        assert_eq!(zeta, "-", "a rigid row shows no damping ratio: {l}");
+    }
+}

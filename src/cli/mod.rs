@@ -115,6 +115,10 @@ enum Command {
         /// MCAP file for the mode animations.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// List every mode in the table, rigid-body and unclassified ones too (JSON always
+        /// has them all).
+        #[arg(long)]
+        all: bool,
     },
     /// The analytic chain models for a scenario's or a model file's spans.
     Analytic {
@@ -293,8 +297,17 @@ fn dispatch(command: Command) -> Result<()> {
             format,
             animate,
             out,
+            all,
             ..
-        } => modal(&scenario, &at, &target, format, &animate, out.as_deref()),
+        } => modal(
+            &scenario,
+            &at,
+            &target,
+            format,
+            &animate,
+            out.as_deref(),
+            all,
+        ),
         Command::Analytic {
             file,
             tension_n,

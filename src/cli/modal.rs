@@ -2,7 +2,7 @@
 
 use super::*;
 use trackdyn::input::InputError;
-use trackdyn::modal::ModeClass;
+use trackdyn::modal::{Mode, ModeClass};
 use trackdyn::output::AnalyticReport;
 use trackdyn::output::Table;
 use trackdyn::scenario::study::ModalStudy;
@@ -15,6 +15,7 @@ pub(super) fn modal(
     format: Format,
     animate: &[usize],
     out: Option<&Path>,
+    all: bool,
 ) -> Result<()> {
     let scenario = load_scenario(path, args)?;
     if let Some(t) = at.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
@@ -65,7 +66,7 @@ pub(super) fn modal(
     match format {
         Format::Json => print_json(&study.report),
         Format::Table => {
-            out!("{}", modal_table(&study));
+            out!("{}", modal_table(&study, all));
             Ok(())
         }
     }
@@ -104,12 +105,36 @@ pub(super) fn reference_hz(
     }
 }
 
-pub(super) fn modal_table(study: &ModalStudy) -> String {
+/// Whether the table lists `m` by default: the chain families and the hull's modes; the
+/// rigid-body and unclassified ones are counted under it (`--all` lists them).
+fn listed_by_default(m: &Mode) -> bool {
+    !matches!(m.class, ModeClass::RigidBody | ModeClass::Other)
+}
+
+/// The modes the table leaves out, counted by kind.
+fn not_listed(modes: &[&Mode]) -> String {
+    let rigid = modes
+        .iter()
+        .filter(|m| m.class == ModeClass::RigidBody)
+        .count();
+    let other: Vec<_> = modes
+        .iter()
+        .filter(|m| m.class == ModeClass::Other)
+        .collect();
+    let overdamped = other.iter().filter(|m| m.damping_ratio >= 1.0).count();
+    format!(
+        "not listed: {rigid} rigid-body modes (zero frequency) and {} other modes ({overdamped} of them \
+         overdamped), motions no chain or hull family describes; `--all` lists every mode\n\n",
+        other.len()
+    )
+}
+
+pub(super) fn modal_table(study: &ModalStudy, all: bool) -> String {
     let report = &study.report;
     let mut out = String::new();
     for (inst, analytic) in report.instants.iter().zip(&study.analytic) {
         out += &format!(
-            "{}: modes at t = {:.3} s ({} states, {} modes listed{})\n\n",
+            "{}: modes at t = {:.3} s ({} states, {} modes{})\n\n",
             report.scenario,
             inst.t,
             inst.n_states,
@@ -146,7 +171,9 @@ pub(super) fn modal_table(study: &ModalStudy) -> String {
             "string [Hz]",
             "f/string",
         ]);
-        for m in &inst.modes {
+        let (listed, hidden): (Vec<_>, Vec<_>) =
+            inst.modes.iter().partition(|m| all || listed_by_default(m));
+        for m in listed {
             let opt = |v: Option<usize>| v.map_or("-".to_string(), |v| v.to_string());
             let (model, model_hz, diff) = match reference_hz(analytic, m.class, m.span, m.harmonic)
             {
@@ -170,7 +197,12 @@ pub(super) fn modal_table(study: &ModalStudy) -> String {
                 m.index.to_string(),
                 format!("{:.3}", m.freq_hz),
                 format!("{:.3}", m.damped_freq_hz),
-                format!("{:.3}", 100.0 * m.damping_ratio),
+                // A rigid-body eigenvalue is numerically zero: its ratio is noise.
+                if m.class == ModeClass::RigidBody {
+                    "-".to_string()
+                } else {
+                    format!("{:.3}", 100.0 * m.damping_ratio)
+                },
                 m.class.label().to_string(),
                 opt(m.span),
                 opt(m.harmonic),
@@ -182,6 +214,9 @@ pub(super) fn modal_table(study: &ModalStudy) -> String {
             ]);
         }
         out += &format!("{t}\n");
+        if !hidden.is_empty() {
+            out += &not_listed(&hidden);
+        }
         let unstable: Vec<String> = inst
             .modes
             .iter()
