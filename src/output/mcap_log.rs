@@ -41,8 +41,7 @@ struct Channel {
 struct Sink {
     writer: mcap::Writer<BufWriter<File>>,
     channels: BTreeMap<String, Channel>,
-    payload_bytes: u64,
-    /// `payload_bytes` as the simulation can read it while the writer runs.
+    /// Message payload written [bytes], shared with the simulation's side.
     written: Arc<AtomicU64>,
 }
 
@@ -56,9 +55,7 @@ const QUEUE: usize = 256;
 /// The log, as the simulation sees it: a queue to the writer thread.
 pub struct McapLog {
     queue: Option<SyncSender<Job>>,
-    writer: Option<JoinHandle<(u64, Result<(), LogError>)>>,
-    /// Message payload written [bytes], known once the writer has stopped.
-    payload_bytes: u64,
+    writer: Option<JoinHandle<Result<(), LogError>>>,
     /// The file, for the writer's errors.
     path: std::path::PathBuf,
     /// Message payload written so far [bytes], as the writer thread reports it.
@@ -119,7 +116,6 @@ impl Sink {
         Ok(Self {
             writer,
             channels: BTreeMap::new(),
-            payload_bytes: 0,
             written: Arc::default(),
         })
     }
@@ -152,16 +148,14 @@ impl Sink {
             publish_time: nanos(t_s),
         };
         c.sequence += 1;
-        self.payload_bytes += data.len() as u64;
-        self.written.store(self.payload_bytes, Ordering::Relaxed);
+        self.written.fetch_add(data.len() as u64, Ordering::Relaxed);
         self.writer.write_to_known_channel(&header, data)?;
         Ok(())
     }
 
     /// Runs the jobs as they come until the queue closes or one fails, then finishes the
-    /// file (what was written before a failure stays readable). Returns the payload
-    /// written [bytes] and the first error.
-    fn serve(mut self, jobs: Receiver<Job>) -> (u64, Result<(), LogError>) {
+    /// file (what was written before a failure stays readable). Returns the first error.
+    fn serve(mut self, jobs: Receiver<Job>) -> Result<(), LogError> {
         let ran = jobs.iter().try_for_each(|job| job(&mut self));
         drop(jobs); // a failed writer refuses further work
         let finished = self.writer.finish().map(|_| ()).map_err(LogError::from);
@@ -170,7 +164,7 @@ impl Sink {
             Ok(file) => file.sync_all().map_err(LogError::Sync),
             Err(e) => Err(LogError::Sync(e.into_error())),
         };
-        (self.payload_bytes, ran.and(finished).and(synced))
+        ran.and(finished).and(synced)
     }
 }
 
@@ -186,7 +180,6 @@ impl McapLog {
         Ok(Self {
             queue: Some(queue),
             writer: Some(writer),
-            payload_bytes: 0,
             path: path.to_owned(),
             written,
         })
@@ -212,8 +205,7 @@ impl McapLog {
         let Some(w) = self.writer.take() else {
             return Ok(());
         };
-        let (bytes, result) = w.join().unwrap_or((0, Err(LogError::Writer("panicked"))));
-        self.payload_bytes = bytes;
+        let result = w.join().unwrap_or(Err(LogError::Writer("panicked")));
         result.map_err(|error| LogError::At {
             path: self.path.clone(),
             error: Box::new(error),
@@ -324,7 +316,7 @@ impl McapLog {
     /// is complete after this. Returns the message payload written [bytes]; an error the
     /// writer met is returned here unless a write already reported it.
     pub fn finish(mut self) -> Result<u64, LogError> {
-        self.join().map(|()| self.payload_bytes)
+        self.join().map(|()| self.payload_so_far())
     }
 }
 

@@ -382,15 +382,22 @@ impl SweepReport {
             }
             out += &(row.join(",") + "\n");
         }
-        // Cases without results: their parameters and `missing`, the rest blank.
-        for m in &self.missing {
-            let mut row: Vec<String> = vec![m.name.clone()];
-            row.extend(self.parameters.iter().map(|p| m.values[p].to_string()));
-            row.push("missing".into());
-            row.resize(head.len(), String::new());
+        for row in self.missing_rows(head.len()) {
             out += &(row.join(",") + "\n");
         }
         out
+    }
+
+    /// The rows of the cases without results, `width` cells each: their parameters and
+    /// `missing`, the rest blank.
+    fn missing_rows(&self, width: usize) -> impl Iterator<Item = Vec<String>> + '_ {
+        self.missing.iter().map(move |m| {
+            let mut row: Vec<String> = vec![m.name.clone()];
+            row.extend(self.parameters.iter().map(|p| m.values[p].to_string()));
+            row.push("missing".into());
+            row.resize(width, String::new());
+            row
+        })
     }
 
     /// `sweep.md`: the table for people; a mode's cell is its frequency and the MAC to
@@ -430,11 +437,7 @@ impl SweepReport {
             }
             out += &format!("| {} |\n", row.join(" | "));
         }
-        for m in &self.missing {
-            let mut row: Vec<String> = vec![m.name.clone()];
-            row.extend(self.parameters.iter().map(|p| m.values[p].to_string()));
-            row.push("missing".into());
-            row.resize(head.len(), String::new());
+        for row in self.missing_rows(head.len()) {
             out += &format!("| {} |\n", row.join(" | "));
         }
         if !self.missing.is_empty() {

@@ -420,15 +420,8 @@ fn blame_overrides(e: InputError, own: &[(&str, &Override)]) -> InputError {
         return e;
     };
     for v in &mut violations {
-        // The last override of a path is the one that took effect.
-        let source = own.iter().rev().find(|(p, _)| {
-            v.field == *p
-                || v.field
-                    .strip_prefix(*p)
-                    .is_some_and(|rest| rest.starts_with(['.', '[']))
-        });
-        if let Some((p, o)) = source {
-            v.field = format!("{} (set by {} {p})", v.field, o.origin);
+        if let Some(o) = overrides::set_by(&v.field, own) {
+            v.field = format!("{} (set by {})", v.field, o.label());
         }
     }
     InputError::Invalid { path, violations }

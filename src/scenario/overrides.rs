@@ -108,7 +108,7 @@ impl Override {
     }
 
     /// `origin path`, as errors name it.
-    fn label(&self) -> String {
+    pub(crate) fn label(&self) -> String {
         format!("{} {}", self.origin, self.path)
     }
 
@@ -253,15 +253,28 @@ pub fn apply<T: Serialize + DeserializeOwned + Clone>(
     }
     serde_path_to_error::deserialize(doc).map_err(|e| {
         let field = e.path().to_string();
-        let by = overrides
-            .iter()
-            .find(|(p, _)| field.starts_with(*p) || p.starts_with(&field))
-            .map_or(String::new(), |(_, o)| format!(" (set by {})", o.label()));
+        let by =
+            set_by(&field, overrides).map_or(String::new(), |o| format!(" (set by {})", o.label()));
         invalid(vec![Violation {
             field,
             rule: format!("{}{by}", plain_types(&e.inner().to_string())),
         }])
     })
+}
+
+/// The override that set the value at `field` (or inside it, or the value holding it):
+/// the last one of its path, the one that took effect.
+pub(crate) fn set_by<'a>(field: &str, overrides: &[(&str, &'a Override)]) -> Option<&'a Override> {
+    let within = |inner: &str, outer: &str| {
+        inner
+            .strip_prefix(outer)
+            .is_some_and(|rest| rest.is_empty() || rest.starts_with(['.', '[']))
+    };
+    overrides
+        .iter()
+        .rev()
+        .find(|(p, _)| within(field, p) || within(p, field))
+        .map(|(_, o)| *o)
 }
 
 /// serde's message with the Rust type it expected in words: `expected f64` → `expected

@@ -134,9 +134,9 @@ struct Logger<'a> {
     /// state (the explicit scheme); `None` for the implicit one, whose workspace holds
     /// the accepted step's accelerations.
     sample_ws: Option<Workspace>,
-    /// The log-size check: the run's start, the instant to check at (a simulated second
-    /// in) and the run's end [s]; `None` once done.
-    size_check: Option<(f64, f64, f64)>,
+    /// The log-size check, a simulated second in: the run's start and end [s]; `None`
+    /// once done.
+    size_check: Option<(f64, f64)>,
 }
 
 /// A run whose log would carry more message payload than this is warned about, with the
@@ -190,7 +190,10 @@ impl Logger<'_> {
             result.map_err(|e| SimError::Log(e.to_string()))?;
             self.writer += started.elapsed();
         }
-        if let Some((start, _, end)) = self.size_check.filter(|&(_, at, _)| state.t_s >= at) {
+        if let Some((start, end)) = self
+            .size_check
+            .filter(|&(start, _)| state.t_s >= start + 1.0)
+        {
             self.size_check = None;
             let estimate = self.log.payload_so_far() as f64 / (state.t_s - start) * (end - start);
             if estimate > LOG_BUDGET_BYTES {
@@ -438,7 +441,6 @@ pub fn simulate(
         .then(|| Workspace::new(&p.mechanism)),
         size_check: Some((
             p.initial.t_s,
-            p.initial.t_s + 1.0,
             p.initial.t_s
                 + scenario.settle.duration_s
                 + scenario.settle.dynamics_s

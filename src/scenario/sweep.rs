@@ -308,6 +308,15 @@ pub enum SweepError {
     },
 }
 
+impl From<crate::output::atomic::WriteError> for SweepError {
+    fn from(e: crate::output::atomic::WriteError) -> Self {
+        Self::Write {
+            path: e.path,
+            source: e.source,
+        }
+    }
+}
+
 /// Who hears of a sweep's cases as they run.
 pub trait Observer: Sync {
     /// A case starts (on the thread that runs it): the sink of its progress reports.
@@ -392,13 +401,10 @@ fn run_case(
     // looks for) last (`output::atomic`).
     let (summary, _, mut outputs) = runner::simulate(scenario, out, stop)?;
     let mut write = |suffix: &str, text: String| {
-        let path = out.join(format!("{}.{suffix}", case.name));
-        outputs
-            .write(&path, text.as_bytes())
-            .map_err(|e| SweepError::Write {
-                path: e.path,
-                source: e.source,
-            })
+        outputs.write(
+            &out.join(format!("{}.{suffix}", case.name)),
+            text.as_bytes(),
+        )
     };
     write("summary.json", pretty(&reproducible(&summary)))?;
     write(
@@ -441,10 +447,7 @@ fn run_case(
             run_id: summary.run_id.clone(),
         }),
     )?;
-    outputs.commit().map_err(|e| SweepError::Write {
-        path: e.path,
-        source: e.source,
-    })?;
+    outputs.commit()?;
     Ok(CaseOutcome {
         case: case.clone(),
         status: summary.status,
