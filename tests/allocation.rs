@@ -2,8 +2,9 @@
 //! step "allocation-free"): a global allocator counts the heap over 400 steps of
 //! `smoke_short`'s ride (0.2 s at 5e-4 s, with Jacobian refreshes), after 400 steps that
 //! let every buffer reach its size. What may allocate and is kept out of the window:
-//! rapier's pair finding (its collision pipeline builds empty joint sets at each call,
-//! ≈ 25 allocations) and the symbolic analysis of a new contact pattern. Its own binary,
+//! rapier's pair finding (its broad phase allocates when it reports new pairs or
+//! rebalances its tree, 15 times in these 400 steps) and the symbolic analysis of a new
+//! contact pattern. Its own binary,
 //! so no other test's allocations are counted.
 
 mod common;
@@ -48,10 +49,14 @@ fn implicit_ride_steps_allocate_nothing() {
     for _ in 0..400 {
         ride.step(integrator.as_mut(), &mut state, &mut ws).unwrap();
     }
-    // rapier's collision pipeline allocates at every pair finding (it builds empty joint
-    // sets and event lists per call), and a new contact pattern needs a new symbolic
-    // analysis: the window keeps the pairs found last.
+    // rapier's broad phase allocates now and then, and a new contact pattern needs a new
+    // symbolic analysis: the window keeps the pairs found last, and opens once a refresh
+    // has analysed their pattern.
     ride.mechanism.contact.as_mut().unwrap().pair_period_s = f64::INFINITY;
+    let refreshes = integrator.stats().jacobian_refreshes;
+    while integrator.stats().jacobian_refreshes == refreshes {
+        ride.step(integrator.as_mut(), &mut state, &mut ws).unwrap();
+    }
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     let stats = integrator.stats();
     for _ in 0..400 {
