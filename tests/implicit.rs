@@ -15,6 +15,10 @@
 //!   damper's `h c v̄²` a step) kinetic + elastic + dissipated stays at its start to 1e-9
 //!   at 80 Hz (ζ 5 %) and at 4.2 kHz (ζ 0.9, h·ω = 13); the trapezoid of the end powers
 //!   books `h c (Δv)²/4` a step more than that (measured +1.6 % and +44 × E₀).
+//! - The ledger diagnostic's 3-point Gauss booking integrates a linear damper's power
+//!   along the step exactly: `h c (v̄² + Δv²/12)` a step, the integral of `c v(τ)²` along
+//!   the scheme's linear velocity interpolant, to 1e-12 relative, while its midpoint
+//!   booking is the ledger's own `h c v̄²`.
 //! - Reruns are bit-identical.
 
 use nalgebra::{Complex, Matrix3};
@@ -229,6 +233,53 @@ fn ledger_of_a_damped_oscillator_is_the_discrete_balance() {
         if f_hz > 1000.0 {
             assert!(trapezoid_error > 0.1, "{f_hz} Hz: {trapezoid_error}");
         }
+    }
+}
+
+/// The ledger diagnostic (`LedgerCheck`) on a damped oscillator, checked at every step:
+/// 3-point Gauss is exact for the damper's power `c v(τ)²`, a quadratic in τ along the
+/// linear velocity interpolant, so its sum is `Σ h c (v̄² + Δv²/12)`; the midpoint's sum is
+/// what the ledger booked. At 80 Hz (ζ 5 %) and 4.2 kHz (ζ 0.9, where Δv is large).
+#[test]
+fn ledger_check_integrates_a_dampers_power_along_the_step() {
+    for (f_hz, zeta) in [(80.0, 0.05), (4200.0, 0.9)] {
+        let omega = TAU * f_hz;
+        let c = 2.0 * zeta * omega;
+        let mech = oscillator(omega * omega, c);
+        let mut state = State::new(
+            0.0,
+            vec![BodyState::at_rest(
+                Vec3::new(1e-3, 0.0, 0.0),
+                Quat::identity(),
+            )],
+        );
+        let mut integ = GeneralizedAlpha::new(H, RHO_INF, tight()).with_ledger_check(1);
+        let mut ws = Workspace::new(&mech);
+        let (mut exact_j, mut booked_j) = (0.0, 0.0);
+        for _ in 0..200 {
+            let v0 = state.bodies[0].velocity_mps.x;
+            booked_j += H * integ.step(&mech, &mut state, &mut ws).unwrap().dissipated_w;
+            let v1 = state.bodies[0].velocity_mps.x;
+            let (mean, dv) = (0.5 * (v0 + v1), v1 - v0);
+            exact_j += H * c * (mean * mean + dv * dv / 12.0);
+        }
+        let check = integ.stats().ledger_check.expect("the check ran");
+        assert_eq!(check.steps, 200);
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        eprintln!(
+            "{f_hz} Hz: Gauss {:.6e} J, exact {exact_j:.6e} J, midpoint {:.6e} J",
+            check.gauss_dissipated_j, check.midpoint_dissipated_j
+        );
+        assert!(rel(check.gauss_dissipated_j, exact_j) < 1e-12, "{f_hz} Hz");
+        assert!(
+            rel(check.midpoint_dissipated_j, booked_j) < 1e-12,
+            "{f_hz} Hz"
+        );
+        // The two bookings differ by Σ h c Δv²/12: the check can tell them apart.
+        assert!(
+            check.gauss_dissipated_j > check.midpoint_dissipated_j,
+            "{f_hz} Hz"
+        );
     }
 }
 

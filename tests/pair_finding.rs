@@ -9,7 +9,10 @@
 //! - no pair is bogus: right after a finding, each pair found is within the prediction
 //!   distance by an analytic bound that cannot exceed the true gap — the distance from the
 //!   shoe collider's bounding sphere (it holds the cuboid) to the wheel collider's
-//!   cylinder.
+//!   cylinder;
+//! - the pairs are a function of the poses alone: a fresh finder finds the very list the
+//!   ride's finder, whose broad phase carries candidates from earlier findings, found
+//!   (every tenth finding).
 //!
 //! With a prediction distance of 0.1 mm instead the first check fails (a shoe touches a
 //! wheel unseen 0.74 s into the ride); at 1 mm it holds.
@@ -18,7 +21,7 @@ use crate::common;
 
 use trackdyn::engine::contact::dispatch::ContactModel;
 use trackdyn::engine::contact::pair_blocks::pair_points;
-use trackdyn::engine::contact::pairs::{Shape, Side};
+use trackdyn::engine::contact::pairs::{PairFinder, Shape, Side};
 use trackdyn::engine::{Pose, State, Vec3, Workspace};
 use trackdyn::scenario::study::starting_state;
 
@@ -98,6 +101,20 @@ fn rapier_pairs_hold_every_contact_of_a_ride() {
         }
         if state.contact.since_pairs_s == Some(0.0) {
             findings += 1;
+            // Every tenth finding (a fresh finder builds its tree: 20 ms).
+            if findings % 10 == 0 {
+                let mut fresh = Vec::new();
+                PairFinder::new(&model.colliders, model.prediction_m).find(
+                    &model.colliders,
+                    &state,
+                    &mut fresh,
+                );
+                assert_eq!(
+                    &fresh, pairs,
+                    "t = {:.4} s: a fresh finder's pairs",
+                    state.t_s
+                );
+            }
             for &(i, j) in pairs {
                 found += 1;
                 let bound = gap_bound(model, &state, i, j);

@@ -52,9 +52,15 @@ type Job = Box<dyn FnOnce(&mut Sink) -> Result<(), LogError> + Send>;
 /// beyond this (a 1 kHz ride's messages are a few kB, `/tf` of the full tank ≈ 60 kB).
 const QUEUE: usize = 256;
 
+/// Messages handed over together: one wake-up of the writer thread for each this many
+/// (one per message cost the simulation's thread 2–3 % of a ride in the kernel).
+const BATCH: usize = 32;
+
 /// The log, as the simulation sees it: a queue to the writer thread.
 pub struct McapLog {
     queue: Option<SyncSender<Job>>,
+    /// Messages not handed over yet (fewer than [`BATCH`]).
+    pending: Vec<Job>,
     writer: Option<JoinHandle<Result<(), LogError>>>,
     /// The file, for the writer's errors.
     path: std::path::PathBuf,
@@ -172,25 +178,39 @@ impl McapLog {
     pub fn create(path: &Path) -> Result<Self, LogError> {
         let sink = Sink::create(path)?;
         let written = Arc::clone(&sink.written);
-        let (queue, jobs) = sync_channel::<Job>(QUEUE);
+        let (queue, jobs) = sync_channel::<Job>(QUEUE / BATCH);
         let writer = std::thread::Builder::new()
             .name("mcap-writer".into())
             .spawn(move || sink.serve(jobs))
             .map_err(|_| LogError::Writer("could not start"))?;
         Ok(Self {
             queue: Some(queue),
+            pending: Vec::with_capacity(BATCH),
             writer: Some(writer),
             path: path.to_owned(),
             written,
         })
     }
 
-    /// Queues `job`; if the writer has stopped, its error.
+    /// Queues `job`, handing a batch over when it is full; if the writer has stopped, its
+    /// error.
     fn send(&mut self, job: Job) -> Result<(), LogError> {
-        match &self.queue {
-            Some(q) if q.send(job).is_ok() => Ok(()),
-            _ => Err(self.join().err().unwrap_or(LogError::Writer("has stopped"))),
+        self.pending.push(job);
+        if self.pending.len() < BATCH || self.hand_over() {
+            Ok(())
+        } else {
+            Err(self.join().err().unwrap_or(LogError::Writer("has stopped")))
         }
+    }
+
+    /// Hands the pending messages over as one job; false if the writer has stopped.
+    fn hand_over(&mut self) -> bool {
+        if self.pending.is_empty() {
+            return true;
+        }
+        let batch = std::mem::replace(&mut self.pending, Vec::with_capacity(BATCH));
+        let job: Job = Box::new(move |sink| batch.into_iter().try_for_each(|job| job(sink)));
+        self.queue.as_ref().is_some_and(|q| q.send(job).is_ok())
     }
 
     /// Message payload the writer has written so far [bytes] (behind what was handed over
@@ -201,6 +221,8 @@ impl McapLog {
 
     /// Closes the queue and waits for the writer to finish the file; its error, once.
     fn join(&mut self) -> Result<(), LogError> {
+        // The writer's own error, if it stopped, is what the join below reports.
+        self.hand_over();
         self.queue = None;
         let Some(w) = self.writer.take() else {
             return Ok(());

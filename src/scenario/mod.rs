@@ -454,6 +454,7 @@ fn check_step(
             dt_s,
             rho_inf,
             newton,
+            ledger_check_every: _,
         } => {
             let field = |f: &str| format!("{prefix}.Implicit.{f}");
             if !(0.0..=1.0).contains(&rho_inf) {

@@ -104,8 +104,17 @@ pub fn integrator_of(step: &StepSection, dt_s: f64) -> Box<dyn Integrator> {
     match *step {
         StepSection::Explicit { .. } => Box::new(SemiImplicitEuler::new(dt_s)),
         StepSection::Implicit {
-            rho_inf, newton, ..
-        } => Box::new(GeneralizedAlpha::new(dt_s, rho_inf, newton)),
+            rho_inf,
+            newton,
+            ledger_check_every,
+            ..
+        } => {
+            let integrator = GeneralizedAlpha::new(dt_s, rho_inf, newton);
+            Box::new(match ledger_check_every {
+                0 => integrator,
+                every => integrator.with_ledger_check(every),
+            })
+        }
     }
 }
 

@@ -13,6 +13,7 @@ pub fn implicit_smoke(duration_s: f64, instants_s: Vec<f64>) -> Scenario {
         dt_s: 5e-4,
         rho_inf: 0.8,
         newton: NewtonOptions::default(),
+        ledger_check_every: 0,
     };
     scenario.duration_s = duration_s;
     scenario.modal.instants_s = instants_s;

@@ -161,12 +161,15 @@ impl PairFinder {
     }
 
     /// The pair's shoe cuboid and wheel cylinder are not separated by more than the
-    /// prediction distance along any of five axes: the cylinder's, the cuboid's three and
-    /// the direction from the cylinder's axis to the cuboid's centre (a separating-axis
-    /// test on those axes: never far for a pair within the distance). On `ride_iso_e` it
-    /// keeps 28.2 of the broad phase's 48.1 candidates a finding where parry's exact (GJK)
-    /// distance keeps 26.7, and the GJK queries cost twice rapier's whole pipeline did
-    /// (22 % of the ride's samples against 10 %; this test and the broad phase, 4.7 %).
+    /// prediction distance along any of eight axes: the world's three (so a pair found is
+    /// one whose boxes, loosened as the broad phase loosens them, overlap: the list does
+    /// not depend on which candidates the broad phase still holds), the cylinder's, the
+    /// cuboid's three, and the direction from the cylinder's axis to the cuboid's centre.
+    /// A separating-axis test on those axes, never far for a pair within the distance. On
+    /// `ride_iso_e` it keeps 28.2 of the broad phase's 48.1 candidates a finding where
+    /// parry's exact (GJK) distance keeps 26.7, and the GJK queries cost twice what
+    /// rapier's whole pipeline did (22 % of the ride's samples against 10 %; this test and
+    /// the broad phase, 4.7 %).
     fn near(&self, colliders: &[Collider], (i, j): (usize, usize)) -> bool {
         let (box_pose, cyl_pose) = (self.poses[i], self.poses[j]);
         let (
@@ -191,6 +194,7 @@ impl PairFinder {
         };
         let radial_norm = radial.norm();
         !(separated(&axis)
+            || [Vec3::x(), Vec3::y(), Vec3::z()].iter().any(separated)
             || edges.iter().any(separated)
             || (radial_norm > 0.0 && separated(&(radial / radial_norm))))
     }

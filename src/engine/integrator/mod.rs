@@ -41,6 +41,9 @@ pub struct IntegratorStats {
     pub rejected_steps: u64,
     /// Symbolic analyses of the iteration matrix's pattern (a new contact pattern).
     pub symbolic_analyses: u64,
+    /// The ledger diagnostic's sums, when it runs (`ledger_check_every`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ledger_check: Option<generalized_alpha::LedgerCheck>,
 }
 
 /// A fixed-step time integrator.
@@ -97,22 +100,31 @@ pub enum StepSection {
         rho_inf: f64,
         #[serde(default)]
         newton: NewtonOptions,
+        /// The ledger diagnostic: on every this many steps the elements' power is also
+        /// integrated by 3-point Gauss along the scheme's interpolant
+        /// ([`generalized_alpha::LedgerCheck`]; three more evaluations of `f` each time);
+        /// 0, the default: off.
+        #[serde(default)]
+        ledger_check_every: u32,
     },
 }
 
 impl StepSection {
     /// The step of a relaxation to static equilibrium: an implicit one's Newton held to
-    /// [`NewtonOptions::at_most_relaxation_tolerances`].
+    /// [`NewtonOptions::at_most_relaxation_tolerances`], without the ledger diagnostic.
     pub fn for_relaxation(self) -> Self {
         match self {
             Self::Implicit {
                 dt_s,
                 rho_inf,
                 newton,
+                ..
             } => Self::Implicit {
                 dt_s,
                 rho_inf,
                 newton: newton.at_most_relaxation_tolerances(),
+                // A relaxation's work is not the ride's ledger.
+                ledger_check_every: 0,
             },
             explicit => explicit,
         }
@@ -133,6 +145,7 @@ impl Default for StepSection {
             dt_s: generalized_alpha::default_dt_s(),
             rho_inf: generalized_alpha::default_rho_inf(),
             newton: NewtonOptions::default(),
+            ledger_check_every: 0,
         }
     }
 }
