@@ -23,7 +23,7 @@ against the channel contract in the project's CLI notes:
 * optionally (--layout), every topic and Plot path of a Foxglove layout resolves in the log;
 * optionally (--ride), the ride records: the `trackdyn.ride` metadata (ride start, steady
   start, teeth), the `road_profile.csv` attachment (x_m,z_left_m,z_right_m, x increasing),
-  the `modal.json` attachment (modal instants as CLI.md's `modal` shape), a ride block in
+  the `modal.json` attachment (modal instants in the `modal` JSON shape, docs/src/reference/outputs.md), a ride block in
   the summary, and /drive's target speed reached;
 * finally the MCAP structure is linted with `pymcap-cli doctor`.
 
@@ -765,7 +765,7 @@ def check_ride(rep: Report, path: Path, summary: Optional[Path]) -> None:
             {"t", "n_states", "modes", "spans"} <= set(i) and all(
                 {"freq_hz", "damping_ratio", "class", "span", "harmonic"} <= set(m) for m in i["modes"])
             for i in instants)
-        rep.check(ok, "modal attachment", "modal.json is not a list of CLI.md modal instants")
+        rep.check(ok, "modal attachment", "modal.json is not a list of modal instants")
     rep.check(target is not None and target > 0.0, "drive target", f"largest /drive target {target!r}")
     if summary is not None:
         data = json.loads(summary.read_text(encoding="utf-8"), parse_constant=_reject_constant)

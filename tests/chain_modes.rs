@@ -1,5 +1,5 @@
 //! Multibody modes of the straight-chain rigs against the analytic chain models built
-//! for the same parameters and boundary conditions (issue acceptance; REFERENCE.md §4).
+//! for the same parameters and boundary conditions (issue acceptance; docs/src/physics/formulation.md).
 //!
 //! The multibody model (shoes on 6-DOF bushings, end holds as stiff bushings, the tension
 //! as dead loads) is linearized numerically; the analytic models are assembled from the

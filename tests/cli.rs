@@ -28,7 +28,7 @@ fn modal_json_is_deterministic() {
     assert!(a.stdout == b.stdout, "two runs printed different JSON");
 }
 
-/// The `modal` JSON shape of CLI.md.
+/// The `modal` JSON shape of docs/src/reference/outputs.md.
 #[test]
 fn modal_json_has_the_documented_shape() {
     let out = trackdyn(&["modal", "scenarios/chain_span2.ron", "--format", "json"]);
@@ -36,7 +36,7 @@ fn modal_json_has_the_documented_shape() {
     assert_eq!(v["scenario"], "chain_span2");
     let inst = &v["instants"][0];
     assert_eq!(inst["n_states"], 13 * 12);
-    // Beyond CLI.md: every vector came from the inverse iteration, none from the fallback.
+    // Beyond docs/src/reference/outputs.md: every vector came from the inverse iteration, none from the fallback.
     assert_eq!(inst["dense_eigenvectors"], false);
     let mode = &inst["modes"][1];
     for key in [
@@ -182,7 +182,7 @@ fn has_keys(value: &serde_json::Value, keys: &[&str], what: &str) {
     }
 }
 
-/// The `settle` JSON shape of CLI.md, on the default tank.
+/// The `settle` JSON shape of docs/src/reference/outputs.md, on the default tank.
 #[test]
 fn settle_json_has_the_documented_shape() {
     let out = trackdyn(&[

@@ -161,7 +161,7 @@ fn oscillator_follows_the_amplification_matrix() {
                 (theta - theta_th).abs() < 1e-6 * theta_th,
                 "{f_hz} Hz: theta"
             );
-            // The docs' numbers (generalized_alpha.rs, ECOSYSTEM.md §11) to their rounding.
+            // The docs' numbers (generalized_alpha.rs) to their rounding.
             let (xi_doc, freq_doc) = match f_hz as u32 {
                 30 => (0.000, -0.08),
                 80 => (0.001, -0.55),

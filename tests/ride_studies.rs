@@ -1,7 +1,7 @@
 //! The long ride studies of issue 5, each minutes of wall time: run with
 //! `cargo test --release --test suite ride_studies:: -- --ignored`.
 //! - meshing_flat: on a flat road the largest PSD peak of the CG vertical acceleration
-//!   above 5 Hz is the tooth meshing, 11·Ω/2π (REFERENCE.md §5), within 2 %;
+//!   above 5 Hz is the tooth meshing, 11·Ω/2π (docs/src/reference/study.md), within 2 %;
 //! - ride_iso_e (half and full vehicle): 40 s on class E without divergence, the mean
 //!   hull speed after the ramp and every 5 s mean within 2 % of 2.5 m/s, and a ride report
 //!   with RMS, weighted RMS, PSD peaks, FRF and the modal frequencies at t = 0 and 40 s

@@ -273,7 +273,7 @@ fn period_spectra(road: &Road, spacing: f64) -> (Vec<Complex<f64>>, Vec<Complex<
 /// The estimate scatters by σ ≈ 2γ(1 − γ²)^{3/2}/√(2M) ≤ 0.013 with M ≈ 16·0.7·2000·n
 /// ≥ 670 bins: tolerance 0.04 (3σ) for the line synthesis, which has γ built in bin by
 /// bin; 0.05 for the 2-D field, whose across-spectrum is discretized on 1/20.3 m cells
-/// (ECOSYSTEM.md §5 measured 0.596 against 0.601 for a 2-D FFT field).
+/// (measured 0.596 against 0.601 for a 2-D FFT field).
 #[test]
 fn isotropic_coherence() {
     let b = 2.54;

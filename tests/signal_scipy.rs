@@ -1,6 +1,6 @@
 //! `trackdyn::signal` against references: scipy.signal 1.17 numbers in
 //! `tests/data/signal_golden.json` (made by `tests/data/make_signal_golden.py`), Parseval,
-//! and the ISO 2631-1 Annex A table values quoted in ECOSYSTEM.md §6.
+//! and the ISO 2631-1 Annex A table values.
 //!
 //! The scipy comparisons use one criterion, stated once: the largest absolute difference
 //! over all bins (and segments) divided by the largest absolute reference value,
@@ -174,7 +174,7 @@ fn parseval_for_the_random_signal() {
     assert!(rel < 0.01, "{rel}");
 }
 
-/// |W(f)| against the ISO 2631-1:1997 table values (×1000) quoted in ECOSYSTEM.md §6,
+/// |W(f)| against the ISO 2631-1:1997 table values (×1000),
 /// within 1 % (the table is rounded to 3 digits, i.e. ≤ 0.4 % at 132).
 #[test]
 fn weighting_gains_match_the_standard_table() {

@@ -11,6 +11,7 @@ mod bad_input;
 mod chain_modes;
 mod cli;
 mod cli_road;
+mod docs;
 mod contact_width;
 mod default_step;
 mod energy_balance;

@@ -1,4 +1,4 @@
-//! The ATV tank's statics and static modes (REFERENCE.md §2–3), end to end: wrap, settle
+//! The ATV tank's statics and static modes (docs/src/reference/study.md), end to end: wrap, settle
 //! under gravity and the tensioner force with the sprocket held, linearize at the settled
 //! state, classify the upper run's modes.
 //!
@@ -204,7 +204,7 @@ fn at_the_study_span_tension_span_1_follows_the_discrete_model() {
 }
 
 /// The span tensions and the vertical bending frequencies rise with the tensioner force
-/// (REFERENCE.md §3); lateral bending and torsion barely move (within 10 %).
+/// (docs/src/reference/study.md); lateral bending and torsion barely move (within 10 %).
 #[test]
 fn default_tank_tensioner_sweep() {
     let runs: Vec<ModalStudy> = ["15", "30", "45", "60"]

@@ -24,7 +24,7 @@ fn circle(name: &str, x: f64, z: f64, radius_m: f64) -> PinCircle {
     }
 }
 
-/// Pin circles of the study's default tank (REFERENCE.md §1), road wheels evenly spaced.
+/// Pin circles of the study's default tank (docs/src/reference/study.md), road wheels evenly spaced.
 fn study_circles() -> Vec<PinCircle> {
     let sprocket_r = PITCH / (2.0 * (PI / 11.0).sin());
     let mut circles = vec![

@@ -26,7 +26,7 @@
 //! `(M^{-1/2}·K·M^{-1/2})·u = ω²·u`, solved with nalgebra's symmetric eigen-decomposition.
 //!
 //! Vertical bending uses the soft pin hinge (`k_t` = 30 N·mm/deg); lateral bending uses the
-//! stiff lateral hinge (`k_t` = 3e6 N·mm/deg) and a support spring (REFERENCE.md §4).
+//! stiff lateral hinge (`k_t` = 3e6 N·mm/deg) and a support spring (docs/src/physics/formulation.md).
 
 use std::f64::consts::PI;
 

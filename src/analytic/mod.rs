@@ -1,6 +1,6 @@
 //! Analytic chain models of the reference study, computed from parameters, in SI units.
 //!
-//! The study is REFERENCE.md §4 of the project: *A master's thesis, Politecnico di Torino
+//! The study (docs/src/reference/study.md): *A master's thesis, Politecnico di Torino
 //! 2025: Multibody study of tracked vehicle's dynamics and track chain modeling*. Each model
 //! lives in its own file and states its math there:
 //!

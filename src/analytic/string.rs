@@ -8,7 +8,7 @@
 //! ```
 //!
 //! The reference study applies it to each upper-run span (section 2.3.1, Tables 2.7
-//! and 2.8; REFERENCE.md §4).
+//! and 2.8; docs/src/physics/formulation.md).
 
 /// The first `harmonics` natural frequencies (Hz) of a taut string fixed at both ends:
 /// `f_i = i/(2L)·sqrt(T/μ)`, `i = 1..=harmonics`, ascending.

@@ -1,4 +1,4 @@
-//! Subcommands and their output (tables for people, JSON for scripts; CLI.md), one module
+//! Subcommands and their output (tables for people, JSON for scripts; docs/src/reference/outputs.md), one module
 //! per subcommand.
 
 /// `println!` that hands a failed write back (`?`) instead of panicking: stdout closed by

@@ -2,7 +2,7 @@
 //! body-frame angular velocity; the contact history; and the control — the drives'
 //! torques held over the next step (the input `u` of `f(t, x, u)`) and the state of the
 //! controllers that set them — so a `State` is a complete checkpoint of a run
-//! (DESIGN.md "Equations of motion").
+//! (docs/src/physics/formulation.md).
 
 use super::contact::history::ContactHistory;
 use super::{Quat, Vec3};

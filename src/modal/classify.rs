@@ -17,7 +17,7 @@
 use crate::engine::{BodyId, Mat3, Mechanism, State, Vec3};
 use nalgebra::Complex;
 
-/// Mode families of CLI.md.
+/// Mode families of docs/src/reference/outputs.md.
 #[derive(
     Debug,
     Clone,

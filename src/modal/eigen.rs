@@ -1,5 +1,5 @@
 //! Complex eigen-solution of the state matrix with faer (nalgebra has no eigenvectors
-//! for general matrices and is 4–8× slower; ECOSYSTEM.md §9): all eigenvalues densely,
+//! for general matrices and is 4–8× slower): all eigenvalues densely,
 //! then the right eigenvectors of the band asked for only ([`super::inverse_iteration`]),
 //! with faer's dense vectors as the fallback.
 

@@ -1,5 +1,5 @@
 //! The straight-chain rig: a row of shoes along world x, held so that the analytic chain
-//! models apply exactly (REFERENCE.md §4). It is trackdyn's counterpart of a track test
+//! models apply exactly (docs/src/physics/formulation.md). It is trackdyn's counterpart of a track test
 //! rig — one span of track, no vehicle.
 //!
 //! Boundary conditions: the centres of the first and last shoe are held in the two

@@ -1,4 +1,4 @@
-//! The analytic chain models (REFERENCE.md §4) for a model's shoe and link data: which
+//! The analytic chain models (docs/src/physics/formulation.md) for a model's shoe and link data: which
 //! link axis and which inertia each model takes, and the report of all of them.
 //!
 //! Vertical bending (X–Z): the link's normal stiffness (y), its pin stiffness (z) and the

@@ -1,4 +1,4 @@
-//! What trackdyn writes: the JSON shapes of CLI.md and their tables for people.
+//! What trackdyn writes: the JSON shapes of docs/src/reference/outputs.md and their tables for people.
 
 pub mod animate;
 pub mod atomic;

@@ -3,7 +3,7 @@
 //!
 //! Built on plotters' SVG backend with an embedded font (DejaVu Sans, license in
 //! `DejaVuSans.LICENSE`) used only to measure text for layout, so no fontconfig or
-//! freetype is needed (ECOSYSTEM.md §10); the SVG names `sans-serif` and viewers render it.
+//! freetype is needed; the SVG names `sans-serif` and viewers render it.
 //! The axes are our own [`Axis`] coordinate: one type for linear and log scales, with
 //! ticks at decades (or 1-2-5 steps) labelled readably, which plotters' log scale does
 //! not do by default.

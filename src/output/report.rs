@@ -1,4 +1,4 @@
-//! Report types with the JSON shapes of CLI.md (`modal`, `analytic`).
+//! Report types with the JSON shapes of docs/src/reference/outputs.md (`modal`, `analytic`).
 
 use crate::modal::Mode;
 use serde::Serialize;

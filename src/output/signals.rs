@@ -1,4 +1,4 @@
-//! The JSON plot channels of CLI.md: `/vehicle/hull`, `/drive`, `/track/spans`, `/wheels`,
+//! The JSON plot channels of docs/src/reference/outputs.md: `/vehicle/hull`, `/drive`, `/track/spans`, `/wheels`,
 //! `/run`. Each message is a struct; its JSON Schema is generated from the same struct
 //! ([`schema`]), so the two cannot drift. Every field is required (no `Option`s), so a
 //! reader can rely on it (Foxglove's own schemas do the same); subschemas are inlined

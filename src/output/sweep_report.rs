@@ -1,6 +1,6 @@
 //! A sweep's comparison, built from its cases' files alone (`<case>.case.json`,
 //! `.summary.json`, `.signatures.json`, `.mcap`), so that `trackdyn sweep` and
-//! `trackdyn sweep-merge` of its shards write the same bytes: `sweep.json` (CLI.md),
+//! `trackdyn sweep-merge` of its shards write the same bytes: `sweep.json` (docs/src/reference/outputs.md),
 //! `sweep.csv`, `sweep.md` and the SVG plots —
 //! - `modes_<family>.svg`: frequency against the first parameter, one line per tracked
 //!   mode of the family (vertical per span, lateral, torsion), as the study's figures
@@ -74,7 +74,7 @@ pub struct CaseRow {
     pub ride: Option<Value>,
 }
 
-/// One tracked mode in one case (CLI.md).
+/// One tracked mode in one case (docs/src/reference/outputs.md).
 #[derive(Debug, Clone, Serialize)]
 pub struct CaseMode {
     pub track_id: String,

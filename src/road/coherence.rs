@@ -1,5 +1,5 @@
-//! Coherence of the two track profiles of an isotropic road surface (Kamash & Robson 1978;
-//! ECOSYSTEM.md §5): with the track distance B and ν = w/2,
+//! Coherence of the two track profiles of an isotropic road surface (Kamash & Robson 1978):
+//! with the track distance B and ν = w/2,
 //! γ(n) = 2^{1−ν}/Γ(ν) · (2πnB)^ν K_ν(2πnB); for w = 2, (2πnB)·K₁(2πnB).
 //!
 //! K_ν is evaluated from its integral K_ν(x) = ∫₀^∞ exp(−x cosh t) cosh(νt) dt by the

@@ -1,4 +1,4 @@
-//! A full 2-D isotropic ISO 8608 surface (ECOSYSTEM.md §5, "a 2D isotropic field from a
+//! A full 2-D isotropic ISO 8608 surface ("a 2D isotropic field from a
 //! 2D FFT"): z(x, y) = Σ_k Σ_j A_kj cos(2π(n_k x + m_j y) + φ_kj), with n_k = k/L the 1-D
 //! bins of the line synthesis and m_j = j/W the bins across a periodic width W.
 //!

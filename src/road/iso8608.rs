@@ -1,4 +1,4 @@
-//! ISO 8608:2016 random roads (ECOSYSTEM.md §5): the displacement PSD law
+//! ISO 8608:2016 random roads: the displacement PSD law
 //! Gd(n) = Gd(n0)·(n/n0)^−w with n0 = 0.1 cycles/m, the roughness classes A–H, the synthesis
 //! of one or two track profiles as a sum of cosines (an inverse real FFT), and the class
 //! estimate of a measured PSD.
@@ -294,7 +294,7 @@ pub(crate) struct Lines {
 /// Synthesizes the two track profiles (for `Identical` and `Isotropic`): per bin k two
 /// phases φ_k, ψ_k are drawn in order k = 1, 2, … (for every bin, so a seed names the same
 /// phases whatever the band or the tracks); z_L = Σ A_k cos(θ + φ_k), z_R = Σ A_k[γ_k
-/// cos(θ + φ_k) + √(1 − γ_k²) cos(θ + ψ_k)] (ECOSYSTEM.md §5, "common + perturbed").
+/// cos(θ + φ_k) + √(1 − γ_k²) cos(θ + ψ_k)] ("common + perturbed").
 pub(crate) fn synthesize_lines(spec: &IsoSpec, track_width_m: f64) -> Lines {
     let (n, period) = spec.samples();
     let mut r = rng(spec.seed, 0);
@@ -422,7 +422,7 @@ pub fn fit_class(n_cpm: &[f64], psd: &[f64], band_cpm: (f64, f64)) -> Option<Cla
 mod tests {
     use super::*;
 
-    /// ISO 8608:2016 Table 1 (ECOSYSTEM.md §5): means 16, 64, … 262144 ×10⁻⁶ m³, bounds at
+    /// ISO 8608:2016 Table 1: means 16, 64, … 262144 ×10⁻⁶ m³, bounds at
     /// half and twice the mean; a value on a lower bound belongs to that class.
     #[test]
     fn class_table() {

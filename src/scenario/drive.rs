@@ -1,5 +1,5 @@
 //! The velocity controller of the drive, with the semantics of the ATV velocity
-//! controller the reference study used (REFERENCE.md §5): a target speed profile, a PI
+//! controller the reference study used (docs/src/reference/study.md): a target speed profile, a PI
 //! law on the speed error, the measured speed low-pass filtered, the engine torque capped
 //! by a torque and a power limit, braking capped by the brake torque; the vehicle speed is
 //! the sprocket's spin times an effective radius.
@@ -13,7 +13,7 @@ use crate::input::Checker;
 use serde::{Deserialize, Serialize};
 
 /// A scenario's drive: what speed to hold and how hard the drive may push.
-/// Defaults are the study's controller (REFERENCE.md §5, Adams units converted:
+/// Defaults are the study's controller (docs/src/reference/study.md, Adams units converted:
 /// N·mm/(mm/s) = N·m/(m/s), N·mm/mm = N·m/m, 1e7 N·mm = 1e4 N·m).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]

@@ -44,7 +44,7 @@ pub enum Rig {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
 pub enum SprocketHold {
     /// Held at zero speed, as by the drive of a parked vehicle: the upper and lower runs
-    /// may carry different tensions (REFERENCE.md §2).
+    /// may carry different tensions (docs/src/reference/study.md).
     #[default]
     Held,
     /// Free to turn: one tension all round the loop.
@@ -154,7 +154,7 @@ pub struct SettleSection {
     /// total weight.
     pub newton_tolerance: f64,
     /// Then this much free dynamics (no relaxation damping, the ground's stiction on), as
-    /// ATV settles (`simulate/dynamics, end=20.0` after its static solve, REFERENCE.md §3):
+    /// ATV settles (`simulate/dynamics, end=20.0` after its static solve, docs/src/reference/study.md):
     /// the studies start from the state at its end, which is not quite at rest [s]. With
     /// it, the static solution before holds the sprockets (`sprocket` then applies to the
     /// dynamics and what follows).

@@ -28,7 +28,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-/// How a run ended (CLI.md `status`).
+/// How a run ended (docs/src/reference/outputs.md `status`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
@@ -74,13 +74,13 @@ pub struct RunSummary {
     pub modal_tracks: Vec<crate::modal::track::Track>,
     pub ride: Option<RideMetrics>,
     pub log: LogStats,
-    /// The integrator of the settle and of the run after it (CLI.md `integrator`).
+    /// The integrator of the settle and of the run after it (docs/src/reference/outputs.md `integrator`).
     pub integrator: Option<IntegratorStats>,
     pub settle_integrator: Option<IntegratorStats>,
     pub timings: Timings,
 }
 
-/// Wall time per stage [s] (CLI.md `timings`).
+/// Wall time per stage [s] (docs/src/reference/outputs.md `timings`).
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Timings {
     pub settle_s: f64,
@@ -692,7 +692,7 @@ pub fn file_crc32(path: &Path) -> std::io::Result<(u64, String)> {
     Ok((n, format!("{:08x}", h.finalize())))
 }
 
-/// CLI.md's `ride` block of the summary: the hull's vertical acceleration and speed after
+/// The `ride` block of the summary: the hull's vertical acceleration and speed after
 /// the speed ramp (the window `trackdyn ride-report` analyses).
 #[derive(Debug, Clone, Serialize)]
 pub struct RideMetrics {

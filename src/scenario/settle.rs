@@ -2,7 +2,7 @@
 //! position under gravity and the tensioner force, to get close, then Newton's iteration
 //! on the forces at rest (`engine::statics`); optionally `settle.dynamics_s` of free
 //! dynamics after it, as ATV settles before its eigen-solution; and the settled state's
-//! report (CLI.md `settle`).
+//! report (docs/src/reference/outputs.md `settle`).
 //!
 //! Relaxation: the integrator runs with every body's velocity scaled by `1 − c·dt` after
 //! each step — mass-proportional damping at rate `c`, which damps the slow modes (hull

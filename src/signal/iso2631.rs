@@ -1,5 +1,5 @@
 //! ISO 2631-1:1997 frequency weightings (Annex A) and the evaluation metrics of its
-//! clauses 6.1–6.3 (ECOSYSTEM.md §6).
+//! clauses 6.1–6.3.
 //!
 //! Each weighting is a cascade of second-order sections, H = H_h·H_l·H_t·H_s with
 //! s = j2πf: band-limiting high- and low-pass (Q = 1/√2), the acceleration–velocity

@@ -6,7 +6,7 @@
 //! segments stepping by `segment_len − overlap`, trailing partial segment dropped, each
 //! segment detrended then windowed) so results can be compared with Python tools; the
 //! golden test `tests/signal_scipy.rs` holds them to scipy's numbers. No crate does
-//! this trustworthily (ECOSYSTEM.md §8), so the code is ours, on `realfft`.
+//! this trustworthily, so the code is ours, on `realfft`.
 //!
 //! "Hz" throughout means cycles per unit of the sampling variable: for a spatial signal
 //! (a road profile sampled every metre fraction) pass samples per metre as `fs_hz` and

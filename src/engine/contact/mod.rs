@@ -1,4 +1,4 @@
-//! Contacts, in two stages (DESIGN.md): pair finding with rapier's collision pipeline
+//! Contacts, in two stages (docs/src/physics/contacts.md): pair finding with rapier's collision pipeline
 //! ([`pairs`], the only file that touches rapier), and per-step evaluation of each pair on
 //! its exact geometry ([`dispatch`] by pair kind, [`geometry`]) with the compliant normal
 //! law ([`law`]), regularized Coulomb friction ([`friction`]) and the guide horns' lateral

@@ -16,7 +16,7 @@
 //! radius at `h·ω → ∞`. `a₀ = v̇₀ = f(x₀)`.
 //!
 //! **Numerical damping and frequency error** of an undamped oscillator at h = 5e-4 s,
-//! ρ∞ = 0.8 (the amplification matrix's eigenvalues, ECOSYSTEM.md §11): ξ̄ = 0.000 / 0.001
+//! ρ∞ = 0.8 (the amplification matrix's eigenvalues): ξ̄ = 0.000 / 0.001
 //! / 0.005 % and frequency error −0.08 / −0.55 / −1.43 % at 30 / 80 / 130 Hz (the
 //! period is 0.08 / 0.55 / 1.45 % long), so the chain modes (ζ 0.05–5 %) keep their
 //! physical damping; the 4.2 kHz shoe-pitch link mode (h·ω = 13, ρ = 0.914 a step) is

@@ -23,7 +23,7 @@ pub enum StepError {
     NotConverged { t_s: f64, dt_s: f64, error: f64 },
 }
 
-/// What an integrator did, for the run summary (CLI.md `integrator`).
+/// What an integrator did, for the run summary (docs/src/reference/outputs.md `integrator`).
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct IntegratorStats {
     pub kind: &'static str,
