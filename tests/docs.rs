@@ -1,9 +1,9 @@
 //! The documentation stays true to the program: README.md and the book in docs/src.
 //!
 //! - Command examples: every line `$ trackdyn ...` of a ```console block runs against the
-//!   built binary and exits 0. A file's examples run in order (a `run` before the
-//!   `inspect` of its log) in a scratch folder of their own that links `models`, `roads`,
-//!   `scenarios` and `viewer`, so outputs land there; the files run side by side. A block
+//!   built binary and exits 0, in the order of the files and their lines (a `run` before
+//!   the `inspect` of its log), each distinct command once, in a scratch folder that
+//!   links `models`, `roads`, `scenarios` and `viewer`, so outputs land there. A block
 //!   after an `<!-- long -->` line (rides of tens of seconds, sweeps) is listed and runs
 //!   only with `TRACKDYN_DOCS_LONG=1`.
 //! - Links: every relative link of README.md and docs/src/**/*.md names an existing file
@@ -125,65 +125,49 @@ fn rel(p: &Path) -> String {
 #[test]
 fn command_examples_run() {
     let run_long = std::env::var_os("TRACKDYN_DOCS_LONG").is_some_and(|v| v == "1");
-    let files = doc_files();
-    let mut total = 0;
-    let results: Vec<(String, Vec<String>, Vec<String>)> = std::thread::scope(|s| {
-        let handles: Vec<_> = files
-            .iter()
-            .map(|file| {
-                let cmds = commands(&read(file));
-                total += cmds.len();
-                s.spawn(move || {
-                    let name = rel(file).replace(['/', '.'], "_");
-                    let dir = scratch(&name);
-                    for link in ["models", "roads", "scenarios", "viewer"] {
-                        std::os::unix::fs::symlink(repo().join(link), dir.join(link)).unwrap();
-                    }
-                    let (mut failed, mut skipped) = (Vec::new(), Vec::new());
-                    for (args, long) in cmds {
-                        let line = format!("{}: trackdyn {}", rel(file), args.join(" "));
-                        if long && !run_long {
-                            skipped.push(line);
-                            continue;
-                        }
-                        let args: Vec<&str> = args.iter().map(String::as_str).collect();
-                        let o = trackdyn_in(&dir, &args);
-                        if !o.status.success() {
-                            failed.push(format!(
-                                "{line}: exit {:?}\n{}",
-                                o.status.code(),
-                                String::from_utf8_lossy(&o.stderr)
-                            ));
-                        }
-                    }
-                    (rel(file), failed, skipped)
-                })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
-    });
+    // One folder for all files, in order, and each distinct command once: README.md and
+    // the chapters repeat the workflow's commands, and the outputs one writes are what
+    // the next reads.
+    let dir = scratch("examples");
+    for link in ["models", "roads", "scenarios", "viewer"] {
+        std::os::unix::fs::symlink(repo().join(link), dir.join(link)).unwrap();
+    }
+    let mut done = BTreeSet::new();
+    let (mut total, mut failed, mut skipped) = (0, Vec::new(), Vec::new());
+    for file in doc_files() {
+        for (args, long) in commands(&read(&file)) {
+            total += 1;
+            let line = format!("{}: trackdyn {}", rel(&file), args.join(" "));
+            if long && !run_long {
+                skipped.push(line);
+                continue;
+            }
+            if !done.insert(args.clone()) {
+                continue;
+            }
+            let args: Vec<&str> = args.iter().map(String::as_str).collect();
+            let o = trackdyn_in(&dir, &args);
+            if !o.status.success() {
+                failed.push(format!(
+                    "{line}: exit {:?}\n{}",
+                    o.status.code(),
+                    String::from_utf8_lossy(&o.stderr)
+                ));
+            }
+        }
+    }
     assert!(total >= 10, "only {total} command examples found");
-    let skipped: Vec<_> = results.iter().flat_map(|r| &r.2).collect();
     if !skipped.is_empty() {
         eprintln!(
             "long examples not run (TRACKDYN_DOCS_LONG=1 runs them):\n  {}",
-            skipped
-                .iter()
-                .map(|s| s.as_str())
-                .collect::<Vec<_>>()
-                .join("\n  ")
+            skipped.join("\n  ")
         );
     }
-    let failed: Vec<_> = results.iter().flat_map(|r| &r.1).collect();
     assert!(
         failed.is_empty(),
         "{} of {total} command examples failed:\n{}",
         failed.len(),
-        failed
-            .iter()
-            .map(|s| s.as_str())
-            .collect::<Vec<_>>()
-            .join("\n")
+        failed.join("\n")
     );
 }
 
