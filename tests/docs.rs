@@ -273,16 +273,16 @@ fn links_resolve_and_every_chapter_is_in_the_summary() {
 
     let src = repo().join("docs/src");
     let summary = read(&src.join("SUMMARY.md"));
-    let listed: BTreeSet<PathBuf> = link_targets(&summary)
-        .iter()
-        .map(|t| src.join(t))
-        .collect();
+    let listed: BTreeSet<PathBuf> = link_targets(&summary).iter().map(|t| src.join(t)).collect();
     let missing: Vec<_> = doc_files()
         .into_iter()
         .filter(|p| p.starts_with(&src) && !p.ends_with("SUMMARY.md") && !listed.contains(p))
         .map(|p| rel(&p))
         .collect();
-    assert!(missing.is_empty(), "chapters not in SUMMARY.md: {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "chapters not in SUMMARY.md: {missing:?}"
+    );
 }
 
 /// The `--flags` named in a text.
@@ -368,7 +368,9 @@ fn cli_reference_matches_help() {
     }
     for cmd in sections.keys() {
         if !commands.contains(cmd) {
-            problems.push(format!("a section for `trackdyn {cmd}`, which does not exist"));
+            problems.push(format!(
+                "a section for `trackdyn {cmd}`, which does not exist"
+            ));
         }
     }
     for f in flags(&reference).difference(&all_flags) {
@@ -414,7 +416,9 @@ fn outputs_chapter_matches_the_log() {
         .lines()
         .filter_map(|l| {
             let topic = l.strip_prefix("| `")?.split('`').next()?;
-            topic.starts_with('/').then(|| (topic.to_string(), l.to_string()))
+            topic
+                .starts_with('/')
+                .then(|| (topic.to_string(), l.to_string()))
         })
         .collect();
     let mut problems = Vec::new();
@@ -437,7 +441,9 @@ fn outputs_chapter_matches_the_log() {
     }
     for topic in rows.keys() {
         if !topics.contains_key(topic) {
-            problems.push(format!("{topic} is documented but not in smoke_short's log"));
+            problems.push(format!(
+                "{topic} is documented but not in smoke_short's log"
+            ));
         }
     }
 
@@ -453,7 +459,10 @@ fn outputs_chapter_matches_the_log() {
         }
     }
     keys(&summary["modal"][0], &mut k);
-    for key in k.iter().filter(|key| !chapter.contains(&format!("\"{key}\""))) {
+    for key in k
+        .iter()
+        .filter(|key| !chapter.contains(&format!("\"{key}\"")))
+    {
         problems.push(format!("summary field \"{key}\" is not documented"));
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
