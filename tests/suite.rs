@@ -13,6 +13,7 @@ mod cli;
 mod cli_road;
 mod contact_width;
 mod default_step;
+mod docs;
 mod energy_balance;
 mod ground_friction;
 mod implicit;
