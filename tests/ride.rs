@@ -5,11 +5,12 @@
 
 use crate::common;
 
+use crate::common::svg_text::assert_no_overlap;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use trackdyn::engine::integrator::{StepSection, generalized_alpha};
 use trackdyn::output::log_read::Log;
-use trackdyn::output::ride_report::ride_report;
+use trackdyn::output::ride_report::{RideReport, ride_report, write_plots};
 use trackdyn::scenario::Scenario;
 use trackdyn::scenario::runner::{Status, run};
 use trackdyn::signal;
@@ -137,6 +138,13 @@ fn smoke_ride_tracks_its_speed_and_reports() {
         "{:?}",
         r.modal
     );
+    modal_lines_follow_the_runs_tracks(&summary, &r);
+    // The figures: no two text boxes intersect.
+    let plots = Path::new(env!("CARGO_TARGET_TMPDIR")).join("ride/plots");
+    for svg in write_plots(&r, &plots).unwrap() {
+        assert_no_overlap(&svg);
+    }
+    ride_report_table_prints_percent(&summary.mcap, &r);
     // 11 teeth at the mean sprocket speed of the analysed window.
     let spin = log
         .series("/drive", "sprockets.0.omega_radps")
@@ -144,6 +152,82 @@ fn smoke_ride_tracks_its_speed_and_reports() {
         .from(r.from_s);
     let meshing = 11.0 * signal::mean(&spin.values).unwrap() / std::f64::consts::TAU;
     assert!((r.meshing_hz.unwrap() / meshing - 1.0).abs() < 1e-12);
+}
+
+/// The report's span lines are the tracks `modal` follows (the run summary's
+/// `modal_tracks`, computed in memory from the modes' shapes, which the log does not
+/// carry): every point of a harmonic-1 or -2 vertical track at an instant is a line with
+/// that mode and frequency; and every span's first two harmonics at every instant are
+/// either a line or an absence with its reason.
+fn modal_lines_follow_the_runs_tracks(
+    summary: &trackdyn::scenario::runner::RunSummary,
+    r: &RideReport,
+) {
+    for track in &summary.modal_tracks {
+        if track.class != trackdyn::modal::ModeClass::VerticalBending
+            || track.harmonic.is_none_or(|h| h > 2)
+        {
+            continue;
+        }
+        for (inst, point) in summary.modal.iter().zip(&track.points) {
+            let Some(p) = point else { continue };
+            let line = r
+                .modal
+                .iter()
+                .find(|l| l.track_id.as_deref() == Some(&track.track_id) && l.t == inst.t)
+                .unwrap_or_else(|| panic!("no line of {} at {} s", track.track_id, inst.t));
+            assert_eq!((line.mode_index, line.freq_hz), (p.mode_index, p.freq_hz));
+        }
+    }
+    for inst in &summary.modal {
+        for span in &inst.spans {
+            for h in 1..=2 {
+                let label = format!("span {} h{h}", span.index);
+                let lines = r.modal.iter().filter(|l| l.label == label && l.t == inst.t);
+                let missing: Vec<_> = r
+                    .modal_missing
+                    .iter()
+                    .filter(|m| m.label == label && m.t == inst.t)
+                    .collect();
+                assert_eq!(
+                    lines.count() + missing.len(),
+                    1,
+                    "{label} at {} s: one line or one absence",
+                    inst.t
+                );
+                assert!(missing.iter().all(|m| m.reason.contains("classified")));
+            }
+        }
+    }
+}
+
+/// `ride-report`'s table prints the damping ratio in per cent (the JSON's
+/// `damping_ratio` stays a fraction) and the FRF's unit.
+fn ride_report_table_prints_percent(log: &Path, r: &RideReport) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_trackdyn"))
+        .args(["ride-report", log.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("zeta [%]") && text.contains("|H| there [(m/s²)/m]"),
+        "{text}"
+    );
+    let first = &r.modal[0];
+    let row = text
+        .lines()
+        .find(|l| l.contains(&first.label) && l.contains(&format!("{:.3}", first.freq_hz)))
+        .unwrap_or_else(|| panic!("no row of {} in {text}", first.label));
+    assert!(
+        row.contains(&format!("{:.3}", 100.0 * first.damping_ratio)),
+        "{row}: ratio {}",
+        first.damping_ratio
+    );
 }
 
 /// The same ride at twice the default step (generalized-α at 1e-3 s), its first 2 s (the

@@ -24,6 +24,7 @@ mod modal_numerics;
 mod model_check;
 mod outputs;
 mod pair_finding;
+mod plots;
 mod ride;
 mod ride_studies;
 mod rigid_body;

@@ -2,6 +2,7 @@
 //! merge into the unsharded table, mode tracking through the study's tension sweep, and
 //! the plots' structure.
 
+use crate::common::svg_text::assert_no_overlap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -176,7 +177,8 @@ fn tension_sweep_follows_span1_harmonics() {
 #[test]
 fn plots_have_axes_with_units_and_one_series_each() {
     let chain = dir("plots_chain");
-    sweep(CHAIN, &chain, &["--jobs", "2"]);
+    let printed = sweep(CHAIN, &chain, &["--jobs", "2"]);
+    terminal_table_fits(&printed, &chain);
     let t = svg_texts(&chain.join("modes_vertical_s1.svg"));
     assert!(
         t.contains(&"Span 1, vertical bending: frequency against chain tension".into()),
@@ -220,6 +222,15 @@ fn plots_have_axes_with_units_and_one_series_each() {
             "ride_psd.svg lacks `{label}`: {t:?}"
         );
     }
+    // No two text boxes intersect in any figure; the case points carry dots (5 cases ×
+    // 5 harmonics, and one in each legend row).
+    for d in [&chain, &ride] {
+        for svg in files(d).iter().filter(|n| n.ends_with(".svg")) {
+            assert_no_overlap(&d.join(svg));
+        }
+    }
+    let s1 = std::fs::read_to_string(chain.join("modes_vertical_s1.svg")).unwrap();
+    assert_eq!(s1.matches("<circle").count(), 5 * 5 + 5);
     let csv = std::fs::read_to_string(ride.join("sweep.csv")).unwrap();
     assert!(
         csv.lines()
@@ -228,6 +239,82 @@ fn plots_have_axes_with_units_and_one_series_each() {
             .ends_with("accel_z_rms,accel_z_rms_weighted_wk,mean_speed_mps")
     );
     assert_eq!(csv.lines().count(), 3);
+}
+
+/// The table on stdout fits 150 columns and names the columns it leaves to the files;
+/// `--wide` prints sweep.md itself.
+fn terminal_table_fits(printed: &Output, out: &Path) {
+    let text = String::from_utf8_lossy(&printed.stdout);
+    let widest = text.lines().map(|l| l.chars().count()).max().unwrap_or(0);
+    assert!(widest <= 150, "a line of {widest} characters:\n{text}");
+    assert!(
+        text.contains("more mode columns") && text.contains("--wide"),
+        "{text}"
+    );
+    let wide = trackdyn(&["sweep-merge", out.to_str().unwrap(), "--wide"]);
+    assert!(
+        wide.status.success(),
+        "{}",
+        String::from_utf8_lossy(&wide.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("sweep.md")).unwrap();
+    assert_eq!(String::from_utf8_lossy(&wide.stdout), md);
+}
+
+/// The straight chain's pins bent free by 0, 12 and 24° (linearized at the straight
+/// state, so the free bend's torque is an unbalanced load there): the outputs change by
+/// less than 0.1 %, and the note weighs the pin torque k·θ₀ (1.7189 N·m/rad × 24°) against
+/// the tension's moment over a link T·p (11 850 N × 0.1524 m), from the input's numbers.
+/// A tension sweep does change them, and says by how much.
+#[test]
+fn a_parameter_without_effect_is_weighed_against_the_tension() {
+    let text = std::fs::read_to_string(CHAIN).unwrap();
+    let head = text.split("    sweep: (").next().unwrap();
+    let scenario = format!(
+        "{head}    sweep: (parameters: [(path: \"rig.StraightChain.link.unload_angle_deg\", \
+         values: [0.0, 12.0, 24.0])], names: [\"0deg\", \"12deg\", \"24deg\"], max_harmonic: 2),\n)\n"
+    );
+    let file = Path::new(env!("CARGO_TARGET_TMPDIR")).join("sweep/unload_chain.ron");
+    std::fs::create_dir_all(file.parent().unwrap()).unwrap();
+    std::fs::write(&file, scenario).unwrap();
+    let out = dir("unload_chain");
+    let printed = sweep(file.to_str().unwrap(), &out, &["--jobs", "2"]);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    let e = &v["effects"][0];
+    assert_eq!(e["parameter"], "rig.StraightChain.link.unload_angle_deg");
+    let change = e["largest_change"].as_f64().unwrap();
+    eprintln!(
+        "unload angle: largest change {change:.3e} in {}",
+        e["largest_in"]
+    );
+    assert_eq!(e["no_effect"], true, "{e}");
+    let c = &e["cause"];
+    assert_eq!(c["case"], "24deg");
+    let torque = 1.718873385 * 24f64.to_radians();
+    let moment = 11850.0 * 0.1524;
+    let close = |v: &serde_json::Value, want: f64| (v.as_f64().unwrap() / want - 1.0).abs() < 1e-6;
+    assert!(close(&c["value"], torque), "{c}");
+    assert!(close(&c["against_value"], moment), "{c}");
+    assert!(close(&c["ratio"], torque / moment), "{c}");
+    let note = "has no effect beyond 0.1 %";
+    assert!(String::from_utf8_lossy(&printed.stdout).contains(note));
+    assert!(
+        std::fs::read_to_string(out.join("sweep.md"))
+            .unwrap()
+            .contains(note)
+    );
+
+    let tension = dir("tension_effect");
+    sweep(CHAIN, &tension, &["--jobs", "2"]);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tension.join("sweep.json")).unwrap())
+            .unwrap();
+    let e = &v["effects"][0];
+    // 6 → 20 kN: a string's frequency goes with √T, by √(20/6) − 1 = 83 % at least.
+    assert_eq!(e["no_effect"], false);
+    assert!(e["largest_change"].as_f64().unwrap() > 0.5, "{e}");
+    assert!(e.get("cause").is_none(), "{e}");
 }
 
 /// A bad override path in a sweep is refused before anything runs.

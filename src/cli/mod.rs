@@ -162,6 +162,10 @@ enum Command {
         target: ScenarioArgs,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Print the whole table (sweep.md, every mode and MAC) instead of the one that
+        /// fits a terminal.
+        #[arg(long)]
+        wide: bool,
     },
     /// Join the folders of `sweep --shard K/N` runs into the table and plots of one sweep.
     SweepMerge {
@@ -172,6 +176,9 @@ enum Command {
         out: Option<PathBuf>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Print the whole table (sweep.md) instead of the one that fits a terminal.
+        #[arg(long)]
+        wide: bool,
     },
     /// List an MCAP log's channels, schemas, message counts and time range.
     Inspect {
@@ -334,11 +341,17 @@ fn dispatch(command: Command) -> Result<()> {
             out,
             target,
             format,
-        } => sweep(&scenario, jobs, shard, out, &target, format),
-        Command::SweepMerge { dirs, out, format } => {
+            wide,
+        } => sweep(&scenario, jobs, shard, out, &target, format, wide),
+        Command::SweepMerge {
+            dirs,
+            out,
+            format,
+            wide,
+        } => {
             let out = out.unwrap_or_else(|| dirs[0].clone());
             let _lock = lock_output(&out)?;
-            sweep_table(&dirs, &out, format, true)
+            sweep_table(&dirs, &out, format, true, wide)
         }
         Command::Inspect {
             log,

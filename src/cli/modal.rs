@@ -217,27 +217,40 @@ pub(super) fn modal_table(study: &ModalStudy, all: bool) -> String {
         if !hidden.is_empty() {
             out += &not_listed(&hidden);
         }
-        let unstable: Vec<String> = inst
-            .modes
-            .iter()
-            .filter(|m| m.unstable)
-            .map(|m| {
-                format!(
-                    "#{} (Re λ = {:+.3e} 1/s, {:.3} Hz)",
-                    m.index, m.eig_re, m.freq_hz
-                )
-            })
-            .collect();
-        if !unstable.is_empty() {
-            out += &format!(
-                "{} eigenvalues with a positive real part (growing from this state): {}\n\n",
-                unstable.len(),
-                unstable.join(", ")
-            );
-        }
+        out += &unstable_lines(&inst.modes);
     }
     out += &tracks_table(report);
     out
+}
+
+/// The eigenvalues with a positive real part beyond the linearization's noise, one line
+/// each under the table (frequency, real part, class), or one line saying there are none.
+fn unstable_lines(modes: &[Mode]) -> String {
+    let unstable: Vec<&Mode> = modes.iter().filter(|m| m.unstable).collect();
+    if unstable.is_empty() {
+        return "no eigenvalue with a positive real part (nothing grows from this state)\n\n"
+            .into();
+    }
+    let mut out = format!(
+        "{} eigenvalues with a positive real part (motions that grow from this state):\n",
+        unstable.len()
+    );
+    for m in unstable {
+        let place = match (m.span, m.harmonic) {
+            (Some(s), Some(h)) => format!(", span {s} harmonic {h}"),
+            (None, Some(h)) => format!(", harmonic {h}"),
+            _ => String::new(),
+        };
+        out += &format!(
+            "  #{}: {:.3} Hz, Re λ = {:+.3e} 1/s (doubling in {:.3} s), {}{place}\n",
+            m.index,
+            m.freq_hz,
+            m.eig_re,
+            std::f64::consts::LN_2 / m.eig_re,
+            m.class.label()
+        );
+    }
+    out + "\n"
 }
 
 /// The chain modes followed through the instants: frequency and MAC to the previous

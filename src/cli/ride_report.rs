@@ -75,7 +75,15 @@ pub(super) fn ride_report(
             freq_hz: h.freq_hz.clone(),
             density: h.value.clone(),
         });
-        let mut t = Table::new(["t [s]", "mode", "freq [Hz]", "damping ratio", "FRF there"]);
+        let mut t = Table::new([
+            "t [s]",
+            "mode",
+            "#",
+            "freq [Hz]",
+            "zeta [%]",
+            "|H| there [(m/s²)/m]",
+            "classified there",
+        ]);
         for m in &r.modal {
             let gain = frf
                 .as_ref()
@@ -84,12 +92,21 @@ pub(super) fn ride_report(
             t.row([
                 format!("{:.1}", m.t),
                 m.label.clone(),
+                m.mode_index.to_string(),
                 format!("{:.3}", m.freq_hz),
-                format!("{:.3}", m.damping_ratio),
+                format!("{:.3}", 100.0 * m.damping_ratio),
                 gain,
+                m.class.clone(),
             ]);
         }
         out!("\n{t}");
+        outln!(
+            "(span harmonics found by the tracks `modal` follows: the upper run's motion by MAC \
+             from instant to instant)"
+        );
+    }
+    for m in &r.modal_missing {
+        outln!("absent at t = {:.1} s: {}: {}", m.t, m.label, m.reason);
     }
     if r.frf.is_none() {
         outln!("\nno road profile in the log: no road PSD or FRF");

@@ -10,6 +10,7 @@ pub(super) fn sweep(
     out: Option<PathBuf>,
     args: &ScenarioArgs,
     format: Format,
+    wide: bool,
 ) -> Result<()> {
     let mut sets = args.set.clone();
     if let Some(t) = args.target_tension_n {
@@ -46,7 +47,7 @@ pub(super) fn sweep(
     if shard.n == 1 {
         // An interrupted sweep still tabulates the cases that ended.
         let complete = !STOP.load(std::sync::atomic::Ordering::Relaxed);
-        sweep_table(std::slice::from_ref(&out), &out, format, complete)?;
+        sweep_table(std::slice::from_ref(&out), &out, format, complete, wide)?;
     } else if !quiet {
         eprintln!(
             "shard {}/{}: {} cases in {}; join the shards with `trackdyn sweep-merge DIR...`",
@@ -74,6 +75,9 @@ pub(super) fn sweep(
     Ok(())
 }
 
+/// Columns of the table printed on a terminal (`--wide`: the whole of sweep.md).
+const TERMINAL_COLUMNS: usize = 150;
+
 /// Builds a sweep's table and plots from the case files in `dirs`, writes them to `out`
 /// and prints the table.
 pub(super) fn sweep_table(
@@ -81,6 +85,7 @@ pub(super) fn sweep_table(
     out: &Path,
     format: Format,
     complete: bool,
+    wide: bool,
 ) -> Result<()> {
     let report = trackdyn::output::sweep_report::build(dirs, complete)?;
     let written = report.write(out, dirs)?;
@@ -94,8 +99,12 @@ pub(super) fn sweep_table(
     );
     match format {
         Format::Json => print_json(&report),
-        Format::Table => {
+        Format::Table if wide => {
             out!("{}", report.markdown());
+            Ok(())
+        }
+        Format::Table => {
+            out!("{}", report.terminal_table(TERMINAL_COLUMNS));
             Ok(())
         }
     }

@@ -10,7 +10,7 @@
 //! the mode its label names, if there is one, and says so.
 
 use super::classify::{ModeClass, mac};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Below this MAC to the previous solution a track is broken (its mode changed shape).
 pub const BREAK_MAC: f64 = 0.8;
@@ -76,7 +76,7 @@ impl ModePoint {
 }
 
 /// One track's mode in one solution.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrackPoint {
     pub mode_index: usize,
     pub freq_hz: f64,
@@ -92,7 +92,7 @@ pub struct TrackPoint {
 }
 
 /// One tracked mode through the solutions.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Track {
     pub track_id: String,
     pub class: ModeClass,

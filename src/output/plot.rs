@@ -10,6 +10,7 @@
 
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{FontStyle, register_font};
 use std::ops::Range;
 use std::path::Path;
@@ -21,6 +22,8 @@ pub struct Series {
     pub label: String,
     pub x: Vec<f64>,
     pub y: Vec<f64>,
+    /// Draw a dot at every point (the cases of a sweep), not only the line between them.
+    pub points: bool,
 }
 
 /// A labelled vertical line at `x`, e.g. a modal frequency.
@@ -43,6 +46,10 @@ pub struct Figure {
     pub markers: Vec<Marker>,
     /// Fixed x range (lo < hi, both > 0 on a log axis); `None` fits the data.
     pub x_range: Option<(f64, f64)>,
+    /// A log y axis reaches at most this many decades below the largest value shown: a
+    /// spectrum's numerical tail beyond its band (1e-21 under a 1e-3 peak) does not
+    /// squeeze its content into the top of the plot. `None`: down to the smallest value.
+    pub y_decades: Option<f64>,
 }
 
 /// Why a figure was not written.
@@ -58,6 +65,11 @@ pub enum PlotError {
         message: String,
     },
 }
+
+/// How far a spectrum's log axis reaches below its peak [decades]: a road's content spans
+/// about four (ISO 8608's n⁻² over two decades of n), a ride's response some more; what
+/// lies eight decades down is leakage and rounding, not content.
+pub const SPECTRUM_DECADES: f64 = 8.0;
 
 const WIDTH_PX: u32 = 960;
 const HEIGHT_PX: u32 = 600;
@@ -395,15 +407,33 @@ fn axes(fig: &Figure) -> Result<(Axis, Axis), PlotError> {
             fig.log_x,
         ),
     };
-    // y fits the points whose x is shown.
+    // y fits the points whose x is shown, above the floor `y_decades` sets.
     let in_x = |x: f64| xa.accepts(x) && x >= xa.lo && x <= xa.hi;
-    let ys = fig.series.iter().flat_map(|s| {
-        s.x.iter()
-            .zip(&s.y)
-            .filter(move |(x, _)| in_x(**x))
-            .map(|(_, y)| *y)
-    });
-    Ok((xa, fit_axis(ys, fig.log_y)))
+    let ys: Vec<f64> = fig
+        .series
+        .iter()
+        .flat_map(|s| {
+            s.x.iter()
+                .zip(&s.y)
+                .filter(move |(x, _)| in_x(**x))
+                .map(|(_, y)| *y)
+        })
+        .collect();
+    let floor = match fig.y_decades {
+        Some(d) if fig.log_y => {
+            let top = ys
+                .iter()
+                .copied()
+                .filter(|y| y.is_finite())
+                .fold(0.0, f64::max);
+            top * 10f64.powf(-d)
+        }
+        _ => f64::NEG_INFINITY,
+    };
+    Ok((
+        xa,
+        fit_axis(ys.into_iter().filter(|&y| y >= floor), fig.log_y),
+    ))
 }
 
 /// Writes `fig` to `path` as a 960×600 SVG.
@@ -417,7 +447,81 @@ pub fn write_svg(fig: &Figure, path: &Path) -> Result<(), PlotError> {
     })
 }
 
-/// Draws `fig` as SVG into `svg`; `path` names the figure in errors.
+/// Marker labels' font size (plotters' units) and the pitch of their rows [px].
+const MARKER_FONT: f64 = 16.0;
+const MARKER_ROW_PX: i32 = 18;
+/// Clearance between two labels in one row [px].
+const LABEL_GAP_PX: f64 = 6.0;
+/// Legend font size, row pitch and the sample line's length [px].
+const LEGEND_FONT: f64 = 17.0;
+const LEGEND_ROW_PX: i32 = 24;
+const LEGEND_SAMPLE_PX: i32 = 28;
+
+/// Where a marker's label goes: its left edge [px] and its row (0 at the top).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LabelSpot {
+    pub left: f64,
+    pub row: usize,
+}
+
+/// Places labels of `width` beside markers at pixel `x` (each `(x, width)`) within
+/// `lo..hi`: right of its marker, or left of it where the right side would cross `hi`;
+/// in the first row where it clears every label already there by [`LABEL_GAP_PX`].
+/// Markers are taken from left to right, so a crowd stacks downwards in order.
+pub fn place_labels(labels: &[(f64, f64)], (lo, hi): (f64, f64)) -> Vec<LabelSpot> {
+    let mut order: Vec<usize> = (0..labels.len()).collect();
+    order.sort_by(|&a, &b| labels[a].0.total_cmp(&labels[b].0).then(a.cmp(&b)));
+    let mut rows: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut spots = vec![LabelSpot { left: 0.0, row: 0 }; labels.len()];
+    for i in order {
+        let (x, w) = labels[i];
+        let right_side = x + 4.0;
+        let left = if right_side + w <= hi {
+            right_side
+        } else {
+            (x - 4.0 - w).max(lo)
+        };
+        let span = (left - LABEL_GAP_PX, left + w + LABEL_GAP_PX);
+        let free = |row: &Vec<(f64, f64)>| row.iter().all(|&(a, b)| span.1 <= a || b <= span.0);
+        let row = match rows.iter().position(free) {
+            Some(r) => r,
+            None => {
+                rows.push(Vec::new());
+                rows.len() - 1
+            }
+        };
+        rows[row].push((left, left + w));
+        spots[i] = LabelSpot { left, row };
+    }
+    spots
+}
+
+/// Width of `text` in the embedded font at `size` [px] (the font is registered).
+fn text_width(text: &str, size: f64) -> f64 {
+    (FONT, size)
+        .into_font()
+        .box_size(text)
+        .map_or(0.6 * size * text.chars().count() as f64, |(w, _)| w as f64)
+}
+
+/// Width of the legend column right of the plot: the longest label, its sample and
+/// margins; none without series.
+fn legend_width(fig: &Figure) -> u32 {
+    let widest = fig
+        .series
+        .iter()
+        .map(|s| text_width(&s.label, LEGEND_FONT))
+        .fold(0.0, f64::max);
+    if fig.series.is_empty() {
+        0
+    } else {
+        (widest + (LEGEND_SAMPLE_PX + 28) as f64).ceil() as u32
+    }
+}
+
+/// Draws `fig` as SVG into `svg`; `path` names the figure in errors. The legend sits in a
+/// column right of the plot, so it covers no line; marker labels are placed in rows by
+/// [`place_labels`], so none covers another.
 fn draw_svg(fig: &Figure, path: &Path, svg: &mut String) -> Result<(), PlotError> {
     ensure_font()?;
     let (xa, ya) = axes(fig)?;
@@ -427,8 +531,12 @@ fn draw_svg(fig: &Figure, path: &Path, svg: &mut String) -> Result<(), PlotError
     };
     let root = SVGBackend::with_string(svg, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| draw_err(&e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(&fig.title, (FONT, 28))
+    let titled = root
+        .titled(&fig.title, (FONT, 28))
+        .map_err(|e| draw_err(&e))?;
+    let legend_w = legend_width(fig).min(WIDTH_PX / 2);
+    let (plot_area, _) = titled.split_horizontally(WIDTH_PX - legend_w);
+    let mut chart = ChartBuilder::on(&plot_area)
         .margin(16)
         .x_label_area_size(52)
         .y_label_area_size(80)
@@ -450,56 +558,94 @@ fn draw_svg(fig: &Figure, path: &Path, svg: &mut String) -> Result<(), PlotError
         .draw()
         .map_err(|e| draw_err(&e))?;
 
+    // The plot box in the root's pixels.
+    let (px_x, px_y) = chart.plotting_area().get_pixel_range();
     let (y_top, y_bottom) = (ya.hi, ya.lo);
     let marker_style = ShapeStyle::from(&RGBColor(90, 90, 90)).stroke_width(1);
-    let marker_font = (FONT, 16).into_font().color(&RGBColor(60, 60, 60));
-    let shown = fig
+    let marker_font = (FONT, MARKER_FONT).into_font().color(&RGBColor(60, 60, 60));
+    let shown: Vec<&Marker> = fig
         .markers
         .iter()
-        .filter(|m| xa.accepts(m.x) && m.x >= xa.lo && m.x <= xa.hi);
-    for (i, m) in shown.enumerate() {
+        .filter(|m| xa.accepts(m.x) && m.x >= xa.lo && m.x <= xa.hi)
+        .collect();
+    let spots = place_labels(
+        &shown
+            .iter()
+            .map(|m| {
+                (
+                    chart.backend_coord(&(m.x, y_top)).0 as f64,
+                    text_width(&m.label, MARKER_FONT),
+                )
+            })
+            .collect::<Vec<_>>(),
+        (px_x.start as f64, px_x.end as f64),
+    );
+    for (m, spot) in shown.iter().zip(&spots) {
         chart
             .draw_series(std::iter::once(PathElement::new(
                 vec![(m.x, y_bottom), (m.x, y_top)],
                 marker_style,
             )))
             .map_err(|e| draw_err(&e))?;
-        // Labels stagger downwards so neighbouring markers do not overprint.
-        let dy = 4 + 18 * (i as i32 % 4);
-        chart
-            .draw_series(std::iter::once(
-                EmptyElement::at((m.x, y_top))
-                    + Text::new(m.label.clone(), (4, dy), marker_font.clone()),
-            ))
-            .map_err(|e| draw_err(&e))?;
+        root.draw(&Text::new(
+            m.label.clone(),
+            (
+                spot.left.round() as i32,
+                px_y.start + 4 + MARKER_ROW_PX * spot.row as i32,
+            ),
+            marker_font.clone(),
+        ))
+        .map_err(|e| draw_err(&e))?;
     }
 
+    let legend_x = px_x.end + 24;
+    let legend_font = (FONT, LEGEND_FONT)
+        .into_font()
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Left, VPos::Center));
     for (i, s) in fig.series.iter().enumerate() {
         let color = PALETTE[i % PALETTE.len()];
         let style = ShapeStyle::from(&color).stroke_width(2);
-        let runs = series_runs(s, xa, ya);
-        for (j, run) in runs.iter().enumerate() {
+        for run in series_runs(s, xa, ya) {
             let pts = run
                 .iter()
                 .map(|&(u, v)| (xa.value_of_lin(u), ya.value_of_lin(v)));
-            let anno = chart
+            chart
                 .draw_series(LineSeries::new(pts, style))
                 .map_err(|e| draw_err(&e))?;
-            if j == 0 {
-                anno.label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
-            }
         }
-    }
-    if !fig.series.is_empty() {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .label_font((FONT, 17))
-            .draw()
+        if s.points {
+            let inside = s.x.iter().zip(&s.y).filter(|&(&x, &y)| {
+                xa.accepts(x)
+                    && ya.accepts(y)
+                    && (xa.lo..=xa.hi).contains(&x)
+                    && (ya.lo..=ya.hi).contains(&y)
+            });
+            chart
+                .draw_series(inside.map(|(&x, &y)| Circle::new((x, y), 4, color.filled())))
+                .map_err(|e| draw_err(&e))?;
+        }
+        // The legend row: the line's sample (and dot), then the label.
+        let y = px_y.start + 12 + LEGEND_ROW_PX * i as i32;
+        root.draw(&PathElement::new(
+            vec![(legend_x, y), (legend_x + LEGEND_SAMPLE_PX, y)],
+            style,
+        ))
+        .map_err(|e| draw_err(&e))?;
+        if s.points {
+            root.draw(&Circle::new(
+                (legend_x + LEGEND_SAMPLE_PX / 2, y),
+                4,
+                color.filled(),
+            ))
             .map_err(|e| draw_err(&e))?;
+        }
+        root.draw(&Text::new(
+            s.label.clone(),
+            (legend_x + LEGEND_SAMPLE_PX + 8, y),
+            legend_font.clone(),
+        ))
+        .map_err(|e| draw_err(&e))?;
     }
     root.present().map_err(|e| draw_err(&e))?;
     Ok(())
@@ -549,6 +695,7 @@ mod tests {
             label: "s".into(),
             x: vec![1.0, 2.0, 3.0, 4.0, 5.0],
             y: vec![1.0, 2.0, 0.0, 4.0, 5.0],
+            points: false,
         };
         let ax = Axis {
             lo: 0.5,
@@ -556,6 +703,25 @@ mod tests {
             log: true,
         };
         assert_eq!(series_runs(&s, ax, ax).len(), 2);
+    }
+
+    /// Two labels 10 px apart share no row; one that clears them goes back to the top
+    /// row; one that would cross the right edge goes left of its marker.
+    #[test]
+    fn labels_stack_only_where_they_would_touch() {
+        let spots = place_labels(
+            &[(100.0, 60.0), (110.0, 60.0), (300.0, 60.0), (890.0, 60.0)],
+            (80.0, 900.0),
+        );
+        assert_eq!((spots[0].row, spots[1].row, spots[2].row), (0, 1, 0));
+        assert_eq!(spots[0].left, 104.0);
+        assert_eq!(spots[3].left, 890.0 - 4.0 - 60.0);
+        // No two spots in a row overlap, gaps included.
+        for (i, a) in spots.iter().enumerate() {
+            for b in &spots[i + 1..] {
+                assert!(a.row != b.row || (a.left - b.left).abs() >= 60.0 + LABEL_GAP_PX);
+            }
+        }
     }
 
     #[test]
@@ -605,6 +771,7 @@ mod tests {
                 label: "pitch".into(),
                 x: t,
                 y,
+                points: true,
             }],
             markers: vec![Marker {
                 x: 4.0,
@@ -652,16 +819,19 @@ mod tests {
                     label: "front seat".into(),
                     x: f.clone(),
                     y: psd(2.0, 1.0),
+                    points: false,
                 },
                 Series {
                     label: "rear seat".into(),
                     x: f.clone(),
                     y: psd(3.1, 0.3),
+                    points: false,
                 },
                 Series {
                     label: "empty".into(),
                     x: vec![],
                     y: vec![],
+                    points: false,
                 },
             ],
             markers: vec![
@@ -675,6 +845,7 @@ mod tests {
                 },
             ],
             x_range: Some((0.1, 100.0)),
+            y_decades: None,
         };
         write_svg(&fig, &path).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();

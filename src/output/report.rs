@@ -38,6 +38,86 @@ pub fn tracks_through(instants: &[InstantReport]) -> Vec<crate::modal::track::Tr
     )
 }
 
+/// A tracked mode's absence at an instant, with the closest shape there: why the track
+/// has no point (its mode there changed shape beyond [`crate::modal::track::BREAK_MAC`],
+/// or the track starts later).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct TrackGap {
+    pub track_id: String,
+    /// The instant without a point [s].
+    pub t: f64,
+    /// The nearest instant where the track has its mode, whose shape was compared [s].
+    pub reference_t: f64,
+    /// The mode at `t` whose upper-run motion is closest to it; `None` without modes.
+    pub nearest: Option<NearestMode>,
+}
+
+/// A mode compared with a track's shape.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct NearestMode {
+    pub mode_index: usize,
+    pub freq_hz: f64,
+    pub class: crate::modal::ModeClass,
+    pub span: Option<usize>,
+    pub harmonic: Option<usize>,
+    /// MAC of its upper-run signature to the track's mode at `reference_t`.
+    pub mac: f64,
+}
+
+/// Every instant where one of `tracks` (through `instants`) has no point, with the mode
+/// there closest in shape to the track's mode at the nearest instant that has one.
+pub fn track_gaps(
+    instants: &[InstantReport],
+    tracks: &[crate::modal::track::Track],
+) -> Vec<TrackGap> {
+    use crate::modal::classify::mac;
+    let mut gaps = Vec::new();
+    for track in tracks {
+        let held: Vec<usize> = (0..instants.len())
+            .filter(|&k| track.points.get(k).is_some_and(|p| p.is_some()))
+            .collect();
+        for k in (0..instants.len()).filter(|k| !held.contains(k)) {
+            let Some(&r) = held.iter().min_by_key(|&&r| r.abs_diff(k)) else {
+                continue;
+            };
+            let Some(reference) = track.points[r]
+                .as_ref()
+                .and_then(|p| instants[r].modes.iter().find(|m| m.index == p.mode_index))
+            else {
+                continue;
+            };
+            let nearest = instants[k]
+                .modes
+                .iter()
+                .map(|m| (mac(&reference.signature, &m.signature), m))
+                .max_by(|a, b| a.0.total_cmp(&b.0).then(b.1.index.cmp(&a.1.index)))
+                .map(|(v, m)| NearestMode {
+                    mode_index: m.index,
+                    freq_hz: m.freq_hz,
+                    class: m.class,
+                    span: m.span,
+                    harmonic: m.harmonic,
+                    mac: v,
+                });
+            gaps.push(TrackGap {
+                track_id: track.track_id.clone(),
+                t: instants[k].t,
+                reference_t: instants[r].t,
+                nearest,
+            });
+        }
+    }
+    gaps
+}
+
+/// What a ride log carries of its modal instants' tracking (the attachment
+/// `modal_tracks.json`): the tracks `modal` prints and where they have no point.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct TracksAttachment {
+    pub tracks: Vec<crate::modal::track::Track>,
+    pub gaps: Vec<TrackGap>,
+}
+
 /// Modes at one instant.
 #[derive(Debug, Clone, Serialize)]
 pub struct InstantReport {

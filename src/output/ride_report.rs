@@ -7,11 +7,13 @@
 //! span modes) to draw over the FRF as the study's figure 5.24.
 //!
 //! The log carries what this needs: the metadata record `trackdyn.ride` (ride start,
-//! steady-state start, teeth), the attachments `road_profile.csv` and `modal.json`.
+//! steady-state start, teeth), the attachments `road_profile.csv`, `modal.json` and
+//! `modal_tracks.json`.
 
 use super::log_read::{Contents, Log, LogReadError, Series};
 use super::log_stream::Damage;
-use super::plot::{Figure, Marker, Series as PlotSeries, write_svg};
+use super::plot::{Figure, Marker, SPECTRUM_DECADES, Series as PlotSeries, write_svg};
+use super::report::TracksAttachment;
 use crate::signal::{self, Detrend, Spectrum, Weighting, WelchOptions, iso2631};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -20,6 +22,8 @@ use std::path::{Path, PathBuf};
 pub const RIDE_METADATA: &str = "trackdyn.ride";
 pub const ROAD_ATTACHMENT: &str = "road_profile.csv";
 pub const MODAL_ATTACHMENT: &str = "modal.json";
+/// The modal instants' tracks and gaps ([`TracksAttachment`]).
+pub const MODAL_TRACKS_ATTACHMENT: &str = "modal_tracks.json";
 
 #[derive(Debug, thiserror::Error)]
 pub enum RideReportError {
@@ -60,8 +64,29 @@ pub struct ModalLine {
     pub t: f64,
     pub label: String,
     pub freq_hz: f64,
+    /// −Re λ/|λ|, a fraction (the tables print it in per cent).
     pub damping_ratio: f64,
+    /// The mode's index at its instant.
+    pub mode_index: usize,
+    /// The track the mode was found by (`vertical_s1_h2`, as `modal` prints); `None` for
+    /// the hull's bounce and pitch (named by the hull's motion) and in logs without tracks.
+    pub track_id: Option<String>,
+    /// The mode's own class at the instant: a tracked mode can carry another label there
+    /// (its shape followed by MAC, its label not).
+    pub class: String,
 }
+
+/// A harmonic the report looks for (the first two of each span) that has no mode at an
+/// instant, and why.
+#[derive(Debug, Clone, Serialize)]
+pub struct MissingLine {
+    pub t: f64,
+    pub label: String,
+    pub reason: String,
+}
+
+/// Harmonics of each span the report shows: the ones a ride excites.
+pub const RIDE_HARMONICS: usize = 2;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct RideReport {
@@ -87,6 +112,8 @@ pub struct RideReport {
     /// √(PSD_acc / PSD_road) [(m/s²)/m].
     pub frf: Option<Curve>,
     pub modal: Vec<ModalLine>,
+    /// The span harmonics with no mode at an instant, with the reason.
+    pub modal_missing: Vec<MissingLine>,
     /// Where the log is damaged (cut short, corrupt): the report covers what comes before.
     /// Absent from the JSON of an intact log.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -132,44 +159,206 @@ fn options(
     Ok(o)
 }
 
-fn modal_lines(json: &[u8]) -> Vec<ModalLine> {
-    let Ok(instants) = serde_json::from_slice::<Vec<serde_json::Value>>(json) else {
-        return Vec::new();
+/// A mode of the attachment `modal.json` (one instant's `modes[i]`) as a line.
+fn line_of(t: f64, label: String, m: &serde_json::Value, track_id: Option<String>) -> ModalLine {
+    ModalLine {
+        t,
+        label,
+        freq_hz: m["freq_hz"].as_f64().unwrap_or(0.0),
+        damping_ratio: m["damping_ratio"].as_f64().unwrap_or(0.0),
+        mode_index: m["index"].as_u64().unwrap_or(0) as usize,
+        track_id,
+        class: m["class"].as_str().unwrap_or("other").replace('_', " "),
+    }
+}
+
+/// The hull's bounce and pitch at one instant: per motion the least damped hull mode (the
+/// bounce, not the overdamped wheel hop that the hull also dominates).
+fn hull_lines(t: f64, modes: &[serde_json::Value]) -> Vec<ModalLine> {
+    let mut lines: std::collections::BTreeMap<String, ModalLine> = Default::default();
+    for m in modes {
+        let (Some("hull"), Some(motion @ ("bounce" | "pitch"))) =
+            (m["class"].as_str(), m["hull_motion"].as_str())
+        else {
+            continue;
+        };
+        let line = line_of(t, motion.to_string(), m, None);
+        if lines
+            .get(motion)
+            .is_none_or(|l| line.damping_ratio.abs() < l.damping_ratio.abs())
+        {
+            lines.insert(motion.to_string(), line);
+        }
+    }
+    lines.into_values().collect()
+}
+
+/// Why the track `id` has no mode at `t`, from the run's gap record.
+fn gap_reason(tracks: &TracksAttachment, id: &str, t: f64) -> String {
+    let gap = tracks
+        .gaps
+        .iter()
+        .find(|g| g.track_id == id && (g.t - t).abs() < 1e-9);
+    let Some(gap) = gap else {
+        return "no mode there".into();
     };
-    let mut out = Vec::new();
-    for inst in &instants {
-        let t = inst["t"].as_f64().unwrap_or(0.0);
-        // Per label the least damped mode: the hull's bounce, not the overdamped wheel hop
-        // that the hull also dominates.
-        let mut lines: std::collections::BTreeMap<String, ModalLine> = Default::default();
-        for m in inst["modes"].as_array().into_iter().flatten() {
-            let harmonic = m["harmonic"].as_u64().unwrap_or(0);
-            let label = match (m["class"].as_str(), m["hull_motion"].as_str()) {
-                (Some("hull"), Some(motion @ ("bounce" | "pitch"))) => motion.to_string(),
-                // The first two harmonics of each span: the ones a ride excites.
-                (Some("vertical_bending"), _) if harmonic <= 2 => {
-                    format!("span {} h{harmonic}", m["span"])
+    let when = if gap.reference_t > gap.t {
+        "the track starts later"
+    } else {
+        "the track broke off"
+    };
+    match &gap.nearest {
+        Some(n) => format!(
+            "not classified at this instant and no mode keeps its shape ({when}): the closest \
+             to its mode at t = {} s is #{} ({:.3} Hz, {}) with MAC {:.2} < {}",
+            gap.reference_t,
+            n.mode_index,
+            n.freq_hz,
+            class_label(n.class, n.span, n.harmonic),
+            n.mac,
+            crate::modal::track::BREAK_MAC
+        ),
+        None => format!("no modes at this instant ({when})"),
+    }
+}
+
+/// Where the string model puts harmonic `h` of `span` at one instant: the string's
+/// fundamental from a classified vertical harmonic k of the span (its frequency over its
+/// `string_ratio`, over k), times h; the lowest classified harmonic is the closest to a
+/// string.
+fn string_estimate_hz(modes: &[serde_json::Value], span: usize, h: usize) -> Option<f64> {
+    modes
+        .iter()
+        .filter(|m| m["class"] == "vertical_bending" && m["span"] == span)
+        .filter_map(|m| {
+            let k = m["harmonic"].as_u64()? as f64;
+            let fundamental = m["freq_hz"].as_f64()? / m["string_ratio"].as_f64()? / k;
+            Some((k, fundamental))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, f1)| f1 * h as f64)
+}
+
+/// The modes within ±20 % of `f_hz`, each with its class (and `overdamped` for a real
+/// eigenvalue): what stands where a missing harmonic is expected.
+fn modes_near(modes: &[serde_json::Value], f_hz: f64) -> String {
+    let near: Vec<String> = modes
+        .iter()
+        .filter(|m| {
+            m["freq_hz"]
+                .as_f64()
+                .is_some_and(|f| (f / f_hz - 1.0).abs() <= 0.2)
+        })
+        .map(|m| {
+            let class = m["class"].as_str().unwrap_or("other").replace('_', " ");
+            let what = match m["hull_motion"].as_str() {
+                Some(motion) => format!("hull {motion}"),
+                None if m["damping_ratio"].as_f64().is_some_and(|z| z >= 1.0) => {
+                    format!("{class}, overdamped")
                 }
-                _ => continue,
+                None => class,
             };
-            let line = ModalLine {
-                t,
-                label: label.clone(),
-                freq_hz: m["freq_hz"].as_f64().unwrap_or(0.0),
-                damping_ratio: m["damping_ratio"].as_f64().unwrap_or(0.0),
-            };
-            let keep = lines
-                .get(&label)
-                .is_none_or(|l| line.damping_ratio.abs() < l.damping_ratio.abs());
-            if keep {
-                lines.insert(label, line);
+            format!(
+                "#{} {:.3} Hz ({what})",
+                m["index"],
+                m["freq_hz"].as_f64().unwrap_or(0.0)
+            )
+        })
+        .collect();
+    if near.is_empty() {
+        "no mode within ±20 % of it".into()
+    } else {
+        format!("the modes within ±20 % of it: {}", near.join(", "))
+    }
+}
+
+/// What stands where the string model expects harmonic `h` of `span` (empty without an
+/// estimate).
+fn expected_there(modes: &[serde_json::Value], span: usize, h: usize) -> String {
+    string_estimate_hz(modes, span, h).map_or(String::new(), |f| {
+        format!(
+            "; the string model of the span puts it near {f:.3} Hz, {}",
+            modes_near(modes, f)
+        )
+    })
+}
+
+fn class_label(class: crate::modal::ModeClass, span: Option<usize>, h: Option<usize>) -> String {
+    match (span, h) {
+        (Some(s), Some(h)) => format!("classified {} span {s} h{h}", class.label()),
+        (None, Some(h)) => format!("classified {} h{h}", class.label()),
+        _ => format!("classified {}", class.label()),
+    }
+}
+
+/// The run's modal lines for the FRF: the hull's bounce and pitch, and the first
+/// [`RIDE_HARMONICS`] vertical harmonics of each span found by the tracks `modal` follows
+/// (by MAC of the upper run's motion, `modal::track`), each instant's lines by frequency;
+/// and the harmonics absent at an instant, with why. A log without the tracks
+/// (written before they were attached) falls back to the instants' labels.
+fn modal_lines(json: &[u8], tracks: Option<&[u8]>) -> (Vec<ModalLine>, Vec<MissingLine>) {
+    let Ok(instants) = serde_json::from_slice::<Vec<serde_json::Value>>(json) else {
+        return Default::default();
+    };
+    let tracks: Option<TracksAttachment> = tracks.and_then(|t| serde_json::from_slice(t).ok());
+    let spans = instants
+        .iter()
+        .filter_map(|i| i["spans"].as_array().map(Vec::len))
+        .max()
+        .unwrap_or(0);
+    let (mut out, mut missing) = (Vec::new(), Vec::new());
+    for (k, inst) in instants.iter().enumerate() {
+        let t = inst["t"].as_f64().unwrap_or(0.0);
+        let modes: &[serde_json::Value] = inst["modes"].as_array().map_or(&[], Vec::as_slice);
+        let mut lines = hull_lines(t, modes);
+        for span in 1..=spans {
+            for h in 1..=RIDE_HARMONICS {
+                let (id, label) = (
+                    format!("vertical_s{span}_h{h}"),
+                    format!("span {span} h{h}"),
+                );
+                let found = match &tracks {
+                    Some(tr) => match tr.tracks.iter().find(|x| x.track_id == id) {
+                        Some(track) => track
+                            .points
+                            .get(k)
+                            .and_then(|p| p.as_ref())
+                            .and_then(|p| modes.iter().find(|m| m["index"] == p.mode_index))
+                            .ok_or_else(|| {
+                                gap_reason(tr, &id, t) + &expected_there(modes, span, h)
+                            }),
+                        None => Err(format!(
+                            "not classified at any instant (no mode's upper-run motion is this \
+                             harmonic by the classifier's shares){}",
+                            expected_there(modes, span, h)
+                        )),
+                    },
+                    None => modes
+                        .iter()
+                        .find(|m| {
+                            m["class"] == "vertical_bending"
+                                && m["span"] == span
+                                && m["harmonic"] == h
+                        })
+                        .ok_or_else(|| {
+                            "not classified at this instant (the log has no mode tracks to \
+                             follow it by shape: run the scenario again)"
+                                .to_string()
+                                + &expected_there(modes, span, h)
+                        }),
+                };
+                match found {
+                    Ok(m) => {
+                        lines.push(line_of(t, label, m, Some(id).filter(|_| tracks.is_some())))
+                    }
+                    Err(reason) => missing.push(MissingLine { t, label, reason }),
+                }
             }
         }
-        let mut lines: Vec<ModalLine> = lines.into_values().collect();
         lines.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
         out.extend(lines);
     }
-    out
+    (out, missing)
 }
 
 /// The ride report of the log at `path` with PSD segments of `segment_s` and `overlap`.
@@ -182,7 +371,7 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
     // One pass over the log for all of it.
     let Contents {
         series: [acc_all, speed, omega, x],
-        attachments: [road, modal],
+        attachments: [road, modal, tracks],
         metadata: [meta],
     } = log.read(
         [
@@ -191,7 +380,7 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
             ("/drive", "sprockets.0.omega_radps"),
             ("/vehicle/hull", "position.x"),
         ],
-        [ROAD_ATTACHMENT, MODAL_ATTACHMENT],
+        [ROAD_ATTACHMENT, MODAL_ATTACHMENT, MODAL_TRACKS_ATTACHMENT],
         [RIDE_METADATA],
     )?;
     let meta = meta.ok_or_else(|| RideReportError::NotARide(name.clone()))?;
@@ -245,7 +434,10 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
         h.density.truncate(keep);
         h
     });
-    let modal = modal.as_deref().map(modal_lines).unwrap_or_default();
+    let (modal, modal_missing) = modal
+        .as_deref()
+        .map(|m| modal_lines(m, tracks.as_deref()))
+        .unwrap_or_default();
     Ok(RideReport {
         log: name,
         scenario: meta.get("scenario").cloned().unwrap_or_default(),
@@ -263,6 +455,7 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
         road_psd_time: road_psd.as_ref().map(|r| Curve::of(r, 0.0, f_max)),
         frf: frf.as_ref().map(|h| Curve::of(h, 0.0, f_max)),
         modal,
+        modal_missing,
         damaged: log.damage().cloned(),
     })
 }
@@ -309,6 +502,7 @@ pub fn write_plots(r: &RideReport, dir: &Path) -> Result<Vec<PathBuf>, RideRepor
         label: label.into(),
         x: c.freq_hz.clone(),
         y: c.value.clone(),
+        points: false,
     };
     let band = Some((
         0.2,
@@ -340,6 +534,7 @@ pub fn write_plots(r: &RideReport, dir: &Path) -> Result<Vec<PathBuf>, RideRepor
                 .into_iter()
                 .collect(),
             x_range: band,
+            y_decades: Some(SPECTRUM_DECADES),
         },
     )];
     if let Some(road) = &r.road_psd_time {
@@ -357,6 +552,7 @@ pub fn write_plots(r: &RideReport, dir: &Path) -> Result<Vec<PathBuf>, RideRepor
                 series: vec![series("road", road)],
                 markers: Vec::new(),
                 x_range: band,
+                y_decades: Some(SPECTRUM_DECADES),
             },
         ));
     }
@@ -382,6 +578,7 @@ pub fn write_plots(r: &RideReport, dir: &Path) -> Result<Vec<PathBuf>, RideRepor
                     })
                     .collect(),
                 x_range: band,
+                y_decades: Some(SPECTRUM_DECADES),
             },
         ));
     }

@@ -13,7 +13,7 @@ use super::ride_report::ride_report;
 use crate::modal::ModeClass;
 use crate::modal::track::{ModePoint, Track, TrackPoint, track};
 use crate::scenario::overrides::SetValue;
-use crate::scenario::sweep::{CaseFile, Signatures, SweepSection, leaf};
+use crate::scenario::sweep::{CaseFile, ChainFacts, Signatures, SweepSection, leaf};
 use serde::Serialize;
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -48,8 +48,53 @@ pub struct SweepReport {
     pub missing: Vec<MissingCase>,
     /// Every tracked mode, one point per case.
     pub tracks: Vec<Track>,
+    /// What the swept parameter changed: its largest relative change of an output, and
+    /// where it stays below [`NO_EFFECT`], the size of its cause against the tension.
+    /// Empty for a sweep of several parameters or of fewer than two cases.
+    pub effects: Vec<Effect>,
     #[serde(skip)]
     sweep: SweepSection,
+    #[serde(skip)]
+    chains: Vec<Option<ChainFacts>>,
+}
+
+/// Below this relative change of every output a swept parameter has no effect worth a
+/// plot: 0.1 %, about the last digit the tables print of a frequency (3 decimals of
+/// 10–100 Hz) or a tension (0 decimals of 10 kN).
+pub const NO_EFFECT: f64 = 1e-3;
+
+/// A swept parameter's effect on the sweep's outputs (span tensions, tensioner force,
+/// tracked frequencies, ride RMS).
+#[derive(Debug, Clone, Serialize)]
+pub struct Effect {
+    pub parameter: String,
+    /// (max − min) / mean |value| over the cases of the output that changed most
+    /// (a fraction).
+    pub largest_change: f64,
+    /// That output's column (`span_1_tension_n`, `vertical_s1_h2_hz`, ...).
+    pub largest_in: String,
+    /// `largest_change < NO_EFFECT`.
+    pub no_effect: bool,
+    pub threshold: f64,
+    /// The cause's size against the tension, where the model says what it is.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cause: Option<Cause>,
+}
+
+/// The size of a parameter's direct action against what opposes it, at the case where
+/// the ratio is largest.
+#[derive(Debug, Clone, Serialize)]
+pub struct Cause {
+    pub case: String,
+    /// What acts (`pin torque k·θ₀`) and its value and unit.
+    pub what: String,
+    pub value: f64,
+    pub unit: String,
+    /// What opposes it (`tension moment T·p`), its value (same unit).
+    pub against: String,
+    pub against_value: f64,
+    /// value / against_value.
+    pub ratio: f64,
 }
 
 /// A case of the sweep without files.
@@ -72,6 +117,10 @@ pub struct CaseRow {
     /// The tracked modes of the case's first modal instant.
     pub modes: Vec<CaseMode>,
     pub ride: Option<Value>,
+    /// Span tensions at the first modal instant [N] (a rig without a settle has no
+    /// `span_tensions_n`), for the notes.
+    #[serde(skip)]
+    modal_tensions_n: Vec<f64>,
 }
 
 /// One tracked mode in one case (CLI.md).
@@ -279,6 +328,11 @@ pub fn build(dirs: &[PathBuf], complete: bool) -> Result<SweepReport, SweepRepor
                 .and_then(Value::as_f64),
             modes: Vec::new(),
             ride: summary.get("ride").filter(|r| !r.is_null()).cloned(),
+            modal_tensions_n: summary
+                .pointer("/modal/0/spans")
+                .and_then(Value::as_array)
+                .map(|s| s.iter().filter_map(|s| s["tension_n"].as_f64()).collect())
+                .unwrap_or_default(),
         });
     }
     let tracks = track(&solutions, files[0].1.sweep.max_harmonic);
@@ -297,7 +351,7 @@ pub fn build(dirs: &[PathBuf], complete: bool) -> Result<SweepReport, SweepRepor
             .collect();
     }
     let (_, first) = &files[0];
-    Ok(SweepReport {
+    let mut report = SweepReport {
         scenario: first.scenario.clone(),
         parameters: first
             .sweep
@@ -313,8 +367,66 @@ pub fn build(dirs: &[PathBuf], complete: bool) -> Result<SweepReport, SweepRepor
         cases: rows,
         missing,
         tracks,
+        effects: Vec::new(),
         sweep: first.sweep.clone(),
-    })
+        chains: files.iter().map(|(_, f)| f.chain.clone()).collect(),
+    };
+    report.effects = report.effects();
+    Ok(report)
+}
+
+/// (max − min) / mean |v| of the finite values (0 for fewer than two or an all-zero set).
+fn relative_change(values: &[f64]) -> f64 {
+    let v: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    if v.len() < 2 {
+        return 0.0;
+    }
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let mean = v.iter().map(|x| x.abs()).sum::<f64>() / v.len() as f64;
+    if mean > 0.0 { (hi - lo) / mean } else { 0.0 }
+}
+
+/// The direct action of the chain parameter at `path` in one case against the tension's
+/// moment over a link, `T·p` (the restoring moment per radian of bend that a link under
+/// tension T has over its pitch p): a pin's free bend drives the torque k·θ₀, its
+/// stiffness adds k, its damping c·ω at the lowest tracked frequency ω, all per radian.
+/// `None` for parameters the notes do not know.
+fn chain_cause(
+    path: &str,
+    chain: &ChainFacts,
+    tension_n: f64,
+    omega: Option<f64>,
+) -> Option<(String, f64, String)> {
+    let k = chain.pin_stiffness_nm_per_rad;
+    match path {
+        p if p.ends_with("link.unload_angle_deg") => Some((
+            format!(
+                "pin torque k·θ₀ = {k:.4} N·m/rad × {:.1}°",
+                chain.unload_angle_deg
+            ),
+            k * chain.unload_angle_deg.to_radians(),
+            "N·m".into(),
+        )),
+        p if p.ends_with("link.rot_stiffness_nm_per_rad.z") => {
+            Some(("pin bending stiffness k".into(), k, "N·m/rad".into()))
+        }
+        p if p.ends_with("link.rot_damping_nms_per_rad.z") => omega.map(|w| {
+            (
+                format!(
+                    "pin damping c·ω = {:.4e} N·m·s/rad × {w:.1} rad/s",
+                    chain.pin_damping_nms_per_rad
+                ),
+                chain.pin_damping_nms_per_rad * w,
+                "N·m/rad".into(),
+            )
+        }),
+        _ => None,
+    }
+    .filter(|_| tension_n > 0.0)
 }
 
 fn num(v: Option<f64>, digits: usize) -> String {
@@ -345,6 +457,255 @@ impl SweepReport {
 
     fn has_rides(&self) -> bool {
         self.cases.iter().any(|c| c.ride.is_some())
+    }
+
+    /// Every output column of the CSV with its values over the cases: span tensions,
+    /// tensioner force, tracked frequencies, ride metrics.
+    fn outputs(&self) -> Vec<(String, Vec<f64>)> {
+        let mut out = Vec::new();
+        for i in 0..self.spans() {
+            out.push((
+                format!("span_{}_tension_n", i + 1),
+                self.cases
+                    .iter()
+                    .map(|c| c.span_tensions_n.get(i).copied().unwrap_or(f64::NAN))
+                    .collect(),
+            ));
+        }
+        if self.has_tensioner() {
+            out.push((
+                "tensioner_force_n".into(),
+                self.cases
+                    .iter()
+                    .map(|c| c.tensioner_force_n.unwrap_or(f64::NAN))
+                    .collect(),
+            ));
+        }
+        for t in &self.tracks {
+            out.push((
+                format!("{}_hz", t.track_id),
+                t.points
+                    .iter()
+                    .map(|p| p.as_ref().map_or(f64::NAN, |p| p.freq_hz))
+                    .collect(),
+            ));
+        }
+        if self.has_rides() {
+            for key in &Self::RIDE_KEYS[..2] {
+                out.push((
+                    key.to_string(),
+                    self.cases
+                        .iter()
+                        .map(|c| self.ride(c, key).unwrap_or(f64::NAN))
+                        .collect(),
+                ));
+            }
+        }
+        out
+    }
+
+    /// The swept parameter's effect (a sweep of one parameter over two or more cases).
+    fn effects(&self) -> Vec<Effect> {
+        let [p] = self.sweep.parameters.as_slice() else {
+            return Vec::new();
+        };
+        if self.cases.len() < 2 {
+            return Vec::new();
+        }
+        let (largest_in, largest_change) = self
+            .outputs()
+            .into_iter()
+            .map(|(name, v)| (name, relative_change(&v)))
+            .fold(
+                (String::new(), 0.0),
+                |best, x| if x.1 > best.1 { x } else { best },
+            );
+        let no_effect = largest_change < NO_EFFECT;
+        // The lowest tracked frequency of a case, for a damper's c·ω.
+        let omega = |k: usize| {
+            self.tracks
+                .iter()
+                .filter_map(|t| t.points[k].as_ref().map(|p| p.freq_hz))
+                .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.min(f))))
+                .map(|f| std::f64::consts::TAU * f)
+        };
+        let cause = self
+            .cases
+            .iter()
+            .enumerate()
+            .filter_map(|(k, c)| {
+                let chain = self.chains.get(k)?.as_ref()?;
+                // The upper run's mean span tension at the end of the settle (a rig's
+                // without one: at its modal instant).
+                let t = if c.span_tensions_n.is_empty() {
+                    &c.modal_tensions_n
+                } else {
+                    &c.span_tensions_n
+                };
+                let tension = t.iter().sum::<f64>() / t.len().max(1) as f64;
+                let (what, value, unit) = chain_cause(&p.path, chain, tension, omega(k))?;
+                let against_value = tension * chain.pitch_m;
+                Some(Cause {
+                    case: c.name.clone(),
+                    what,
+                    value,
+                    unit,
+                    against: format!(
+                        "tension moment T·p = {tension:.0} N × {} m (mean span tension)",
+                        chain.pitch_m
+                    ),
+                    against_value,
+                    ratio: value / against_value,
+                })
+            })
+            .max_by(|a, b| a.ratio.abs().total_cmp(&b.ratio.abs()));
+        vec![Effect {
+            parameter: p.path.clone(),
+            largest_change,
+            largest_in,
+            no_effect,
+            threshold: NO_EFFECT,
+            cause,
+        }]
+    }
+
+    /// The notes under the tables: each swept parameter's effect in words.
+    pub fn notes(&self) -> String {
+        let mut out = String::new();
+        for e in &self.effects {
+            let head = if e.no_effect {
+                format!(
+                    "`{}` has no effect beyond {} %: the largest change of an output over the cases is {:.2e} % ({})",
+                    e.parameter,
+                    100.0 * e.threshold,
+                    100.0 * e.largest_change,
+                    e.largest_in
+                )
+            } else {
+                format!(
+                    "`{}` changes the outputs by up to {:.2} % ({})",
+                    e.parameter,
+                    100.0 * e.largest_change,
+                    e.largest_in
+                )
+            };
+            out += &head;
+            if let Some(c) = &e.cause {
+                let _ = write!(
+                    out,
+                    "; in case `{}` its {} = {:.4} {} against the {} = {:.1} {}: a ratio of {:.2e}",
+                    c.case, c.what, c.value, c.unit, c.against, c.against_value, c.unit, c.ratio
+                );
+            }
+            out += ".\n";
+        }
+        out
+    }
+
+    /// The table for a terminal: the case, its parameters and status, the span tensions,
+    /// the tensioner force and ride metrics, then the tracked modes' frequencies (lowest
+    /// harmonics first) as far as `max_width` characters allow; the columns left out are
+    /// named under it (all of them are in `sweep.md` and `sweep.csv`).
+    pub fn terminal_table(&self, max_width: usize) -> String {
+        let mut cols: Vec<(String, Vec<String>)> = Vec::new();
+        let col = |head: String, f: &dyn Fn(&CaseRow) -> String| -> (String, Vec<String>) {
+            (head, self.cases.iter().map(f).collect())
+        };
+        cols.push(col("case".into(), &|c| c.name.clone()));
+        for p in &self.parameters {
+            cols.push(col(leaf(p).to_string(), &|c| c.values[p].to_string()));
+        }
+        cols.push(col("status".into(), &|c| c.status.clone()));
+        for i in 0..self.spans() {
+            cols.push(col(format!("span {} [N]", i + 1), &|c| {
+                num(c.span_tensions_n.get(i).copied(), 0)
+            }));
+        }
+        if self.has_tensioner() {
+            cols.push(col("tensioner [N]".into(), &|c| {
+                num(c.tensioner_force_n, 0)
+            }));
+        }
+        if self.has_rides() {
+            for (head, key) in [
+                ("RMS [m/s²]", "accel_z_rms"),
+                ("Wk RMS [m/s²]", "accel_z_rms_weighted_wk"),
+            ] {
+                cols.push(col(head.into(), &|c| num(self.ride(c, key), 4)));
+            }
+        }
+        let width = |c: &(String, Vec<String>)| {
+            c.1.iter()
+                .chain([&c.0])
+                .map(|s| s.chars().count())
+                .max()
+                .unwrap_or(0)
+                + 2
+        };
+        let mut used: usize = cols.iter().map(width).sum();
+        // Lowest harmonics first, then by family and span as the tracks are ordered.
+        let mut order: Vec<usize> = (0..self.tracks.len()).collect();
+        order.sort_by_key(|&i| (self.tracks[i].harmonic, i));
+        let mut left_out = Vec::new();
+        let mut shown = Vec::new();
+        for i in order {
+            let t = &self.tracks[i];
+            let c = (
+                format!("{} [Hz]", t.track_id),
+                t.points
+                    .iter()
+                    .map(|p| {
+                        p.as_ref()
+                            .map_or(String::new(), |p| format!("{:.3}", p.freq_hz))
+                    })
+                    .collect(),
+            );
+            if used + width(&c) <= max_width {
+                used += width(&c);
+                shown.push((i, c));
+            } else {
+                left_out.push(t.track_id.clone());
+            }
+        }
+        shown.sort_by_key(|(i, _)| *i);
+        cols.extend(shown.into_iter().map(|(_, c)| c));
+        let mut table = super::Table::new(cols.iter().map(|c| c.0.clone()));
+        for k in 0..self.cases.len() {
+            table.row(cols.iter().map(|c| c.1[k].clone()));
+        }
+        for m in &self.missing {
+            let mut row = vec![m.name.clone()];
+            row.extend(self.parameters.iter().map(|p| m.values[p].to_string()));
+            row.push("missing".into());
+            row.resize(cols.len(), String::new());
+            table.row(row);
+        }
+        let mut out = format!("sweep of `{}`\n\n{table}", self.scenario);
+        if !left_out.is_empty() {
+            out += "\n";
+            out += &wrap(
+                &format!(
+                    "{} more mode columns ({}) and every MAC: in sweep.md and sweep.csv \
+                     (`--wide` prints sweep.md here)",
+                    left_out.len(),
+                    left_out.join(", ")
+                ),
+                max_width,
+            );
+        }
+        if !self.missing.is_empty() {
+            let _ = writeln!(
+                out,
+                "\nincomplete: {} of {} cases have no results (not run, or interrupted)",
+                self.missing.len(),
+                self.missing.len() + self.cases.len()
+            );
+        }
+        for note in self.notes().lines() {
+            out += "\n";
+            out += &wrap(note, max_width);
+        }
+        out
     }
 
     /// `sweep.csv`: one row per case; per tracked mode its frequency and MAC columns.
@@ -451,6 +812,11 @@ impl SweepReport {
                 previous case. † the MAC fell below 0.8 and the mode was taken by its label; \
                 ‡ the shape was followed to a mode that carries another label; × the track crossed \
                 another in frequency.\n";
+        let notes = self.notes();
+        if !notes.is_empty() {
+            out += "\n## Notes\n\n";
+            out += &notes;
+        }
         out
     }
 
@@ -511,6 +877,7 @@ impl SweepReport {
                             .iter()
                             .map(|p| p.as_ref().map_or(f64::NAN, |p| p.freq_hz))
                             .collect(),
+                        points: true,
                     })
                     .collect();
                 let fig = Figure {
@@ -544,6 +911,7 @@ impl SweepReport {
                 .iter()
                 .map(|c| self.ride(c, key).unwrap_or(f64::NAN))
                 .collect(),
+            points: true,
         })
         .collect();
         Some(Figure {
@@ -576,6 +944,7 @@ impl SweepReport {
                     label: c.name.clone(),
                     x: r.accel_z_psd.freq_hz,
                     y: r.accel_z_psd.value,
+                    points: false,
                 })
             })
             .collect();
@@ -586,6 +955,7 @@ impl SweepReport {
             log_x: true,
             log_y: true,
             series,
+            y_decades: Some(super::plot::SPECTRUM_DECADES),
             ..Figure::default()
         })
     }
@@ -625,6 +995,25 @@ impl SweepReport {
         }
         Ok(written)
     }
+}
+
+/// `text` broken at spaces into lines of at most `width` characters (a longer word
+/// stays whole), each ending in a newline.
+fn wrap(text: &str, width: usize) -> String {
+    let mut out = String::new();
+    let mut line = String::new();
+    for word in text.split(' ') {
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
+            out += &line;
+            out += "\n";
+            line.clear();
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line += word;
+    }
+    out + &line + "\n"
 }
 
 fn cell(p: &TrackPoint) -> String {

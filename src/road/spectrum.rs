@@ -13,7 +13,7 @@
 
 use super::Road;
 use super::iso8608::{CLASSIFICATION_BAND_CPM, Class, ClassFit, N0_CPM, fit_class, gd};
-use crate::output::plot::{Figure, Marker, Series};
+use crate::output::plot::{Figure, Marker, SPECTRUM_DECADES, Series};
 use crate::signal::{Detrend, SignalError, WelchOptions, detrend, welch};
 use serde::Serialize;
 
@@ -231,11 +231,13 @@ pub fn psd_figure(s: &RoadSummary) -> Figure {
             label: "left track".into(),
             x: n.clone(),
             y: s.psd.left.clone(),
+            points: false,
         },
         Series {
             label: "right track".into(),
             x: n.clone(),
             y: s.psd.right.clone(),
+            points: false,
         },
     ];
     if let Some(c) = s.class.or(s.target.as_ref().map(|t| t.class)) {
@@ -251,6 +253,7 @@ pub fn psd_figure(s: &RoadSummary) -> Figure {
                 label: format!("ISO 8608 {}/{} boundary", upper.letter(), next.letter()),
                 y: xs.iter().map(|&x| gd(x, bound, 2.0)).collect(),
                 x: xs,
+                points: false,
             });
         }
     }
@@ -273,5 +276,7 @@ pub fn psd_figure(s: &RoadSummary) -> Figure {
             label: "n0".into(),
         }],
         x_range: (lo > 0.0 && hi > lo).then_some((lo, hi)),
+        // Within the synthesized band; below it the Welch bins hold leakage only.
+        y_decades: Some(SPECTRUM_DECADES),
     }
 }

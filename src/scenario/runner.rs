@@ -21,7 +21,9 @@ use crate::input::InputError;
 use crate::output::InstantReport;
 use crate::output::atomic::{Pending, WriteError, partial_path};
 use crate::output::mcap_log::{Level, LogError, McapLog};
-use crate::output::ride_report::{MODAL_ATTACHMENT, RIDE_METADATA, ROAD_ATTACHMENT, accel_metrics};
+use crate::output::ride_report::{
+    MODAL_ATTACHMENT, MODAL_TRACKS_ATTACHMENT, RIDE_METADATA, ROAD_ATTACHMENT, accel_metrics,
+};
 use crate::output::{scene, signals};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -597,6 +599,14 @@ pub fn simulate(
     if !modal.is_empty() {
         let json = serde_json::to_vec(&modal).expect("modal reports serialize");
         log.attach(t_reached, MODAL_ATTACHMENT, "application/json", json)?;
+        // The tracking `modal` prints, for `ride-report` (the log carries no signatures).
+        let tracks = crate::output::report::tracks_through(&modal);
+        let attachment = crate::output::report::TracksAttachment {
+            gaps: crate::output::report::track_gaps(&modal, &tracks),
+            tracks,
+        };
+        let json = serde_json::to_vec(&attachment).expect("tracks serialize");
+        log.attach(t_reached, MODAL_TRACKS_ATTACHMENT, "application/json", json)?;
     }
     let _ = log.log(t_reached, level, &message);
     let payload = log.finish()?;

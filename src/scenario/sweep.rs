@@ -253,6 +253,40 @@ pub struct CaseFile {
     /// belong together when they all carry it. Empty in files from before it was written.
     #[serde(default)]
     pub run_id: String,
+    /// The case's chain as built, for the sweep's notes on what a parameter changes (the
+    /// size of a cause against the tension); absent in files from before it was written.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chain: Option<ChainFacts>,
+}
+
+/// The link and shoe values of a case that its sweep's notes weigh against the tension.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChainFacts {
+    /// Shoe pitch: the lever of a link's tension when the link bends [m].
+    pub pitch_m: f64,
+    /// Bending stiffness and damping of a link's pin (about its z axis).
+    pub pin_stiffness_nm_per_rad: f64,
+    pub pin_damping_nms_per_rad: f64,
+    /// The pin's free bend (zero torque) [°].
+    pub unload_angle_deg: f64,
+}
+
+impl ChainFacts {
+    pub fn of(scenario: &Scenario) -> Self {
+        let (shoe, link) = match &scenario.rig {
+            super::Rig::StraightChain(c) => (&c.shoe, &c.link),
+            super::Rig::Vehicle(v) => {
+                let track = &v.model().1.track;
+                (&track.shoe, &track.link)
+            }
+        };
+        Self {
+            pitch_m: shoe.pitch_m,
+            pin_stiffness_nm_per_rad: link.rot_stiffness_nm_per_rad.z,
+            pin_damping_nms_per_rad: link.rot_damping_nms_per_rad.z,
+            unload_angle_deg: link.unload_angle_deg,
+        }
+    }
 }
 
 /// `<case>.signatures.json`: per modal instant, every mode's upper-run signature.
@@ -445,6 +479,7 @@ fn run_case(
             status: status.as_str().unwrap_or_default().to_string(),
             message: summary.message.clone(),
             run_id: summary.run_id.clone(),
+            chain: Some(ChainFacts::of(scenario)),
         }),
     )?;
     outputs.commit()?;
