@@ -1,11 +1,11 @@
 //! The SVG figures read at a glance: no two text boxes intersect (estimated from the
-//! markup by `common::svg_text`, independently of the layout code), log axes stay within
+//! markup by `svg_text.rs`, independently of the layout code), log axes stay within
 //! the band where the data has content. The ride-report figures here are drawn from a
 //! synthetic report whose modal lines crowd as a ride's do (two instants of the same spans,
 //! each harmonic a few tenths of a hertz apart); the figures of real runs are checked in
 //! `ride.rs` and `sweep.rs`.
 
-use crate::common::svg_text::{assert_no_overlap, boxes};
+use crate::svg_text::{assert_no_overlap, boxes};
 use std::path::{Path, PathBuf};
 use trackdyn::output::ride_report::{Curve, ModalLine, RideReport, write_plots};
 

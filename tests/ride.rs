@@ -5,7 +5,7 @@
 
 use crate::common;
 
-use crate::common::svg_text::assert_no_overlap;
+use crate::svg_text::assert_no_overlap;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use trackdyn::engine::integrator::{StepSection, generalized_alpha};

@@ -31,6 +31,7 @@ mod rigid_body;
 mod road_iso8608;
 mod run_modal;
 mod signal_scipy;
+mod svg_text;
 mod sweep;
 mod tank_static;
 mod tensioner;

@@ -2,7 +2,7 @@
 //! merge into the unsharded table, mode tracking through the study's tension sweep, and
 //! the plots' structure.
 
-use crate::common::svg_text::assert_no_overlap;
+use crate::svg_text::assert_no_overlap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
