@@ -285,3 +285,48 @@ fn tracks_table(report: &trackdyn::output::ModalReport) -> String {
         trackdyn::modal::track::BREAK_MAC
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mode(index: usize, eig_re: f64, eig_im: f64, unstable: bool) -> Mode {
+        let norm = eig_re.hypot(eig_im);
+        Mode {
+            index,
+            freq_hz: norm / std::f64::consts::TAU,
+            damped_freq_hz: eig_im / std::f64::consts::TAU,
+            damping_ratio: -eig_re / norm,
+            eig_re,
+            eig_im,
+            class: ModeClass::VerticalBending,
+            span: Some(2),
+            harmonic: Some(1),
+            unstable,
+            string_ratio: None,
+            hull_motion: None,
+            shape: Vec::new(),
+            signature: Vec::new(),
+        }
+    }
+
+    /// A growing mode is listed with its frequency, real part, the time its amplitude
+    /// takes to double (ln 2 / Re λ) and its class; a stable set says so in one line.
+    #[test]
+    fn unstable_eigenvalues_are_listed_under_the_table() {
+        let text = unstable_lines(&[mode(0, -0.5, 60.0, false), mode(1, 0.25, 62.8, true)]);
+        assert!(
+            text.starts_with("1 eigenvalues with a positive real part"),
+            "{text}"
+        );
+        let f = 0.25f64.hypot(62.8) / std::f64::consts::TAU;
+        let row = format!(
+            "#1: {f:.3} Hz, Re λ = +2.500e-1 1/s (doubling in {:.3} s), vertical bending, span 2 harmonic 1",
+            std::f64::consts::LN_2 / 0.25
+        );
+        assert!(text.contains(&row), "{text}");
+        assert!(!text.contains("#0"));
+        let none = unstable_lines(&[mode(0, -0.5, 60.0, false)]);
+        assert_eq!(none.trim_end().lines().count(), 1, "{none}");
+    }
+}
