@@ -51,7 +51,7 @@ fn line(t: f64, label: &str, freq_hz: f64) -> ModalLine {
         damping_ratio: 0.02,
         mode_index: 0,
         track_id: None,
-        class: "vertical bending".into(),
+        class: "vertical_bending".into(),
     }
 }
 

@@ -96,7 +96,7 @@ pub(super) fn ride_report(
                 format!("{:.3}", m.freq_hz),
                 format!("{:.3}", 100.0 * m.damping_ratio),
                 gain,
-                m.class.clone(),
+                m.class.replace('_', " "),
             ]);
         }
         out!("\n{t}");

@@ -71,8 +71,9 @@ pub struct ModalLine {
     /// The track the mode was found by (`vertical_s1_h2`, as `modal` prints); `None` for
     /// the hull's bounce and pitch (named by the hull's motion) and in logs without tracks.
     pub track_id: Option<String>,
-    /// The mode's own class at the instant: a tracked mode can carry another label there
-    /// (its shape followed by MAC, its label not).
+    /// The mode's own class at the instant, as `modal`'s JSON spells it
+    /// (`vertical_bending`): a tracked mode can carry another label there (its shape
+    /// followed by MAC, its label not).
     pub class: String,
 }
 
@@ -168,7 +169,7 @@ fn line_of(t: f64, label: String, m: &serde_json::Value, track_id: Option<String
         damping_ratio: m["damping_ratio"].as_f64().unwrap_or(0.0),
         mode_index: m["index"].as_u64().unwrap_or(0) as usize,
         track_id,
-        class: m["class"].as_str().unwrap_or("other").replace('_', " "),
+        class: m["class"].as_str().unwrap_or("other").to_string(),
     }
 }
 
