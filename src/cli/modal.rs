@@ -217,27 +217,40 @@ pub(super) fn modal_table(study: &ModalStudy, all: bool) -> String {
         if !hidden.is_empty() {
             out += &not_listed(&hidden);
         }
-        let unstable: Vec<String> = inst
-            .modes
-            .iter()
-            .filter(|m| m.unstable)
-            .map(|m| {
-                format!(
-                    "#{} (Re λ = {:+.3e} 1/s, {:.3} Hz)",
-                    m.index, m.eig_re, m.freq_hz
-                )
-            })
-            .collect();
-        if !unstable.is_empty() {
-            out += &format!(
-                "{} eigenvalues with a positive real part (growing from this state): {}\n\n",
-                unstable.len(),
-                unstable.join(", ")
-            );
-        }
+        out += &unstable_lines(&inst.modes);
     }
     out += &tracks_table(report);
     out
+}
+
+/// The eigenvalues with a positive real part beyond the linearization's noise, one line
+/// each under the table (frequency, real part, class), or one line saying there are none.
+fn unstable_lines(modes: &[Mode]) -> String {
+    let unstable: Vec<&Mode> = modes.iter().filter(|m| m.unstable).collect();
+    if unstable.is_empty() {
+        return "no eigenvalue with a positive real part (nothing grows from this state)\n\n"
+            .into();
+    }
+    let mut out = format!(
+        "{} eigenvalues with a positive real part (motions that grow from this state):\n",
+        unstable.len()
+    );
+    for m in unstable {
+        let place = match (m.span, m.harmonic) {
+            (Some(s), Some(h)) => format!(", span {s} harmonic {h}"),
+            (None, Some(h)) => format!(", harmonic {h}"),
+            _ => String::new(),
+        };
+        out += &format!(
+            "  #{}: {:.3} Hz, Re λ = {:+.3e} 1/s (doubling in {:.3} s), {}{place}\n",
+            m.index,
+            m.freq_hz,
+            m.eig_re,
+            std::f64::consts::LN_2 / m.eig_re,
+            m.class.label()
+        );
+    }
+    out + "\n"
 }
 
 /// The chain modes followed through the instants: frequency and MAC to the previous
@@ -271,4 +284,49 @@ fn tracks_table(report: &trackdyn::output::ModalReport) -> String {
         "chain modes followed through the instants by MAC (upper run's motion; broken: MAC < {})\n\n{t}\n",
         trackdyn::modal::track::BREAK_MAC
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mode(index: usize, eig_re: f64, eig_im: f64, unstable: bool) -> Mode {
+        let norm = eig_re.hypot(eig_im);
+        Mode {
+            index,
+            freq_hz: norm / std::f64::consts::TAU,
+            damped_freq_hz: eig_im / std::f64::consts::TAU,
+            damping_ratio: -eig_re / norm,
+            eig_re,
+            eig_im,
+            class: ModeClass::VerticalBending,
+            span: Some(2),
+            harmonic: Some(1),
+            unstable,
+            string_ratio: None,
+            hull_motion: None,
+            shape: Vec::new(),
+            signature: Vec::new(),
+        }
+    }
+
+    /// A growing mode is listed with its frequency, real part, the time its amplitude
+    /// takes to double (ln 2 / Re λ) and its class; a stable set says so in one line.
+    #[test]
+    fn unstable_eigenvalues_are_listed_under_the_table() {
+        let text = unstable_lines(&[mode(0, -0.5, 60.0, false), mode(1, 0.25, 62.8, true)]);
+        assert!(
+            text.starts_with("1 eigenvalues with a positive real part"),
+            "{text}"
+        );
+        let f = 0.25f64.hypot(62.8) / std::f64::consts::TAU;
+        let row = format!(
+            "#1: {f:.3} Hz, Re λ = +2.500e-1 1/s (doubling in {:.3} s), vertical bending, span 2 harmonic 1",
+            std::f64::consts::LN_2 / 0.25
+        );
+        assert!(text.contains(&row), "{text}");
+        assert!(!text.contains("#0"));
+        let none = unstable_lines(&[mode(0, -0.5, 60.0, false)]);
+        assert_eq!(none.trim_end().lines().count(), 1, "{none}");
+    }
 }
