@@ -1,4 +1,4 @@
-//! Pair finding (rapier's broad and narrow phase, `contact::pairs`) checked over a ride
+//! Pair finding (rapier's broad phase and a separating-axis test, `contact::pairs`) checked over a ride
 //! against what it stands in for, on 1.5 s of the implicit smoke ride (the settled tank
 //! driven from rest towards 2 m/s on the class-D road) with the pairs found every third
 //! step (1.5 ms, where the ride's own period rounds to every step), so that the steps in

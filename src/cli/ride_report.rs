@@ -100,10 +100,17 @@ pub(super) fn ride_report(
             ]);
         }
         out!("\n{t}");
-        outln!(
-            "(span harmonics found by the tracks `modal` follows: the upper run's motion by MAC \
-             from instant to instant)"
-        );
+        if r.modal.iter().any(|m| m.track_id.is_some()) {
+            outln!(
+                "(span harmonics found by the tracks `modal` follows: the upper run's motion by \
+                 MAC from instant to instant)"
+            );
+        } else {
+            outln!(
+                "(span harmonics matched by their labels at each instant: the log carries no \
+                 mode tracks)"
+            );
+        }
     }
     for m in &r.modal_missing {
         outln!("absent at t = {:.1} s: {}: {}", m.t, m.label, m.reason);
