@@ -53,7 +53,8 @@ type Job = Box<dyn FnOnce(&mut Sink) -> Result<(), LogError> + Send>;
 const QUEUE: usize = 256;
 
 /// Messages handed over together: one wake-up of the writer thread for each this many
-/// (one per message cost the simulation's thread 2–3 % of a ride in the kernel).
+/// (one a message, ≈ 5 000 a simulated second of a 1 kHz ride, took about 2 % of the
+/// ride's samples in the kernel's wake-ups).
 const BATCH: usize = 32;
 
 /// The log, as the simulation sees it: a queue to the writer thread.

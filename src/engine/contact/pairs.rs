@@ -2,8 +2,8 @@
 //! change-detection skin, so a pair it reported stays a candidate until the two leaves
 //! part) on parentless colliders moved to the bodies' poses, then a separating-axis test
 //! of each candidate ([`PairFinder::near`]): which shoe colliders are within the
-//! prediction distance of which wheel colliders. The only file that touches rapier (and its glam types); the contact
-//! forces are evaluated elsewhere on exact geometry.
+//! prediction distance of which wheel colliders. The only file that touches rapier (and
+//! its glam types); the contact forces are evaluated elsewhere on exact geometry.
 //!
 //! rapier's narrow phase is not used: driven without its physics pipeline it kept, at
 //! every finding, each moved collider's contact-graph edges in a list only that pipeline
@@ -166,10 +166,10 @@ impl PairFinder {
     /// not depend on which candidates the broad phase still holds), the cylinder's, the
     /// cuboid's three, and the direction from the cylinder's axis to the cuboid's centre.
     /// A separating-axis test on those axes, never far for a pair within the distance. On
-    /// `ride_iso_e` it keeps 28.2 of the broad phase's 48.1 candidates a finding where
-    /// parry's exact (GJK) distance keeps 26.7, and the GJK queries cost twice what
-    /// rapier's whole pipeline did (22 % of the ride's samples against 10 %; this test and
-    /// the broad phase, 4.7 %).
+    /// `ride_iso_e`, with the five axes other than the world's, it kept 28.2 of the broad
+    /// phase's 48.1 candidates a finding where parry's exact (GJK) distance keeps 26.7,
+    /// and the GJK queries cost twice what rapier's whole pipeline did (22 % of the
+    /// ride's samples against 10 %; this test and the broad phase, 4.7 %).
     fn near(&self, colliders: &[Collider], (i, j): (usize, usize)) -> bool {
         let (box_pose, cyl_pose) = (self.poses[i], self.poses[j]);
         let (
