@@ -109,6 +109,17 @@ fn oscillator(k: f64, c: f64) -> Mechanism {
     mech
 }
 
+/// The oscillator's body at rest 1 mm along x.
+fn released_at_1mm() -> State {
+    State::new(
+        0.0,
+        vec![BodyState::at_rest(
+            Vec3::new(1e-3, 0.0, 0.0),
+            Quat::identity(),
+        )],
+    )
+}
+
 /// Newton tight enough that its error is far below the fitted quantities.
 fn tight() -> NewtonOptions {
     NewtonOptions {
@@ -123,13 +134,7 @@ fn oscillator_follows_the_amplification_matrix() {
     for f_hz in [30.0, 80.0, 130.0, 4200.0] {
         let omega = TAU * f_hz;
         let mech = oscillator(omega * omega, 0.0);
-        let mut state = State::new(
-            0.0,
-            vec![BodyState::at_rest(
-                Vec3::new(1e-3, 0.0, 0.0),
-                Quat::identity(),
-            )],
-        );
+        let mut state = released_at_1mm();
         let mut integ = GeneralizedAlpha::new(H, RHO_INF, tight());
         let mut ws = Workspace::new(&mech);
         let mut x = Vec::new();
@@ -202,13 +207,7 @@ fn ledger_of_a_damped_oscillator_is_the_discrete_balance() {
         let omega = TAU * f_hz;
         let c = 2.0 * zeta * omega;
         let mech = oscillator(omega * omega, c);
-        let mut state = State::new(
-            0.0,
-            vec![BodyState::at_rest(
-                Vec3::new(1e-3, 0.0, 0.0),
-                Quat::identity(),
-            )],
-        );
+        let mut state = released_at_1mm();
         let mut integ = GeneralizedAlpha::new(H, 1.0, tight());
         let mut ws = Workspace::new(&mech);
         let mut ledger = Ledger::default();
@@ -246,13 +245,7 @@ fn ledger_check_integrates_a_dampers_power_along_the_step() {
         let omega = TAU * f_hz;
         let c = 2.0 * zeta * omega;
         let mech = oscillator(omega * omega, c);
-        let mut state = State::new(
-            0.0,
-            vec![BodyState::at_rest(
-                Vec3::new(1e-3, 0.0, 0.0),
-                Quat::identity(),
-            )],
-        );
+        let mut state = released_at_1mm();
         let mut integ = GeneralizedAlpha::new(H, RHO_INF, tight()).with_ledger_check(1);
         let mut ws = Workspace::new(&mech);
         let (mut exact_j, mut booked_j) = (0.0, 0.0);

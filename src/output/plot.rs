@@ -8,13 +8,18 @@
 //! ticks at decades (or 1-2-5 steps) labelled readably, which plotters' log scale does
 //! not do by default.
 
-use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{FontStyle, register_font};
-use std::ops::Range;
 use std::path::Path;
 use std::sync::OnceLock;
+
+mod axis;
+mod labels;
+
+use axis::fit_axis;
+pub use axis::{Axis, tick_label};
+pub use labels::{LabelSpot, place_labels};
 
 /// One line of a figure; points are (x[i], y[i]) for the common length.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -95,211 +100,6 @@ fn ensure_font() -> Result<(), PlotError> {
         register_font(FONT, FontStyle::Normal, include_bytes!("DejaVuSans.ttf")).is_ok()
     });
     if ok { Ok(()) } else { Err(PlotError::Font) }
-}
-
-/// One axis, linear or log10, over `lo..hi` (both > 0 when `log`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Axis {
-    pub lo: f64,
-    pub hi: f64,
-    pub log: bool,
-}
-
-impl Axis {
-    /// The value in the axis' own linear space (log10 on a log axis).
-    fn to_lin(self, v: f64) -> f64 {
-        if self.log { v.log10() } else { v }
-    }
-
-    fn value_of_lin(self, u: f64) -> f64 {
-        if self.log { 10f64.powf(u) } else { u }
-    }
-
-    /// Whether `v` can be shown on this axis at all.
-    fn accepts(self, v: f64) -> bool {
-        v.is_finite() && (!self.log || v > 0.0)
-    }
-
-    fn lin_range(self) -> (f64, f64) {
-        (self.to_lin(self.lo), self.to_lin(self.hi))
-    }
-
-    /// Major ticks (≤ `max` of them) and, if `minor`, the minor ticks as well.
-    fn ticks(self, max: usize, minor: bool) -> Vec<f64> {
-        if max == 0 {
-            return Vec::new();
-        }
-        if self.log {
-            let (a, b) = self.lin_range();
-            let (k0, k1) = (a.ceil() as i32, b.floor() as i32);
-            let decades = (k1 - k0 + 1).max(0) as usize;
-            if decades >= 2 {
-                let every = decades.div_ceil(max).max(1) as i32;
-                if every == 1 {
-                    let mantissas: &[u32] = if minor {
-                        &[1, 2, 3, 4, 5, 6, 7, 8, 9]
-                    } else {
-                        &[1]
-                    };
-                    return self.log_ticks(a.floor() as i32, k1, 1, mantissas);
-                }
-                // Every `every`-th decade, at multiples of it (1e-6, 1e-4, …).
-                let first = k0 + (every - k0.rem_euclid(every)) % every;
-                return self.log_ticks(first, k1, every, &[1]);
-            }
-            // Less than two decades: 1-2-5 steps, else fall back to linear ticks.
-            let t = self.log_ticks(a.floor() as i32, k1, 1, &[1, 2, 5]);
-            if t.len() >= 2 && t.len() <= max {
-                return t;
-            }
-        }
-        linear_ticks(self.lo, self.hi, max, minor)
-    }
-
-    /// m·10^k within the range for k = k0, k0 + every, … ≤ k1.
-    fn log_ticks(self, k0: i32, k1: i32, every: i32, mantissas: &[u32]) -> Vec<f64> {
-        let mut t = Vec::new();
-        let mut k = k0;
-        while k <= k1 {
-            for &m in mantissas {
-                // Parsing "me k" gives the double nearest to m·10^k (powi drifts: 9.99e-5).
-                if let Ok(v) = format!("{m}e{k}").parse::<f64>()
-                    && v >= self.lo * (1.0 - 1e-12)
-                    && v <= self.hi * (1.0 + 1e-12)
-                {
-                    t.push(v);
-                }
-            }
-            k += every;
-        }
-        t
-    }
-}
-
-/// Multiples of the smallest 1-2-5 step giving at most `max` ticks in lo..hi; with
-/// `minor`, that step subdivided (by 5, or 4 for a 2-step).
-fn linear_ticks(lo: f64, hi: f64, max: usize, minor: bool) -> Vec<f64> {
-    let span = hi - lo;
-    if !(span.is_finite() && span > 0.0) || max == 0 {
-        return Vec::new();
-    }
-    let mut exp = (span / max as f64).log10().floor() as i32 - 1;
-    let (step, mantissa) = loop {
-        let p = 10f64.powi(exp);
-        let found = [1.0, 2.0, 5.0]
-            .into_iter()
-            .find(|m| ((hi / (m * p)).floor() - (lo / (m * p)).ceil() + 1.0) <= max as f64);
-        if let Some(m) = found {
-            break (m * p, m);
-        }
-        exp += 1;
-    };
-    let step = if minor {
-        step / if mantissa == 2.0 { 4.0 } else { 5.0 }
-    } else {
-        step
-    };
-    let (i0, i1) = ((lo / step).ceil() as i64, (hi / step).floor() as i64);
-    (i0..=i1).map(|i| tidy(i as f64 * step)).collect()
-}
-
-/// Rounds away binary noise (0.30000000000000004 → 0.3) by a round trip through 12
-/// significant digits.
-fn tidy(v: f64) -> f64 {
-    format!("{v:.11e}").parse().unwrap_or(v)
-}
-
-/// A tick label: plain decimals from 0.001 to 99999, else "2.5e-5" style, without
-/// trailing zeros.
-pub fn tick_label(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 {
-        "0".into()
-    } else if (1e-3..1e5).contains(&a) {
-        let s = format!("{v:.6}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        let s = format!("{v:.3e}");
-        match s.split_once('e') {
-            Some((m, e)) => {
-                let m = if m.contains('.') {
-                    m.trim_end_matches('0').trim_end_matches('.')
-                } else {
-                    m
-                };
-                format!("{m}e{e}")
-            }
-            None => s,
-        }
-    }
-}
-
-impl Ranged for Axis {
-    type FormatOption = DefaultFormatting;
-    type ValueType = f64;
-
-    fn map(&self, v: &f64, (p0, p1): (i32, i32)) -> i32 {
-        let (a, b) = self.lin_range();
-        let t = ((self.to_lin(*v) - a) / (b - a)).clamp(-4.0, 5.0);
-        let t = if t.is_nan() { 0.0 } else { t };
-        (p0 as f64 + t * (p1 - p0) as f64).round() as i32
-    }
-
-    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
-        if hint.weight().allow_light_points() {
-            // Light grid lines: the minor ticks (the major ones are drawn over them).
-            let t = self.ticks(hint.bold_points(), true);
-            if t.len() <= hint.max_num_points() {
-                t
-            } else {
-                Vec::new()
-            }
-        } else {
-            self.ticks(hint.max_num_points(), false)
-        }
-    }
-
-    fn range(&self) -> Range<f64> {
-        self.lo..self.hi
-    }
-}
-
-/// The axis fitted to `values` (those the axis accepts), padded by 4 % of the span in
-/// the axis' own space; a degenerate span is widened to a decade (log) or ±1 (linear).
-fn fit_axis(values: impl Iterator<Item = f64>, log: bool) -> Axis {
-    let probe = Axis {
-        lo: 1.0,
-        hi: 10.0,
-        log,
-    };
-    let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|&v| probe.accepts(v)) {
-        let u = probe.to_lin(v);
-        a = a.min(u);
-        b = b.max(u);
-    }
-    if a > b {
-        return if log {
-            probe
-        } else {
-            Axis {
-                lo: 0.0,
-                hi: 1.0,
-                log,
-            }
-        };
-    }
-    if b - a <= f64::EPSILON * a.abs().max(1.0) {
-        let half = if log { 0.5 } else { 1.0f64.max(a.abs() * 0.1) };
-        a -= half;
-        b += half;
-    }
-    let pad = 0.04 * (b - a);
-    Axis {
-        lo: probe.value_of_lin(a - pad),
-        hi: probe.value_of_lin(b + pad),
-        log,
-    }
 }
 
 /// Clips the polyline `pts` (in axis-linear coordinates) to the box; returns the visible
@@ -450,51 +250,10 @@ pub fn write_svg(fig: &Figure, path: &Path) -> Result<(), PlotError> {
 /// Marker labels' font size (plotters' units) and the pitch of their rows [px].
 const MARKER_FONT: f64 = 16.0;
 const MARKER_ROW_PX: i32 = 18;
-/// Clearance between two labels in one row [px].
-const LABEL_GAP_PX: f64 = 6.0;
 /// Legend font size, row pitch and the sample line's length [px].
 const LEGEND_FONT: f64 = 17.0;
 const LEGEND_ROW_PX: i32 = 24;
 const LEGEND_SAMPLE_PX: i32 = 28;
-
-/// Where a marker's label goes: its left edge [px] and its row (0 at the top).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LabelSpot {
-    pub left: f64,
-    pub row: usize,
-}
-
-/// Places labels of `width` beside markers at pixel `x` (each `(x, width)`) within
-/// `lo..hi`: right of its marker, or left of it where the right side would cross `hi`;
-/// in the first row where it clears every label already there by [`LABEL_GAP_PX`].
-/// Markers are taken from left to right, so a crowd stacks downwards in order.
-pub fn place_labels(labels: &[(f64, f64)], (lo, hi): (f64, f64)) -> Vec<LabelSpot> {
-    let mut order: Vec<usize> = (0..labels.len()).collect();
-    order.sort_by(|&a, &b| labels[a].0.total_cmp(&labels[b].0).then(a.cmp(&b)));
-    let mut rows: Vec<Vec<(f64, f64)>> = Vec::new();
-    let mut spots = vec![LabelSpot { left: 0.0, row: 0 }; labels.len()];
-    for i in order {
-        let (x, w) = labels[i];
-        let right_side = x + 4.0;
-        let left = if right_side + w <= hi {
-            right_side
-        } else {
-            (x - 4.0 - w).max(lo)
-        };
-        let span = (left - LABEL_GAP_PX, left + w + LABEL_GAP_PX);
-        let free = |row: &Vec<(f64, f64)>| row.iter().all(|&(a, b)| span.1 <= a || b <= span.0);
-        let row = match rows.iter().position(free) {
-            Some(r) => r,
-            None => {
-                rows.push(Vec::new());
-                rows.len() - 1
-            }
-        };
-        rows[row].push((left, left + w));
-        spots[i] = LabelSpot { left, row };
-    }
-    spots
-}
 
 /// Width of `text` in the embedded font at `size` [px] (the font is registered).
 fn text_width(text: &str, size: f64) -> f64 {
@@ -656,40 +415,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn tick_labels_are_short() {
-        assert_eq!(tick_label(1e-5), "1e-5");
-        assert_eq!(tick_label(2.5e-7), "2.5e-7");
-        assert_eq!(tick_label(0.001), "0.001");
-        assert_eq!(tick_label(0.30000000000000004), "0.3");
-        assert_eq!(tick_label(100.0), "100");
-        assert_eq!(tick_label(1e6), "1e6");
-        assert_eq!(tick_label(0.0), "0");
-    }
-
-    #[test]
-    fn log_ticks_are_exact_decades() {
-        let a = Axis {
-            lo: 3e-6,
-            hi: 0.2,
-            log: true,
-        };
-        assert_eq!(a.ticks(10, false), vec![1e-5, 1e-4, 1e-3, 1e-2, 1e-1]);
-        // Within one decade: 1-2-5 steps.
-        let b = Axis {
-            lo: 1.5,
-            hi: 30.0,
-            log: true,
-        };
-        assert_eq!(b.ticks(10, false), vec![2.0, 5.0, 10.0, 20.0]);
-        let c = Axis {
-            lo: -0.1,
-            hi: 1.05,
-            log: false,
-        };
-        assert_eq!(c.ticks(8, false), vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
-    }
-
-    #[test]
     fn non_positive_points_break_a_log_line() {
         let s = Series {
             label: "s".into(),
@@ -703,25 +428,6 @@ mod tests {
             log: true,
         };
         assert_eq!(series_runs(&s, ax, ax).len(), 2);
-    }
-
-    /// Two labels 10 px apart share no row; one that clears them goes back to the top
-    /// row; one that would cross the right edge goes left of its marker.
-    #[test]
-    fn labels_stack_only_where_they_would_touch() {
-        let spots = place_labels(
-            &[(100.0, 60.0), (110.0, 60.0), (300.0, 60.0), (890.0, 60.0)],
-            (80.0, 900.0),
-        );
-        assert_eq!((spots[0].row, spots[1].row, spots[2].row), (0, 1, 0));
-        assert_eq!(spots[0].left, 104.0);
-        assert_eq!(spots[3].left, 890.0 - 4.0 - 60.0);
-        // No two spots in a row overlap, gaps included.
-        for (i, a) in spots.iter().enumerate() {
-            for b in &spots[i + 1..] {
-                assert!(a.row != b.row || (a.left - b.left).abs() >= 60.0 + LABEL_GAP_PX);
-            }
-        }
     }
 
     #[test]
