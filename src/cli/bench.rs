@@ -20,7 +20,7 @@ pub(super) fn bench(quick: bool, ride_s: Option<f64>, format: Format) -> Result<
         "steps/s",
         "real-time factor",
         "runs",
-        "a step: iterations / f / line searches / refreshes / halvings",
+        "a step: iterations / f / line searches / slip limits / refreshes / halvings",
     ]);
     for r in &rows {
         t.row([
@@ -43,8 +43,13 @@ pub(super) fn bench(quick: bool, ride_s: Option<f64>, format: Format) -> Result<
                 || "-".into(),
                 |n| {
                     format!(
-                        "{:.2} / {:.2} / {:.2} / {:.3} / {:.4}",
-                        n.iterations, n.evaluations, n.line_searches, n.refreshes, n.halvings
+                        "{:.2} / {:.2} / {:.2} / {:.3} / {:.3} / {:.4}",
+                        n.iterations,
+                        n.evaluations,
+                        n.line_searches,
+                        n.slip_limited,
+                        n.refreshes,
+                        n.halvings
                     )
                 },
             ),

@@ -9,6 +9,7 @@
 use super::contact::dispatch::ContactTotals;
 use super::contact::history::ContactHistory;
 use super::contact::pairs::PairFinder;
+use super::contact::slip_limit::SlipSample;
 use super::force::{ForceElement, PointLoads, Power, Wrenches};
 use super::{Mechanism, State, Vec3, parallel};
 
@@ -25,6 +26,8 @@ pub struct Workspace {
     pub contacts: Wrenches,
     /// The ground's point forces on the shoes, evaluated beside the rest.
     pub ground: PointLoads,
+    /// The shoe–wheel points in touch, for Newton's slip limit.
+    pub slips: Vec<SlipSample>,
     pub total: Wrenches,
     /// Contact pair finding (rapier), run by [`ContactHistory::sync`] at step boundaries;
     /// `None` when the mechanism has no contact model.
@@ -55,6 +58,7 @@ impl Workspace {
                 .contact
                 .as_ref()
                 .map(|c| PairFinder::new(&c.colliders, c.prediction_m)),
+            slips: Vec::new(),
             contact_totals: ContactTotals::default(),
             total: Wrenches::zeros(n),
             power: Power::default(),
@@ -90,6 +94,7 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
         drives,
         contacts,
         ground,
+        slips,
         ..
     } = ws;
     let mut elements = || {
@@ -107,7 +112,7 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
         let pairs = mech
             .contact
             .as_ref()
-            .map(|m| m.apply_pairs(state, contacts));
+            .map(|m| m.apply_pairs(state, contacts, slips));
         (power, pairs)
     };
     let ((mut power, pairs), on_ground) = match mech.contact.as_ref().filter(|m| m.ground.is_some())

@@ -39,6 +39,8 @@ pub struct NewtonPerStep {
     /// Evaluations of `f`, the line searches' included.
     pub evaluations: f64,
     pub line_searches: f64,
+    /// Corrections the shoe–wheel slip limit shortened.
+    pub slip_limited: f64,
     pub refreshes: f64,
     /// Steps retaken in halves.
     pub halvings: f64,
@@ -51,6 +53,7 @@ impl NewtonPerStep {
             iterations: stats.newton_iterations_mean,
             evaluations: stats.evaluations_mean,
             line_searches: stats.line_searches as f64 / n,
+            slip_limited: stats.slip_limited as f64 / n,
             refreshes: stats.jacobian_refreshes as f64 / n,
             halvings: stats.rejected_steps as f64 / n,
         })

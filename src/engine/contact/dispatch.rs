@@ -13,6 +13,7 @@ use super::ground::Surface;
 use super::guide::GuideLaw;
 use super::law::{NormalLaw, step};
 use super::pairs::Collider;
+use super::slip_limit::SlipSample;
 use super::stick::{Anchor, Anchoring, StickLaw, return_map};
 use crate::engine::force::{LoadSink, PointLoads, Power, Wrenches};
 use crate::engine::{BodyId, State, Vec3};
@@ -290,9 +291,19 @@ impl ContactModel {
 
     /// The forces of the near pairs at `state` (its contact history read, not changed),
     /// into `out` (cleared first).
-    pub fn apply_pairs(&self, state: &State, out: &mut Wrenches) -> (Power, ContactTotals) {
+    /// `slips` gets each shoe–wheel point in touch (cleared first), for Newton's slip limit.
+    pub fn apply_pairs(
+        &self,
+        state: &State,
+        out: &mut Wrenches,
+        slips: &mut Vec<SlipSample>,
+    ) -> (Power, ContactTotals) {
         out.clear();
+        slips.clear();
+        // At most every station and both teeth of every pair: grows only when the pairs do.
+        slips.reserve(state.contact.pairs.len() * (MAX_STATIONS + 2));
         let mut sink = Sink::new(out);
+        sink.slips = Some(slips);
         for &pair in &state.contact.pairs {
             self.apply_pair(state, pair, &mut sink);
         }
@@ -477,6 +488,8 @@ struct Sink<'a, L: LoadSink> {
     out: &'a mut L,
     power: Power,
     totals: ContactTotals,
+    /// Where the wheels' points in touch are recorded, when they are.
+    slips: Option<&'a mut Vec<SlipSample>>,
 }
 
 impl<'a, L: LoadSink> Sink<'a, L> {
@@ -485,6 +498,7 @@ impl<'a, L: LoadSink> Sink<'a, L> {
             out,
             power: Power::default(),
             totals: ContactTotals::default(),
+            slips: None,
         }
     }
 
@@ -509,6 +523,16 @@ impl<'a, L: LoadSink> Sink<'a, L> {
         let f = normal * cp.normal + friction;
         self.out
             .add_force_at(body2, f, cp.point_m - state.bodies[body2.0].position_m);
+        if let (Some(slips), Some(wheel)) = (self.slips.as_deref_mut(), body1) {
+            slips.push(SlipSample {
+                wheel,
+                shoe: body2,
+                point_m: cp.point_m,
+                normal: cp.normal,
+                slip_mps: slip,
+                stiction_mps: law.friction.stiction_velocity_mps,
+            });
+        }
         if let Some(b1) = body1 {
             self.out
                 .add_force_at(b1, -f, cp.point_m - state.bodies[b1.0].position_m);

@@ -49,7 +49,10 @@
 //! so a step the full correction suits costs nothing extra. With the ground's friction cap
 //! lagged to the step's start (`contact::stick`) the ground points' forces are monotone
 //! along any direction, and the search is what keeps their kinks (a point reaching its
-//! cap, touching down, lifting off) from cycling the iteration. On `ride_iso_e` (40 s of
+//! cap, touching down, lifting off) from cycling the iteration. The shoe–wheel friction
+//! is not convex: before the search, the slip limit (`contact::slip_limit`) shortens a
+//! correction that would carry a point's slip across its stiction circle or turn it by
+//! more than 60°, and the search works within that. On `ride_iso_e` (40 s of
 //! ride at 2.5e-4 s, alone, one after the other) against the rule it replaced — "take
 //! back half of a correction that grew": 2.71 iterations, 3.74 evaluations of `f`, 0.34
 //! refreshes and 0.0009 halvings a step instead of 3.22, 3.22, 0.55 and 0.0048; 51.9–53.0 s
@@ -97,6 +100,7 @@
 
 use super::sparse::{FactorError, SparseCholesky};
 use super::{Integrator, IntegratorStats, StepError};
+use crate::engine::contact::slip_limit;
 use crate::engine::force::Power;
 use crate::engine::jacobian::{self, BlockEntry, SplitScratch};
 use crate::engine::{Mechanism, State, Vec3, Workspace, dynamics, rotation};
@@ -153,6 +157,9 @@ pub struct NewtonOptions {
     /// A contraction rate above this refreshes the iteration matrix (at the iterate
     /// within a step, at the next step's start after an accepted one).
     pub refresh_rate: f64,
+    /// Shorten corrections that would carry a shoe–wheel point's slip across its
+    /// stiction circle or turn it by more than 60° (`contact::slip_limit`).
+    pub slip_limit: bool,
 }
 
 impl Default for NewtonOptions {
@@ -170,6 +177,7 @@ impl Default for NewtonOptions {
             rel_tol: 1e-4,
             max_iterations: 10,
             refresh_rate: 0.2,
+            slip_limit: true,
         }
     }
 }
@@ -233,6 +241,8 @@ struct NewtonScratch {
     residual: Flat,
     correction: Flat,
     line_start: Flat,
+    /// The correction's change of the velocities, for the slip limit.
+    velocity_change: Flat,
 }
 
 /// What a step retaken in halves goes back to on failure: `v̇_n`, `a_n`, the stick
@@ -513,6 +523,7 @@ impl GeneralizedAlpha {
             residual,
             correction,
             line_start,
+            velocity_change,
         } = scratch;
         acc_new.clone_from(&self.acc);
         self.trial.clone_from(start);
@@ -585,9 +596,22 @@ impl GeneralizedAlpha {
             if rate.is_some_and(|t| t >= 1.0) && error > 1.0 && factored_here {
                 return Err(Attempt::Diverged { error });
             }
+            // The slip limit, on the velocities the correction would change (the
+            // iterate's evaluation, in `ws`, recorded its points).
+            let reach = if opts.slip_limit {
+                velocity_change.clear();
+                velocity_change.extend(correction.iter().map(|d| gamma_h * d));
+                slip_limit::correction_limit(&ws.slips, &self.trial, velocity_change)
+            } else {
+                1.0
+            };
+            if reach < 1.0 {
+                self.stats.slip_limited += 1;
+            }
             line_start.clone_from(acc_new);
             self.line_search(
-                mech, start, h, ws, line_start, correction, acc_new, aux_new, trial_acc, residual,
+                mech, start, h, ws, line_start, correction, reach, acc_new, aux_new, trial_acc,
+                residual,
             );
             // Slow contraction: the matrix of the step's start no longer describes the
             // iterate (a contact closing, a large rotation): factor it at the iterate,
@@ -609,14 +633,15 @@ impl GeneralizedAlpha {
         })
     }
 
-    /// The exact line search along the correction `dir` from `from`: the root in (0, 1] of
-    /// the residual's directional derivative `g(α) = dirᵀ r(from + α·dir)`, which starts
-    /// negative (`g(0) = −rᵀS⁻¹r`, `S` positive definite). The full step is taken when
-    /// `g(1) ≤ c·|g(0)|` ([`FULL_STEP_RISE`]); otherwise regula falsi (Illinois) on the
-    /// bracket until `|g| ≤ ½|g(0)|`, at most [`MAX_LINE_SEARCH`] more evaluations. `r` is `f` itself at every trial
-    /// (geometry and contacts re-evaluated): what replaced the rule "halve the last
-    /// correction when it grew". Leaves `acc_new`, `self.trial` and `residual` at the
-    /// point taken.
+    /// The exact line search along the correction `dir` from `from`: the root in
+    /// (0, `reach`] of the residual's directional derivative `g(α) = dirᵀ r(from + α·dir)`,
+    /// which starts negative (`g(0) = −rᵀS⁻¹r`, `S` positive definite). The longest step,
+    /// `reach` (1, or less where the slip limit cut it), is taken when
+    /// `g(reach) ≤ c·|g(0)|` ([`FULL_STEP_RISE`]); otherwise regula falsi (Illinois) on
+    /// the bracket until `|g| ≤ ½|g(0)|`, at most [`MAX_LINE_SEARCH`] more evaluations.
+    /// `r` is `f` itself at every trial (geometry and contacts re-evaluated): what
+    /// replaced the rule "halve the last correction when it grew". Leaves `acc_new`,
+    /// `self.trial` and `residual` at the point taken.
     #[allow(clippy::too_many_arguments)]
     fn line_search(
         &mut self,
@@ -626,6 +651,7 @@ impl GeneralizedAlpha {
         ws: &mut Workspace,
         from: &[f64],
         dir: &[f64],
+        reach: f64,
         acc_new: &mut Flat,
         aux_new: &mut Flat,
         trial_acc: &mut Flat,
@@ -637,7 +663,7 @@ impl GeneralizedAlpha {
             acc_new.clear();
             acc_new.extend(from.iter().zip(dir).map(|(a, d)| a + alpha * d));
         };
-        at(acc_new, 1.0);
+        at(acc_new, reach);
         self.residual_at(mech, start, h, ws, acc_new, aux_new, trial_acc, residual);
         let g1 = dot(residual);
         if g0.is_nan() || g0 >= 0.0 || g1 <= FULL_STEP_RISE * g0.abs() {
@@ -645,7 +671,7 @@ impl GeneralizedAlpha {
         }
         self.stats.line_searches += 1;
         // Bracket [lo, hi] with g(lo) < 0 < g(hi).
-        let (mut lo, mut g_lo, mut hi, mut g_hi) = (0.0, g0, 1.0, g1);
+        let (mut lo, mut g_lo, mut hi, mut g_hi) = (0.0, g0, reach, g1);
         let mut side = 0;
         for _ in 0..MAX_LINE_SEARCH {
             // The secant's root, kept off the bracket's ends; the midpoint where `f`

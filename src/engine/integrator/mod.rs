@@ -36,6 +36,8 @@ pub struct IntegratorStats {
     pub evaluations_mean: f64,
     /// Newton corrections whose full step overshot and were line-searched.
     pub line_searches: u64,
+    /// Newton corrections the shoe–wheel slip limit shortened.
+    pub slip_limited: u64,
     pub jacobian_refreshes: u64,
     /// Steps whose Newton iteration failed and that were retaken in halves.
     pub rejected_steps: u64,
