@@ -469,11 +469,13 @@ fn vertical_frequencies_rise_with_tension() {
 
 /// The exact discrete torsion chain against the study's shaft formula, 31 shoes.
 ///
-/// Measured: the chain is 3.29 % (h1) to 2.16 % (h5) above the shaft, so NOT within 1 %.
-/// The chain's closed form is `(n/(n−1))·sinc(rπ/(2(n−1)))` times the shaft's: holding both
-/// end shoes leaves an elastic span of (n−1)·l, not n·l (+3.33 %), and the discrete
-/// dispersion takes back up to 1.14 % by h5. Against a shaft of the elastic span (n−1 = 30
-/// shoes) the chain is within 1.2 % for h1–h5.
+/// The chain is 3.29 % (h1) to 2.16 % (h5) above the shaft, so NOT within 1 %. Its closed
+/// form is `(n/(n−1))·sinc(rπ/(2(n−1)))` times the shaft's (a fixed–fixed chain of n − 1
+/// springs: `ω_r = 2·sqrt(k_t/I)·sin(rπ/(2(n−1)))`, against the shaft's `rπ·sqrt(k_t/I)/n`):
+/// holding both end shoes leaves an elastic span of (n−1)·l, not n·l (+3.33 %), and the
+/// discrete dispersion takes back up to 1.14 % by h5. The eigen-solution must give that
+/// ratio to 1e-9 relative; against a shaft of the elastic span (n−1 = 30 shoes) the chain
+/// is then within 1.2 % for h1–h5.
 #[test]
 fn torsion_chain_against_the_shaft_formula() {
     let r = reference();
@@ -492,13 +494,16 @@ fn torsion_chain_against_the_shaft_formula() {
             shaft[h],
             100.0 * above
         );
+        let x = (h + 1) as f64 * std::f64::consts::PI / (2.0 * (n - 1) as f64);
+        let closed_form = n as f64 / (n - 1) as f64 * x.sin() / x;
         assert!(
-            (0.020..=0.034).contains(&above),
-            "h{}: chain {} Hz is {:.2} % above the shaft's {} Hz, expected 2.0–3.4 %",
+            ((1.0 + above) / closed_form - 1.0).abs() < 1e-9,
+            "h{}: chain {} Hz is {:.4} % above the shaft's {} Hz, the closed form {:.4} %",
             h + 1,
             chain[h],
             100.0 * above,
-            shaft[h]
+            shaft[h],
+            100.0 * (closed_form - 1.0)
         );
         let off = (chain[h] / elastic_span_shaft[h] - 1.0).abs();
         assert!(

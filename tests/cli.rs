@@ -38,6 +38,7 @@ fn modal_json_has_the_documented_shape() {
     assert_eq!(inst["n_states"], 13 * 12);
     // Beyond docs/src/reference/outputs.md: every vector came from the inverse iteration, none from the fallback.
     assert_eq!(inst["dense_eigenvectors"], false);
+    assert_eq!(inst["ground"], "none", "a rig has no ground");
     let mode = &inst["modes"][1];
     for key in [
         "index",

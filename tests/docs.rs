@@ -459,6 +459,8 @@ fn outputs_chapter_matches_the_log() {
         }
     }
     keys(&summary["modal"][0], &mut k);
+    // A tank on the ground is linearized with its anchors released, as documented.
+    assert_eq!(summary["modal"][0]["ground"], "released");
     for key in k
         .iter()
         .filter(|key| !chapter.contains(&format!("\"{key}\"")))

@@ -2,9 +2,13 @@
 //! generalized forces `M·f(x)` of the half tank at its wrapped design state (bushings,
 //! joints, tensioner, 34 shoe–wheel pairs with teeth and guides, the ground points),
 //! moved along a pseudo-random direction of every body's pose tangent (world translation,
-//! body rotation; step 1e-8) or velocity (1e-6). Agreement within 1e-4 of the largest
-//! generalized-force rate (measured: 1.3e-5 for poses, 1e-9 for velocities; the
-//! velocity blocks leave out only the gyroscopic term).
+//! body rotation; step 1e-8) or velocity (1e-6). Agreement per degree of freedom within
+//! 1e-4 of what its own elements contribute there (the sum of their terms' magnitudes),
+//! so that a soft element's error is not hidden under the stiffest bushing's (measured
+//! 5.1e-5 for poses, 1.6e-9 for velocities; the velocity blocks leave out only the
+//! gyroscopic term). Pairs on their kink at zero depth are left out (below): with them the
+//! idler's slide row differed by 2.6e3 of its scale, which the old normalization by the
+//! largest rate in the tank hid.
 
 use std::path::Path;
 use trackdyn::engine::contact::dispatch::{ContactElement, ContactModel};
@@ -75,8 +79,25 @@ fn contact_differences(
 
 #[test]
 fn blocks_match_a_difference_of_f_on_the_tank() {
-    let (p, x0) = wrapped_tank();
+    use trackdyn::engine::contact::pair_blocks::pair_points;
+    let (p, mut x0) = wrapped_tank();
     let mech = &p.mechanism;
+    // Pairs with a point within 1 µm of touching leave the history: the differences would
+    // straddle the law's kink at zero depth there (four idler pairs touch at exactly 0
+    // depth at the wrapped state), and see half its stiffness.
+    let model = mech.contact.as_ref().unwrap();
+    let before = x0.contact.pairs.len();
+    let probe = x0.clone();
+    x0.contact.pairs.retain(|&pair| {
+        pair_points(model, &probe, pair).is_none_or(|(rims, teeth)| {
+            rims.iter()
+                .flatten()
+                .map(|(cp, _)| cp)
+                .chain(teeth.iter().flatten())
+                .all(|cp| cp.depth_m.abs() >= 1e-6)
+        })
+    });
+    eprintln!("{} of {before} pairs kept", x0.contact.pairs.len());
     let mut ws = Workspace::new(mech);
     let mut blocks = Vec::new();
     jacobian::assemble(mech, &x0, &mut JacobianScratch::new(mech), &mut blocks);
@@ -106,7 +127,11 @@ fn blocks_match_a_difference_of_f_on_the_tank() {
             .zip(&qm)
             .map(|(a, b)| (a - b) / (2.0 * eps))
             .collect();
+        // Each row's scale is what its own elements contribute (the sum of their terms'
+        // magnitudes), so a soft element's error is not hidden under the stiffest
+        // bushing's force elsewhere.
         let mut jv = vec![0.0; 6 * n];
+        let mut row_scale = vec![0.0; 6 * n];
         for b in &blocks {
             let m = if kind == "pose" {
                 b.stiffness
@@ -115,26 +140,30 @@ fn blocks_match_a_difference_of_f_on_the_tank() {
             };
             for r in 0..6 {
                 for c in 0..6 {
-                    jv[6 * b.row + r] -= m[(r, c)] * e[6 * b.col + c];
+                    let term = m[(r, c)] * e[6 * b.col + c];
+                    jv[6 * b.row + r] -= term;
+                    row_scale[6 * b.row + r] += term.abs();
                 }
             }
         }
-        let scale = fd.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let floor = 1e-9 * row_scale.iter().copied().fold(0.0, f64::max);
         let mut worst = (0.0, 0);
         for i in 0..6 * n {
-            let d = (jv[i] - fd[i]).abs();
+            let d = (jv[i] - fd[i]).abs() / row_scale[i].max(floor);
             if d > worst.0 {
                 worst = (d, i);
             }
         }
+        eprintln!("{kind}: worst {:.2e} of its row's scale", worst.0);
+        let i = worst.1;
         assert!(
-            worst.0 < 1e-4 * scale,
-            "{kind}: {:.3e} of {scale:.3e} at {} ({}): blocks {:.4e}, f {:.4e}",
+            worst.0 < 1e-4,
+            "{kind}: {:.3e} of its row's scale {:.3e} at {} ({i}): blocks {:.4e}, f {:.4e}",
             worst.0,
-            worst.1,
-            mech.bodies[worst.1 / 6].name,
-            jv[worst.1],
-            fd[worst.1]
+            row_scale[i],
+            mech.bodies[i / 6].name,
+            jv[i],
+            fd[i]
         );
     }
 }

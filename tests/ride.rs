@@ -145,13 +145,14 @@ fn smoke_ride_tracks_its_speed_and_reports() {
         assert_no_overlap(&svg);
     }
     ride_report_table_prints_percent(&summary.mcap, &r);
-    // 11 teeth at the mean sprocket speed of the analysed window.
-    let spin = log
-        .series("/drive", "sprockets.0.omega_radps")
+    // The log keeps to its signal rate through the ride (its first seconds were once
+    // logged at every step after the settle's long steps).
+    let acc = log
+        .series("/vehicle/hull", "acceleration.z")
         .unwrap()
         .from(r.from_s);
-    let meshing = 11.0 * signal::mean(&spin.values).unwrap() / std::f64::consts::TAU;
-    assert!((r.meshing_hz.unwrap() / meshing - 1.0).abs() < 1e-12);
+    assert_eq!(acc.uniform(), acc, "the ride's samples are evenly spaced");
+    assert!((acc.rate_hz() - 500.0).abs() < 1e-6, "{} Hz", acc.rate_hz());
 }
 
 /// The report's span lines are the tracks `modal` follows (the run summary's

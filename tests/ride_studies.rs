@@ -1,7 +1,9 @@
-//! The long ride studies of issue 5, each minutes of wall time: run with
+//! The ride studies. The long ones, each minutes of wall time, run with
 //! `cargo test --release --test suite ride_studies:: -- --ignored`.
-//! - meshing_flat: on a flat road the largest PSD peak of the CG vertical acceleration
-//!   above 5 Hz is the tooth meshing, 11·Ω/2π (docs/src/reference/study.md), within 2 %;
+//! - meshing_flat (12 s, in the default suite): on a flat road the largest PSD peak of the
+//!   CG vertical acceleration above 5 Hz is the tooth meshing, 11·Ω/2π at the mean sprocket
+//!   speed (docs/src/reference/study.md), within 2 %: the 6 s analysed in 5 s segments
+//!   give 0.2 Hz bins, 2.1 % of 9.6 Hz, so the peak's bin lies within 1.04 % of it;
 //! - ride_iso_e (half and full vehicle): 40 s on class E without divergence, the mean
 //!   hull speed after the ramp and every 5 s mean within 2 % of 2.5 m/s, and a ride report
 //!   with RMS, weighted RMS, PSD peaks, FRF and the modal frequencies at t = 0 and 40 s
@@ -16,8 +18,17 @@ use trackdyn::scenario::runner::{Status, run};
 use trackdyn::signal;
 
 fn ride(name: &str) -> (PathBuf, RideReport) {
+    ride_for(name, None)
+}
+
+/// The scenario `name` run (for `duration_s` instead of its own, if given) and its ride
+/// report in 10 s segments at 90 % overlap (the study's, shortened to half a short record).
+fn ride_for(name: &str, duration_s: Option<f64>) -> (PathBuf, RideReport) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenarios/{name}.ron"));
-    let scenario = Scenario::load(&path).unwrap();
+    let mut scenario = Scenario::load(&path).unwrap();
+    if let Some(d) = duration_s {
+        scenario.duration_s = d;
+    }
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("ride_studies");
     let (summary, _) = run(&scenario, &dir, &AtomicBool::new(false)).unwrap();
     assert_eq!(summary.status, Status::Completed, "{}", summary.message);
@@ -27,9 +38,8 @@ fn ride(name: &str) -> (PathBuf, RideReport) {
 }
 
 #[test]
-#[ignore = "a 20 s ride: minutes of wall time"]
 fn meshing_flat_peaks_at_the_tooth_frequency() {
-    let (_, r) = ride("meshing_flat");
+    let (_, r) = ride_for("meshing_flat", Some(12.0));
     let meshing = r.meshing_hz.unwrap();
     let peak = r.psd_peaks.iter().find(|p| p.freq_hz > 5.0).unwrap();
     assert!(

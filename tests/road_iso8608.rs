@@ -7,8 +7,8 @@ use realfft::num_complex::Complex;
 use std::path::Path;
 use trackdyn::engine::contact::ground::Surface;
 use trackdyn::input::parse_ron_str;
+use trackdyn::road::iso8608::Class;
 use trackdyn::road::iso8608::gd;
-use trackdyn::road::iso8608::{Class, Tracks};
 use trackdyn::road::spectrum::summarize;
 use trackdyn::road::{Road, RoadKind, RoadSpec};
 use trackdyn::signal::{Detrend, WelchOptions, welch};
@@ -346,9 +346,37 @@ fn csv_round_trip() {
     }
 }
 
+/// A road file that names no `tracks` gets the isotropic pair the docs promise: the same
+/// heights as `tracks: Isotropic`, and tracks that differ (which `Identical`'s do not).
 #[test]
-fn tracks_default_is_isotropic() {
-    assert_eq!(Tracks::default(), Tracks::Isotropic);
+fn a_road_without_tracks_is_isotropic() {
+    let text = |tracks: &str| {
+        format!(
+            "Road(name: \"t\", kind: Iso8608(class: E, band_cpm: (0.01, 10.0), length_m: 60.0, \
+             spacing_m: 0.02, seed: 3{tracks}, lead_in_m: 10.0, taper_m: 5.0))"
+        )
+    };
+    let build = |tracks: &str| spec_of(&text(tracks)).build(roads_dir()).unwrap();
+    let (unnamed, isotropic, identical) = (
+        build(""),
+        build(", tracks: Isotropic"),
+        build(", tracks: Identical"),
+    );
+    let xs = (0..2000).map(|k| 12.0 + 0.0237 * k as f64);
+    let (mut across, mut across_identical) = (0.0_f64, 0.0_f64);
+    for x in xs {
+        for y in [-1.27, 1.27] {
+            assert_eq!(unnamed.height(x, y), isotropic.height(x, y), "x = {x}");
+        }
+        across = across.max((unnamed.height(x, 1.27) - unnamed.height(x, -1.27)).abs());
+        across_identical =
+            across_identical.max((identical.height(x, 1.27) - identical.height(x, -1.27)).abs());
+    }
+    assert!(
+        across > 1e-3,
+        "the isotropic tracks differ: {across} m at most"
+    );
+    assert_eq!(across_identical, 0.0);
 }
 
 /// ISO 8608 acceptance: for every class A–H, the Welch PSD of generated roads (500 m at

@@ -8,10 +8,12 @@
 //! along each free span (±3 % of its mean); the idler is in balance along its slide
 //! between the tensioner and the pulls of the two runs leaving it (1 %).
 //! Modes: every required (family, span, harmonic) is found by the classification alone,
-//! and the vertical bending harmonics 2–10 (span 1) and 2–6 (span 2) lie within 5 % of
-//! the discrete vertical model at the simulated span tension (harmonic 1 depends on how
-//! the wheels hold the span ends; its difference is printed); torsion harmonics 1–10
-//! within 3 % of the loop on its contacts' roll springs.
+//! and the vertical bending harmonics 1–10 (span 1) and 1–6 (span 2) lie within 5 % of
+//! the discrete vertical model at the simulated span tension (harmonic 1 the farthest on
+//! span 1, −4.8 %: how the wheels hold the span's ends matters most to it); lateral
+//! bending h2–h10 within 11 % of the discrete lateral model, which has no support roll
+//! (measured −10.3 to +1.4 %, the even harmonics h4 and h6 lowest); torsion harmonics
+//! 1–10 within 3 % of the loop on its contacts' roll springs.
 
 use std::path::Path;
 use trackdyn::modal::{Mode, ModeClass};
@@ -112,7 +114,7 @@ fn default_tank_at_15_kn() {
     let inst = &s.report.instants[0];
     let a = &s.analytic[0];
     let modes = &inst.modes;
-    for (span, harmonics, within) in [(1usize, 10usize, 2..=10usize), (2, 8, 2..=6)] {
+    for (span, harmonics, within) in [(1usize, 10usize, 1..=10usize), (2, 8, 1..=6)] {
         let model = &a
             .spans
             .iter()
@@ -137,10 +139,14 @@ fn default_tank_at_15_kn() {
         }
     }
     for h in 2..=10 {
+        let f = find(modes, ModeClass::LateralBending, None, h).freq_hz;
+        let model = a.discrete_lateral_hz[h - 1];
+        let err = f / model - 1.0;
         eprintln!(
-            "lateral h{h}: {:.3} Hz",
-            find(modes, ModeClass::LateralBending, None, h).freq_hz
+            "lateral h{h}: {f:.3} Hz, discrete {model:.3} Hz, {:+.2} %",
+            100.0 * err
         );
+        assert!(err.abs() < 0.11, "lateral h{h}: {f} Hz vs {model} Hz");
     }
     // The run's torsion against the loop on its contacts' roll springs (the wheels and
     // the ground hold the shoes they touch; `torsion_on_wheels_hz`): within 3 % for
@@ -204,7 +210,12 @@ fn at_the_study_span_tension_span_1_follows_the_discrete_model() {
 }
 
 /// The span tensions and the vertical bending frequencies rise with the tensioner force
-/// (docs/src/reference/study.md); lateral bending and torsion barely move (within 10 %).
+/// (docs/src/reference/study.md). Lateral bending rises too, as the tension's geometric
+/// stiffness in the discrete lateral model says: its h2 from 15 to 60 kN within 3 % of the
+/// model's rise at the run's tensions (5.572 → 6.630 Hz, ×1.190; measured ×1.175, −1.2 %).
+/// Torsion is the links' roll stiffness against the shoes' roll inertia, which the tension
+/// does not enter: h1 within 1 % (the loop on its contacts' roll springs moves +0.8 %,
+/// measured −0.2 %).
 #[test]
 fn default_tank_tensioner_sweep() {
     let runs: Vec<ModalStudy> = ["15", "30", "45", "60"]
@@ -230,12 +241,20 @@ fn default_tank_tensioner_sweep() {
         }
     }
     let (first, last) = (&runs[0], &runs[3]);
-    for (class, h) in [(ModeClass::LateralBending, 2), (ModeClass::Torsion, 1)] {
+    let lateral = |s: &ModalStudy| s.analytic[0].discrete_lateral_hz[1];
+    let model_rise = lateral(last) / lateral(first);
+    for (class, h, expected, tolerance) in [
+        (ModeClass::LateralBending, 2, model_rise, 0.03),
+        (ModeClass::Torsion, 1, 1.0, 0.01),
+    ] {
         let (f0, f1) = (pick(first, class, None, h), pick(last, class, None, h));
-        eprintln!("{class:?} h{h}: {f0:.3} Hz at 15 kN, {f1:.3} Hz at 60 kN");
+        let rise = f1 / f0;
+        eprintln!(
+            "{class:?} h{h}: {f0:.3} Hz at 15 kN, {f1:.3} Hz at 60 kN (×{rise:.4} against ×{expected:.4})"
+        );
         assert!(
-            (f1 / f0 - 1.0).abs() < 0.25,
-            "{class:?} h{h} moved from {f0} to {f1} Hz"
+            (rise / expected - 1.0).abs() < tolerance,
+            "{class:?} h{h} moved from {f0} to {f1} Hz: ×{rise} against ×{expected}"
         );
     }
     for (f, r) in ["15", "30", "45", "60"].iter().zip(&runs) {
@@ -249,16 +268,34 @@ fn default_tank_tensioner_sweep() {
 }
 
 /// The modified tank's three spans (sprocket → roll 1 → roll 2 → idler) are classified
-/// the same way.
+/// the same way, and their vertical h1–h4 lie within 7 % of the discrete vertical model at
+/// each span's tension (measured +1.5 to +6.3 %: all above it, as the default tank's short
+/// span 2 is, where the end shoes' seats on the rolls shorten the span).
 #[test]
 fn modified_tank_three_spans() {
     let s = study("atv_modified_constant_15kN.ron");
     let inst = &s.report.instants[0];
     assert_eq!(inst.spans.len(), 3);
     for span in 1..=3 {
+        let model = &s.analytic[0]
+            .spans
+            .iter()
+            .find(|x| x.index == span)
+            .unwrap()
+            .discrete_vertical_hz;
         for h in 1..=4 {
             let f = find(&inst.modes, ModeClass::VerticalBending, Some(span), h).freq_hz;
-            eprintln!("modified span {span} h{h}: {f:.3} Hz");
+            let err = f / model[h - 1] - 1.0;
+            eprintln!(
+                "modified span {span} h{h}: {f:.3} Hz, discrete {:.3} Hz, {:+.2} %",
+                model[h - 1],
+                100.0 * err
+            );
+            assert!(
+                err.abs() < 0.07,
+                "modified span {span} h{h}: {f} Hz vs {}",
+                model[h - 1]
+            );
         }
     }
     let idler = &s.settle.as_ref().unwrap().idlers[0];

@@ -114,7 +114,7 @@ fn atv_way_settle_matches_the_study_tensions() {
         assert_eq!(idler.tensioner_kind, "spring");
         assert!(idler.relative_error < 0.01, "{idler:?}");
         assert!(
-            (span1 / atv_n - 1.0).abs() < 0.035,
+            (span1 / atv_n - 1.0).abs() < 0.025,
             "{span1} against {atv_n}"
         );
     }

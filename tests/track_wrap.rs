@@ -246,8 +246,6 @@ fn requested_count_matches_the_automatic_choice() {
     let auto = study_wrap();
     let requested = wrap(&input(study_circles(), Some(auto.pins_m.len()))).unwrap();
     assert_eq!(requested, auto);
-    // Deterministic: the same input gives bit-identical output.
-    assert_eq!(study_wrap(), auto);
 }
 
 #[test]

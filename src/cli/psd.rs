@@ -43,6 +43,7 @@ pub(super) fn psd(
         if let Some(t) = from {
             series = series.from(t);
         }
+        let series = series.uniform();
         let n = series.values.len();
         if n < 4 {
             let few = "too few for a PSD (4 at least)";

@@ -52,6 +52,45 @@ impl Series {
         (n - 1) as f64 / (self.t_s[n - 1] - self.t_s[0])
     }
 
+    /// The series on a uniform grid at its median spacing, by linear interpolation; itself
+    /// when its spacing is uniform already (to 1e-6 of it). Welch's PSD and the Wk filter
+    /// take a sample rate: on a log whose rate changed part way (logs written before the
+    /// logger kept to its grid sampled the ride's first seconds at every step), the mean
+    /// spacing would scale every frequency (+6.7 % on `meshing_flat`'s 6–24 s).
+    pub fn uniform(&self) -> Series {
+        let n = self.t_s.len();
+        if n < 3 {
+            return self.clone();
+        }
+        let mut spacing: Vec<f64> = self.t_s.windows(2).map(|w| w[1] - w[0]).collect();
+        spacing.sort_by(f64::total_cmp);
+        let h = spacing[spacing.len() / 2];
+        let uniform = |d: f64| (d - h).abs() <= 1e-6 * h;
+        if h.is_nan() || h <= 0.0 || (uniform(spacing[0]) && uniform(spacing[spacing.len() - 1])) {
+            return self.clone();
+        }
+        let (t0, t_end) = (self.t_s[0], self.t_s[n - 1]);
+        let count = ((t_end - t0) / h + 1e-9).floor() as usize + 1;
+        let mut out = Series::default();
+        let mut k = 0;
+        for i in 0..count {
+            let t = t0 + i as f64 * h;
+            while k + 2 < n && self.t_s[k + 1] <= t {
+                k += 1;
+            }
+            let (ta, tb) = (self.t_s[k], self.t_s[k + 1]);
+            let w = if tb > ta {
+                ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            out.t_s.push(t);
+            out.values
+                .push(self.values[k] + w * (self.values[k + 1] - self.values[k]));
+        }
+        out
+    }
+
     /// The samples with `t ≥ from_s`.
     pub fn from(&self, from_s: f64) -> Series {
         let k = self.t_s.partition_point(|&t| t < from_s);
@@ -268,5 +307,27 @@ mod tests {
         );
         assert!(field(&v, "sprockets.1.omega_radps").is_none());
         assert!(field(&v, "acceleration.w").is_none());
+    }
+
+    /// A series logged at 1 ms with a burst at 0.5 ms comes back at 1 ms, with a linear
+    /// signal's values exact; a uniform one comes back as it is.
+    #[test]
+    fn uniform_resamples_at_the_median_spacing() {
+        let t_s: Vec<f64> = [0.0, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]
+            .iter()
+            .map(|ms| 1e-3 * ms)
+            .collect();
+        let line = |t: f64| 2.0 - 300.0 * t;
+        let bursty = Series {
+            values: t_s.iter().map(|&t| line(t)).collect(),
+            t_s,
+        };
+        let u = bursty.uniform();
+        assert_eq!(u.t_s.len(), 9);
+        assert!((u.rate_hz() - 1000.0).abs() < 1e-9, "{}", u.rate_hz());
+        for (t, v) in u.t_s.iter().zip(&u.values) {
+            assert!((v - line(*t)).abs() < 1e-12, "{t}: {v}");
+        }
+        assert_eq!(u.uniform(), u);
     }
 }

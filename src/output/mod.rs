@@ -16,6 +16,7 @@ pub mod sweep_report;
 pub mod table;
 
 pub use report::{
-    AnalyticReport, AnalyticSpan, InstantReport, ModalReport, SpanReport, WheelReport,
+    AnalyticReport, AnalyticSpan, GroundLinearization, InstantReport, ModalReport, SpanReport,
+    WheelReport,
 };
 pub use table::Table;

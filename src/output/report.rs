@@ -128,6 +128,21 @@ pub struct InstantReport {
     /// The eigenvectors came from the dense eigen-solution because the inverse iteration
     /// missed its residual on a mode: about twice the time, and 4n² doubles more memory.
     pub dense_eigenvectors: bool,
+    /// How the ground entered the linearization.
+    pub ground: GroundLinearization,
+}
+
+/// How the ground's contact entered a linearization.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GroundLinearization {
+    /// No ground in the model (a rig).
+    None,
+    /// Stiction with its anchors released: each point's anchor follows it, so its stick
+    /// spring holds nothing and the stick damper alone resists slip.
+    Released,
+    /// The regularized friction law (no stiction), linearized as it is.
+    Regularized,
 }
 
 /// An upper-run span at the linearization state.

@@ -388,7 +388,7 @@ pub fn ride_report(log: &Log, segment_s: f64, overlap: f64) -> Result<RideReport
     let num = |k: &str| meta.get(k).and_then(|v| v.parse::<f64>().ok());
     let ride_start = num("ride_start_s").unwrap_or(0.0);
     let steady = num("steady_from_s").unwrap_or(ride_start);
-    let acc_all = acc_all?.from(ride_start);
+    let acc_all = acc_all?.from(ride_start).uniform();
     let acc = acc_all.from(steady);
     if acc.values.len() < 16 {
         return Err(bad(format!(

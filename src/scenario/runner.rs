@@ -155,6 +155,14 @@ pub struct RideSample {
     pub speed_mps: f64,
 }
 
+/// The first multiple of `period_s` after `t_s`: samples stay on the rate's grid however
+/// long the steps before were. (Counting one period on from the last sample instead fell
+/// behind during the settle's 8 ms steps, and the ride's first 3.5 s were then logged at
+/// every 0.5 ms step, twice `signal_rate_hz`.)
+fn next_sample_s(t_s: f64, period_s: f64) -> f64 {
+    ((t_s / period_s).floor() + 1.0) * period_s
+}
+
 impl Logger<'_> {
     /// After each step: interrupt and divergence checks, then a sample if one is due.
     fn observe(
@@ -176,9 +184,9 @@ impl Logger<'_> {
         let poses = t >= self.next_pose_s;
         if poses || t >= self.next_signal_s {
             if poses {
-                self.next_pose_s += self.pose_period_s;
+                self.next_pose_s = next_sample_s(t, self.pose_period_s);
             }
-            self.next_signal_s += self.signal_period_s;
+            self.next_signal_s = next_sample_s(t, self.signal_period_s);
             let started = Instant::now();
             // The explicit scheme's workspace holds the evaluation before its step: take
             // the sample's loads and accelerations at the sampled state itself.

@@ -15,7 +15,7 @@ use crate::modal::{self, ChainLayout, Span};
 use crate::model::build::VehicleParts;
 use crate::model::chain_models::{ChainModels, ChainSpan};
 use crate::model::vehicle::VehicleSpec;
-use crate::output::{AnalyticReport, InstantReport, ModalReport, SpanReport};
+use crate::output::{AnalyticReport, GroundLinearization, InstantReport, ModalReport, SpanReport};
 use std::time::Duration;
 
 /// A scenario built and ready to run.
@@ -386,6 +386,11 @@ fn instant_report(
         modes,
         spans,
         dense_eigenvectors: result.dense_vectors,
+        ground: match mech.contact.as_ref().and_then(|c| c.ground.as_ref()) {
+            None => GroundLinearization::None,
+            Some(g) if g.stick.is_some() => GroundLinearization::Released,
+            Some(_) => GroundLinearization::Regularized,
+        },
     };
     (report, models)
 }
