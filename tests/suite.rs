@@ -19,6 +19,7 @@ mod ground_friction;
 mod implicit;
 mod implicit_settle;
 mod jacobian;
+mod layout;
 mod log_damage;
 mod mcap_log;
 mod modal_numerics;
