@@ -10,6 +10,7 @@ use super::contact::dispatch::ContactTotals;
 use super::contact::history::ContactHistory;
 use super::contact::pairs::PairFinder;
 use super::force::{ForceElement, PointLoads, Power, Wrenches};
+use super::partition::{Half, TrackPartition};
 use super::{Mechanism, State, Vec3, parallel};
 
 /// Per-kind force buffers, their sum and the resulting accelerations. Preallocated per
@@ -23,8 +24,11 @@ pub struct Workspace {
     pub drives: Wrenches,
     /// The contacts' forces: the near pairs' (shoes on wheels), then the ground's.
     pub contacts: Wrenches,
-    /// The ground's point forces on the shoes, evaluated beside the rest.
+    /// The ground's point forces on the shoes, evaluated beside the rest (one track).
     pub ground: PointLoads,
+    /// The second half's kinds when a step is split by track (two tracks), added into
+    /// the kinds above after it.
+    pub second_track: Option<Box<TrackForces>>,
     pub total: Wrenches,
     /// Contact pair finding (rapier), run by [`ContactHistory::sync`] at step boundaries;
     /// `None` when the mechanism has no contact model.
@@ -36,6 +40,50 @@ pub struct Workspace {
     pub linear_acc: Vec<Vec3>,
     /// Angular accelerations, body frame [rad/s²].
     pub angular_acc: Vec<Vec3>,
+}
+
+/// The second half's force buffers per kind when a step is split by track
+/// ([`crate::engine::partition`]).
+#[derive(Debug, Clone)]
+pub struct TrackForces {
+    pub bushings: Wrenches,
+    pub loads: Wrenches,
+    pub tensioners: Wrenches,
+    pub drives: Wrenches,
+    /// The near pairs', then the ground's.
+    pub contacts: Wrenches,
+}
+
+impl TrackForces {
+    fn zeros(n_bodies: usize) -> Self {
+        Self {
+            bushings: Wrenches::zeros(n_bodies),
+            loads: Wrenches::zeros(n_bodies),
+            tensioners: Wrenches::zeros(n_bodies),
+            drives: Wrenches::zeros(n_bodies),
+            contacts: Wrenches::zeros(n_bodies),
+        }
+    }
+
+    fn kinds_mut(&mut self) -> KindsMut<'_> {
+        KindsMut {
+            bushings: &mut self.bushings,
+            loads: &mut self.loads,
+            tensioners: &mut self.tensioners,
+            drives: &mut self.drives,
+            contacts: &mut self.contacts,
+        }
+    }
+}
+
+/// The buffers one half of a step split by track writes: the workspace's own for the
+/// first half, a [`TrackForces`] for the second.
+struct KindsMut<'a> {
+    bushings: &'a mut Wrenches,
+    loads: &'a mut Wrenches,
+    tensioners: &'a mut Wrenches,
+    drives: &'a mut Wrenches,
+    contacts: &'a mut Wrenches,
 }
 
 impl Workspace {
@@ -51,6 +99,10 @@ impl Workspace {
             ground: PointLoads::with_capacity(
                 mech.contact.as_ref().map_or(0, |c| c.ground_points()),
             ),
+            second_track: mech
+                .partition
+                .splits()
+                .then(|| Box::new(TrackForces::zeros(n))),
             pair_finder: mech
                 .contact
                 .as_ref()
@@ -76,12 +128,140 @@ fn apply_all<E: ForceElement>(
     }
 }
 
+/// [`apply_all`] for the elements of `half` alone.
+fn apply_half<E: ForceElement>(
+    elements: &[E],
+    partition: &TrackPartition,
+    half: Half,
+    state: &State,
+    out: &mut Wrenches,
+    power: &mut Power,
+) {
+    out.clear();
+    for e in elements
+        .iter()
+        .filter(|e| partition.half_of(e.bodies()) == half)
+    {
+        *power += e.apply(state, out);
+    }
+}
+
+/// The elements and contacts of `half` of a step split by track into `out`, each kind
+/// in its buffer; the contacts' power and totals are returned after the elements'.
+fn evaluate_half(
+    mech: &Mechanism,
+    state: &State,
+    half: Half,
+    out: KindsMut<'_>,
+) -> (Power, ContactTotals) {
+    let partition = &mech.partition;
+    let mut power = Power::default();
+    let p = &mut power;
+    apply_half(&mech.bushings, partition, half, state, out.bushings, p);
+    apply_half(&mech.loads, partition, half, state, out.loads, p);
+    apply_half(&mech.tensioners, partition, half, state, out.tensioners, p);
+    apply_half(&mech.drives, partition, half, state, out.drives, p);
+    out.contacts.clear();
+    let mut totals = ContactTotals::default();
+    if let Some(model) = &mech.contact {
+        let of = |shoe| partition.half_of([Some(shoe), None]) == half;
+        let pairs = model.apply_pairs_of(state, of, out.contacts);
+        let ground = model.apply_ground_of(state, of, out.contacts);
+        for (p, t) in [pairs, ground] {
+            power += p;
+            totals += t;
+        }
+    }
+    (power, totals)
+}
+
 /// Evaluates every force element at `state` and the bodies' accelerations.
 ///
-/// The ground's forces are evaluated beside the rest ([`parallel::join`]) as point loads,
-/// then added to the pairs' buffer in order: the same bits on one thread or two, and the
-/// same forces as one buffer filled pair by pair, then point by point.
+/// The step is split in two halves ([`parallel::join`]), fixed by the model. With two
+/// tracks ([`TrackPartition::splits`]) each track's elements and contacts are one half
+/// (the shared ones with the left track's), each in buffers of its own, and the second
+/// half's are added into the first's kind by kind. With one track the ground's forces
+/// are evaluated beside the rest as point loads, then added to the pairs' buffer in
+/// order: the same forces as one buffer filled pair by pair, then point by point. Either
+/// way, the same bits on one thread or two.
 pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
+    if ws.second_track.is_some() {
+        evaluate_by_track(mech, state, ws);
+    } else {
+        evaluate_one_track(mech, state, ws);
+    }
+
+    ws.total.clear();
+    ws.total.accumulate(&ws.gravity);
+    ws.total.accumulate(&ws.bushings);
+    ws.total.accumulate(&ws.loads);
+    ws.total.accumulate(&ws.tensioners);
+    ws.total.accumulate(&ws.drives);
+    if mech.contact.is_some() {
+        ws.total.accumulate(&ws.contacts);
+    }
+
+    for (i, (body, bs)) in mech.bodies.iter().zip(&state.bodies).enumerate() {
+        ws.linear_acc[i] = ws.total.force_n[i] / body.mass_kg;
+        let torque_body = bs.orientation.inverse() * ws.total.torque_nm[i];
+        let w = bs.angular_velocity_radps;
+        let inertia = body.inertia_kg_m2;
+        let gyro = w.cross(&inertia.component_mul(&w));
+        ws.angular_acc[i] = (torque_body - gyro).component_div(&inertia);
+    }
+}
+
+/// [`evaluate`]'s forces for two tracks: the shared elements and the left track's beside
+/// the right track's.
+fn evaluate_by_track(mech: &Mechanism, state: &State, ws: &mut Workspace) {
+    let Workspace {
+        gravity,
+        bushings,
+        loads,
+        tensioners,
+        drives,
+        contacts,
+        second_track: Some(second),
+        ..
+    } = ws
+    else {
+        unreachable!("a workspace split by track")
+    };
+    let first = KindsMut {
+        bushings,
+        loads,
+        tensioners,
+        drives,
+        contacts,
+    };
+    let ((mut power, mut totals), (second_power, second_totals)) = parallel::join(
+        || {
+            let mut power = Power::default();
+            apply_all(
+                std::slice::from_ref(&mech.gravity),
+                state,
+                gravity,
+                &mut power,
+            );
+            let (p, t) = evaluate_half(mech, state, Half::First, first);
+            power += p;
+            (power, t)
+        },
+        || evaluate_half(mech, state, Half::Second, second.kinds_mut()),
+    );
+    power += second_power;
+    totals += second_totals;
+    ws.bushings.accumulate(&second.bushings);
+    ws.loads.accumulate(&second.loads);
+    ws.tensioners.accumulate(&second.tensioners);
+    ws.drives.accumulate(&second.drives);
+    ws.contacts.accumulate(&second.contacts);
+    ws.power = power;
+    ws.contact_totals = totals;
+}
+
+/// [`evaluate`]'s forces for one track (or none): the ground's beside the rest.
+fn evaluate_one_track(mech: &Mechanism, state: &State, ws: &mut Workspace) {
     let Workspace {
         gravity,
         bushings,
@@ -125,25 +305,8 @@ pub fn evaluate(mech: &Mechanism, state: &State, ws: &mut Workspace) {
     }
     ws.power = power;
     ws.contact_totals = totals;
-
-    ws.total.clear();
-    ws.total.accumulate(&ws.gravity);
-    ws.total.accumulate(&ws.bushings);
-    ws.total.accumulate(&ws.loads);
-    ws.total.accumulate(&ws.tensioners);
-    ws.total.accumulate(&ws.drives);
     if mech.contact.is_some() {
         ws.ground.add_into(&mut ws.contacts);
-        ws.total.accumulate(&ws.contacts);
-    }
-
-    for (i, (body, bs)) in mech.bodies.iter().zip(&state.bodies).enumerate() {
-        ws.linear_acc[i] = ws.total.force_n[i] / body.mass_kg;
-        let torque_body = bs.orientation.inverse() * ws.total.torque_nm[i];
-        let w = bs.angular_velocity_radps;
-        let inertia = body.inertia_kg_m2;
-        let gyro = w.cross(&inertia.component_mul(&w));
-        ws.angular_acc[i] = (torque_body - gyro).component_div(&inertia);
     }
 }
 

@@ -3,6 +3,7 @@
 
 use super::contact::dispatch::ContactModel;
 use super::force::{Bushing, ConstantLoad, DriveTorque, Gravity, Tensioner};
+use super::partition::TrackPartition;
 use super::{Body, BodyId, Vec3};
 
 #[derive(Debug, Clone)]
@@ -15,6 +16,9 @@ pub struct Mechanism {
     /// Controlled axle torques (the sprocket drives); their torques are set per step.
     pub drives: Vec<DriveTorque>,
     pub contact: Option<ContactModel>,
+    /// Which track each body belongs to, for the halves of a step (none marked: every
+    /// body shared, the step split as for one track).
+    pub partition: TrackPartition,
 }
 
 impl Mechanism {
@@ -29,6 +33,7 @@ impl Mechanism {
             tensioners: Vec::new(),
             drives: Vec::new(),
             contact: None,
+            partition: TrackPartition::default(),
         }
     }
 

@@ -17,6 +17,7 @@ pub mod integrator;
 pub mod jacobian;
 pub mod mechanism;
 pub mod parallel;
+pub mod partition;
 pub mod rotation;
 pub mod state;
 pub mod statics;

@@ -15,6 +15,7 @@ use crate::engine::contact::dispatch::{
 use crate::engine::contact::ground::Level;
 use crate::engine::contact::pairs::{Collider, Shape, Side as ColliderSide};
 use crate::engine::force::{Bushing, Tensioner};
+use crate::engine::partition::Part;
 use crate::engine::{Body, BodyId, BodyState, Marker, Mat3, Mechanism, Pose, Quat, State, Vec3};
 use crate::modal::{ChainLayout, Span};
 use crate::track::wrap::{PinCircle, Wrap, WrapError, WrapInput, wrap};
@@ -265,7 +266,23 @@ impl Builder<'_> {
         });
     }
 
+    /// The bodies and elements of one side, its bodies marked as `part`'s.
     fn side(
+        &mut self,
+        hull: BodyId,
+        name: &'static str,
+        part: Part,
+        track_y: f64,
+    ) -> Result<TrackSide, BuildError> {
+        let first_body = self.mech.bodies.len();
+        let side = self.side_bodies(hull, name, track_y)?;
+        for b in first_body..self.mech.bodies.len() {
+            self.mech.partition.mark(BodyId(b), part);
+        }
+        Ok(side)
+    }
+
+    fn side_bodies(
         &mut self,
         hull: BodyId,
         name: &'static str,
@@ -693,10 +710,10 @@ impl VehicleSpec {
                 law: self.joints.planar(),
             });
         }
-        let mut sides = vec![b.side(hull, "left", self.track_y_m)?];
+        let mut sides = vec![b.side(hull, "left", Part::LeftTrack, self.track_y_m)?];
         sides[0].layout.hull = Some(hull);
         if !opts.half {
-            sides.push(b.side(hull, "right", -self.track_y_m)?);
+            sides.push(b.side(hull, "right", Part::RightTrack, -self.track_y_m)?);
             sides[0].layout.mirror_run = sides[1].layout.run.shoes.clone();
         }
         let c = &self.contact;

@@ -292,8 +292,24 @@ impl ContactModel {
     /// into `out` (cleared first).
     pub fn apply_pairs(&self, state: &State, out: &mut Wrenches) -> (Power, ContactTotals) {
         out.clear();
+        self.apply_pairs_of(state, |_| true, out)
+    }
+
+    /// The forces of the near pairs whose shoe `of` takes, added to `out` in the pairs'
+    /// order.
+    pub fn apply_pairs_of(
+        &self,
+        state: &State,
+        of: impl Fn(BodyId) -> bool,
+        out: &mut impl LoadSink,
+    ) -> (Power, ContactTotals) {
         let mut sink = Sink::new(out);
         for &pair in &state.contact.pairs {
+            if let Owner::Shoe(s) = self.owners[pair.0]
+                && !of(self.shoes[s].body)
+            {
+                continue;
+            }
             self.apply_pair(state, pair, &mut sink);
         }
         (sink.power, sink.totals)
@@ -304,14 +320,24 @@ impl ContactModel {
     /// bits of one buffer for both.
     pub fn apply_ground(&self, state: &State, out: &mut PointLoads) -> (Power, ContactTotals) {
         out.clear();
+        self.apply_ground_of(state, |_| true, out)
+    }
+
+    /// The forces of the ground on the shoes `of` takes, added to `out` point by point.
+    pub fn apply_ground_of(
+        &self,
+        state: &State,
+        of: impl Fn(BodyId) -> bool,
+        out: &mut impl LoadSink,
+    ) -> (Power, ContactTotals) {
         let mut sink = Sink::new(out);
         if let Some(ground) = &self.ground {
             let ceiling = ground.surface.ceiling_m();
             let mut k = 0;
             for shoe in &self.shoes {
                 let points = &shoe.ground_points_m;
-                // The upper run: half the shoes, far above the road.
-                if shoe.clear_of(state, ceiling) {
+                // The upper run (half the shoes, far above the road), or another's shoe.
+                if !of(shoe.body) || shoe.clear_of(state, ceiling) {
                     k += points.len();
                     continue;
                 }
