@@ -39,9 +39,19 @@ fn direction(n: usize, seed: u64) -> Vec<f64> {
 
 /// The 15 kN half tank at its wrapped design state, with its contact history found.
 fn wrapped_tank() -> (Prepared, State) {
+    wrapped(true)
+}
+
+/// The 15 kN tank, half or both tracks, at its wrapped design state, with its contact
+/// history found.
+fn wrapped(half: bool) -> (Prepared, State) {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/atv_default_constant_15kN.ron");
-    let p = Scenario::load(&path).unwrap().prepare().unwrap();
+    let mut scenario = Scenario::load(&path).unwrap();
+    if let trackdyn::scenario::Rig::Vehicle(rig) = &mut scenario.rig {
+        rig.half_vehicle = half;
+    }
+    let p = scenario.prepare().unwrap();
     let mut state = p.initial.clone();
     dynamics::sync_history(
         &p.mechanism,
@@ -183,6 +193,52 @@ fn block_cholesky_solves_the_tank_as_faer_does() {
     let diff: Vec<f64> = x.iter().zip(&expect).map(|(a, b)| a - b).collect();
     let err = norm(&diff) / norm(&expect);
     assert!(err < 1e-10, "{err:.2e}");
+}
+
+/// The full tank's iteration matrix factored in the order split by track (the left
+/// track's bodies, the right track's, the hull; `integrator::block_cholesky`), its blocks
+/// in the step's two halves (`jacobian::SplitBlocks`), solves as the unsplit factor of all
+/// its blocks in one list, within 1e-10 relative (measured 2e-17), with at most 3 % more
+/// blocks in `L` (measured 402 against 401 below the diagonal).
+#[test]
+fn the_full_tank_factored_by_track_solves_as_in_one_order() {
+    use trackdyn::engine::integrator::sparse::SparseCholesky;
+    use trackdyn::engine::jacobian::SplitBlocks;
+    let (p, x0) = wrapped(false);
+    let mech = &p.mechanism;
+    assert!(mech.partition.splits(), "both tracks marked");
+    let mut split = SplitBlocks::new(mech);
+    split.assemble(mech, &x0, false);
+    let [first, second] = split.halves();
+    assert!(!first.is_empty() && !second.is_empty());
+    let (c, k) = (1.273e-4, 1.607e-8);
+    let mut by_track = SparseCholesky::default();
+    by_track
+        .factor_halves(&mech.bodies, &mech.partition, split.halves(), c, k)
+        .unwrap();
+    let mut whole = SparseCholesky::default();
+    whole
+        .factor(&mech.bodies, &[first, second].concat(), c, k)
+        .unwrap();
+    let rhs = direction(6 * mech.n_bodies(), 11);
+    let (mut x, mut expect) = (rhs.clone(), rhs);
+    by_track.solve_in_place(&mut x);
+    whole.solve_in_place(&mut expect);
+    let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+    let diff: Vec<f64> = x.iter().zip(&expect).map(|(a, b)| a - b).collect();
+    let err = norm(&diff) / norm(&expect);
+    let (split_fill, whole_fill) = (
+        by_track.factor_blocks_below().unwrap(),
+        whole.factor_blocks_below().unwrap(),
+    );
+    eprintln!(
+        "L blocks below the diagonal: by track {split_fill}, in one order {whole_fill}; error {err:.1e}"
+    );
+    assert!(err < 1e-10, "{err:.2e}");
+    assert!(
+        split_fill * 100 <= whole_fill * 103,
+        "{split_fill} against {whole_fill}"
+    );
 }
 
 /// The analytic blocks of the ground points against central differences of each point's

@@ -11,8 +11,8 @@ use std::sync::atomic::AtomicBool;
 use trackdyn::engine::integrator::{StepSection, generalized_alpha};
 use trackdyn::output::log_read::Log;
 use trackdyn::output::ride_report::{RideReport, ride_report, write_plots};
-use trackdyn::scenario::Scenario;
 use trackdyn::scenario::runner::{Status, run};
+use trackdyn::scenario::{Rig, Scenario};
 use trackdyn::signal;
 
 /// The drive's work from `from` to the log's end and the drift of the energy balance
@@ -254,23 +254,18 @@ fn implicit_ride_closes_its_energy_ledger() {
     );
 }
 
-/// One thread and two give the same log, byte for byte: the step's halves (the ground
-/// beside the rest, `engine::parallel`) are fixed by the model and summed in a fixed
-/// order, and the modal analysis at the ride's end runs its inverse iterations on the
-/// pool's threads. 1 s of the implicit smoke ride and its modes at the end.
-#[test]
-fn one_and_two_threads_write_the_same_log() {
-    let scenario = common::implicit_smoke(1.0, vec![1.0]);
-    let log_with = |threads: usize| {
-        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("ride_threads_{threads}"));
-        let (summary, _) = trackdyn::engine::parallel::with_threads(threads, || {
-            run(&scenario, &dir, &AtomicBool::new(false)).unwrap()
-        })
-        .unwrap();
-        assert_eq!(summary.status, Status::Completed, "{}", summary.message);
-        std::fs::read(dir.join("smoke_short.mcap")).unwrap()
-    };
-    let (one, two) = (log_with(1), log_with(2));
+/// The log of `scenario` run on `threads` threads, under the test's `tag`.
+fn log_on(threads: usize, scenario: &Scenario, tag: &str) -> Vec<u8> {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{tag}_threads_{threads}"));
+    let (summary, _) = trackdyn::engine::parallel::with_threads(threads, || {
+        run(scenario, &dir, &AtomicBool::new(false)).unwrap()
+    })
+    .unwrap();
+    assert_eq!(summary.status, Status::Completed, "{}", summary.message);
+    std::fs::read(&summary.mcap).unwrap()
+}
+
+fn assert_same_logs(one: &[u8], two: &[u8]) {
     assert!(one.len() > 10_000, "a log of {} bytes", one.len());
     assert!(
         one == two,
@@ -278,4 +273,31 @@ fn one_and_two_threads_write_the_same_log() {
         one.len(),
         two.len()
     );
+}
+
+/// One thread and two give the same log, byte for byte: the step's halves (the ground
+/// beside the rest, `engine::parallel`) are fixed by the model and summed in a fixed
+/// order, and the modal analysis at the ride's end runs its inverse iterations on the
+/// pool's threads. 1 s of the implicit smoke ride and its modes at the end.
+#[test]
+fn one_and_two_threads_write_the_same_log() {
+    let scenario = common::implicit_smoke(1.0, vec![1.0]);
+    let (one, two) = (log_on(1, &scenario, "ride"), log_on(2, &scenario, "ride"));
+    assert_same_logs(&one, &two);
+}
+
+/// The same for the full tank, whose step is split by track (`engine::partition`: the
+/// forces, the Jacobian blocks, the factorization and the solves of each track beside
+/// the other's): 0.3 s of settle and 0.2 s of the implicit smoke ride, both tracks.
+#[test]
+fn the_full_tank_writes_the_same_log_on_one_and_two_threads() {
+    let mut scenario = common::implicit_smoke(0.2, Vec::new());
+    let Rig::Vehicle(rig) = &mut scenario.rig else {
+        panic!("the smoke ride is a vehicle's")
+    };
+    rig.half_vehicle = false;
+    scenario.settle.duration_s = 0.3;
+    let one = log_on(1, &scenario, "full_tank");
+    let two = log_on(2, &scenario, "full_tank");
+    assert_same_logs(&one, &two);
 }

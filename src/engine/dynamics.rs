@@ -164,7 +164,7 @@ fn evaluate_half(
     out.contacts.clear();
     let mut totals = ContactTotals::default();
     if let Some(model) = &mech.contact {
-        let of = |shoe| partition.half_of([Some(shoe), None]) == half;
+        let of = |bodies| partition.half_of(bodies) == half;
         let pairs = model.apply_pairs_of(state, of, out.contacts);
         let ground = model.apply_ground_of(state, of, out.contacts);
         for (p, t) in [pairs, ground] {

@@ -23,8 +23,13 @@ use super::contact::dispatch::{ContactElement, ContactModel};
 use super::contact::ground_blocks::ground_point_blocks;
 use super::contact::pair_blocks::{PairBlocks, pair_blocks};
 use super::force::{Block12, Bushing, ForceElement, Wrenches};
-use super::{BodyId, BodyState, Mechanism, State, Vec3, parallel, rotation};
+use super::partition::Half;
+use super::{BodyId, BodyState, Mechanism, State, Vec3, rotation};
 use nalgebra::{SMatrix, Vector6};
+
+mod split;
+
+pub use split::SplitBlocks;
 
 pub type Block6 = SMatrix<f64, 6, 6>;
 
@@ -235,9 +240,15 @@ enum ContactPart {
     Ground,
 }
 
+impl ContactPart {
+    const ALL: [Self; 2] = [Self::Pairs, Self::Ground];
+}
+
+/// The blocks of the contact elements of `part` that `of` takes by their bodies.
 fn contact_blocks(
     model: &ContactModel,
     part: ContactPart,
+    of: impl Fn([Option<BodyId>; 2]) -> bool,
     scratch: &mut JacobianScratch,
     out: &mut Vec<BlockEntry>,
 ) {
@@ -247,9 +258,10 @@ fn contact_blocks(
         contacts,
     } = scratch;
     contacts.clear();
+    let taken = |(_, bodies): &(ContactElement, [Option<BodyId>; 2])| of(*bodies);
     match part {
-        ContactPart::Pairs => contacts.extend(model.pair_elements(state)),
-        ContactPart::Ground => contacts.extend(model.ground_elements()),
+        ContactPart::Pairs => contacts.extend(model.pair_elements(state).filter(taken)),
+        ContactPart::Ground => contacts.extend(model.ground_elements().filter(taken)),
     }
     // The entry the last ground point's shoe sums into.
     let mut shoe_entry: Option<usize> = None;
@@ -306,17 +318,29 @@ fn contact_blocks(
 /// The force elements' blocks at `state` — bushings, tensioners, dead loads, drives — into
 /// `out` (cleared first).
 pub fn assemble_elements(mech: &Mechanism, state: &State, out: &mut Vec<BlockEntry>) {
+    assemble_elements_of(mech, state, None, out);
+}
+
+/// [`assemble_elements`] for the elements of `half` of a step split by track
+/// ([`TrackPartition::half_of`](super::partition::TrackPartition::half_of)); `None`: all.
+fn assemble_elements_of(
+    mech: &Mechanism,
+    state: &State,
+    half: Option<Half>,
+    out: &mut Vec<BlockEntry>,
+) {
     out.clear();
-    for b in &mech.bushings {
+    let of = |bodies| half.is_none_or(|h| mech.partition.half_of(bodies) == h);
+    for b in mech.bushings.iter().filter(|e| of(e.bodies())) {
         bushing_blocks(b, state, out);
     }
-    for e in &mech.loads {
+    for e in mech.loads.iter().filter(|e| of(e.bodies())) {
         push_element_blocks(e.bodies(), e.blocks(state), out);
     }
-    for e in &mech.tensioners {
+    for e in mech.tensioners.iter().filter(|e| of(e.bodies())) {
         push_element_blocks(e.bodies(), e.blocks(state), out);
     }
-    for e in &mech.drives {
+    for e in mech.drives.iter().filter(|e| of(e.bodies())) {
         push_element_blocks(e.bodies(), e.blocks(state), out);
     }
 }
@@ -329,24 +353,25 @@ pub fn append_contacts(
     scratch: &mut JacobianScratch,
     out: &mut Vec<BlockEntry>,
 ) {
-    scratch.state.clone_from(state);
-    if let Some(model) = &mech.contact {
-        contact_blocks(model, ContactPart::Pairs, scratch, out);
-        contact_blocks(model, ContactPart::Ground, scratch, out);
-    }
+    append_contacts_of(mech, state, None, &ContactPart::ALL, scratch, out);
 }
 
-/// One part of [`append_contacts`], on a scratch of its own.
-fn append_contact_part(
+/// [`append_contacts`] for the contact elements of `parts` in `half` of a step split by
+/// track (`None`: all).
+fn append_contacts_of(
     mech: &Mechanism,
     state: &State,
-    part: ContactPart,
+    half: Option<Half>,
+    parts: &[ContactPart],
     scratch: &mut JacobianScratch,
     out: &mut Vec<BlockEntry>,
 ) {
     scratch.state.clone_from(state);
     if let Some(model) = &mech.contact {
-        contact_blocks(model, part, scratch, out);
+        let of = |bodies| half.is_none_or(|h| mech.partition.half_of(bodies) == h);
+        for &part in parts {
+            contact_blocks(model, part, of, scratch, out);
+        }
     }
 }
 
@@ -359,60 +384,6 @@ pub fn assemble_contacts(
 ) {
     out.clear();
     append_contacts(mech, state, scratch, out);
-}
-
-/// Scratch of [`assemble_split`]: the pairs' and the ground's, and the ground's blocks.
-#[derive(Debug, Clone)]
-pub struct SplitScratch {
-    pairs: JacobianScratch,
-    ground: JacobianScratch,
-    ground_blocks: Vec<BlockEntry>,
-}
-
-impl SplitScratch {
-    pub fn new(mech: &Mechanism) -> Self {
-        Self {
-            pairs: JacobianScratch::new(mech),
-            ground: JacobianScratch::new(mech),
-            ground_blocks: Vec::new(),
-        }
-    }
-}
-
-/// [`assemble`] with the ground points' blocks assembled beside the rest
-/// ([`parallel::join`]) and appended after them: the same entries in the same order on one
-/// thread or two. With `kept_elements`, the first that many entries of `out` are the force
-/// elements' blocks of an earlier call, kept. Returns the number of the force elements'
-/// entries.
-pub fn assemble_split(
-    mech: &Mechanism,
-    state: &State,
-    kept_elements: Option<usize>,
-    scratch: &mut SplitScratch,
-    out: &mut Vec<BlockEntry>,
-) -> usize {
-    let SplitScratch {
-        pairs,
-        ground,
-        ground_blocks,
-    } = scratch;
-    let (elements, ()) = parallel::join(
-        || {
-            match kept_elements {
-                Some(n) => out.truncate(n),
-                None => assemble_elements(mech, state, out),
-            }
-            let elements = out.len();
-            append_contact_part(mech, state, ContactPart::Pairs, pairs, out);
-            elements
-        },
-        || {
-            ground_blocks.clear();
-            append_contact_part(mech, state, ContactPart::Ground, ground, ground_blocks);
-        },
-    );
-    out.extend_from_slice(ground_blocks);
-    elements
 }
 
 /// Every element's blocks at `state` (its contact history frozen), into `out` (cleared

@@ -295,18 +295,18 @@ impl ContactModel {
         self.apply_pairs_of(state, |_| true, out)
     }
 
-    /// The forces of the near pairs whose shoe `of` takes, added to `out` in the pairs'
-    /// order.
+    /// The forces of the near pairs `of` takes by their bodies (the wheel, then the
+    /// shoe), added to `out` in the pairs' order.
     pub fn apply_pairs_of(
         &self,
         state: &State,
-        of: impl Fn(BodyId) -> bool,
+        of: impl Fn([Option<BodyId>; 2]) -> bool,
         out: &mut impl LoadSink,
     ) -> (Power, ContactTotals) {
         let mut sink = Sink::new(out);
         for &pair in &state.contact.pairs {
-            if let Owner::Shoe(s) = self.owners[pair.0]
-                && !of(self.shoes[s].body)
+            if let (Owner::Shoe(s), Owner::Wheel(w)) = (self.owners[pair.0], self.owners[pair.1])
+                && !of([Some(self.wheels[w].body), Some(self.shoes[s].body)])
             {
                 continue;
             }
@@ -323,11 +323,12 @@ impl ContactModel {
         self.apply_ground_of(state, |_| true, out)
     }
 
-    /// The forces of the ground on the shoes `of` takes, added to `out` point by point.
+    /// The forces of the ground on the shoes `of` takes by their points' bodies (the
+    /// ground, then the shoe), added to `out` point by point.
     pub fn apply_ground_of(
         &self,
         state: &State,
-        of: impl Fn(BodyId) -> bool,
+        of: impl Fn([Option<BodyId>; 2]) -> bool,
         out: &mut impl LoadSink,
     ) -> (Power, ContactTotals) {
         let mut sink = Sink::new(out);
@@ -337,7 +338,7 @@ impl ContactModel {
             for shoe in &self.shoes {
                 let points = &shoe.ground_points_m;
                 // The upper run (half the shoes, far above the road), or another's shoe.
-                if !of(shoe.body) || shoe.clear_of(state, ceiling) {
+                if !of([None, Some(shoe.body)]) || shoe.clear_of(state, ceiling) {
                     k += points.len();
                     continue;
                 }

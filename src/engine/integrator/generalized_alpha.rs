@@ -98,7 +98,7 @@
 use super::sparse::{FactorError, SparseCholesky};
 use super::{Integrator, IntegratorStats, StepError};
 use crate::engine::force::Power;
-use crate::engine::jacobian::{self, BlockEntry, SplitScratch};
+use crate::engine::jacobian::SplitBlocks;
 use crate::engine::{Mechanism, State, Vec3, Workspace, dynamics, rotation};
 use serde::{Deserialize, Serialize};
 
@@ -282,11 +282,9 @@ pub struct GeneralizedAlpha {
     /// The matrix of the current attempt was factored for it.
     fresh_matrix: bool,
     chol: SparseCholesky,
-    /// The iteration matrix's blocks: the force elements' first (the first
-    /// `element_blocks` entries, from the step's start), then the contacts'.
-    blocks: Vec<BlockEntry>,
-    element_blocks: Option<usize>,
-    jac_scratch: Option<SplitScratch>,
+    /// The iteration matrix's blocks of the last refresh, per half of a step: each
+    /// half's force elements' first (from the step's start), then its contacts'.
+    blocks: Option<SplitBlocks>,
     trial: State,
     newton_scratch: NewtonScratch,
     /// One per halving level in use (the retaken step recurses).
@@ -319,9 +317,7 @@ impl GeneralizedAlpha {
             refresh_next: false,
             fresh_matrix: false,
             chol: SparseCholesky::default(),
-            blocks: Vec::new(),
-            element_blocks: None,
-            jac_scratch: None,
+            blocks: None,
             trial: State::new(0.0, Vec::new()),
             newton_scratch: NewtonScratch::default(),
             checkpoints: Vec::new(),
@@ -364,21 +360,13 @@ impl GeneralizedAlpha {
         contacts_only: bool,
     ) -> Result<(), FactorError> {
         let c = self.coefficients;
-        let scratch = self
-            .jac_scratch
-            .get_or_insert_with(|| SplitScratch::new(mech));
-        let kept = self.element_blocks.filter(|_| contacts_only);
-        self.element_blocks = Some(jacobian::assemble_split(
-            mech,
-            state,
-            kept,
-            scratch,
-            &mut self.blocks,
-        ));
+        let blocks = self.blocks.get_or_insert_with(|| SplitBlocks::new(mech));
+        blocks.assemble(mech, state, contacts_only);
         self.factored_for = None;
-        self.chol.factor(
+        self.chol.factor_halves(
             &mech.bodies,
-            &self.blocks,
+            &mech.partition,
+            blocks.halves(),
             h * c.gamma * c.c_a(),
             h * h * c.beta * c.c_a(),
         )?;
