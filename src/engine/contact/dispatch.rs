@@ -290,8 +290,8 @@ impl ContactModel {
     }
 
     /// The forces of the near pairs at `state` (its contact history read, not changed),
-    /// into `out` (cleared first).
-    /// `slips` gets each shoe–wheel point in touch (cleared first), for Newton's slip limit.
+    /// into `out` (cleared first); `slips` gets each shoe–wheel point in touch, for
+    /// Newton's slip limit.
     pub fn apply_pairs(
         &self,
         state: &State,
@@ -299,12 +299,30 @@ impl ContactModel {
         slips: &mut Vec<SlipSample>,
     ) -> (Power, ContactTotals) {
         out.clear();
+        self.apply_pairs_of(state, |_| true, out, slips)
+    }
+
+    /// The forces of the near pairs `of` takes by their bodies (the wheel, then the
+    /// shoe), added to `out` in the pairs' order; their points in touch into `slips`
+    /// (cleared first).
+    pub fn apply_pairs_of(
+        &self,
+        state: &State,
+        of: impl Fn([Option<BodyId>; 2]) -> bool,
+        out: &mut impl LoadSink,
+        slips: &mut Vec<SlipSample>,
+    ) -> (Power, ContactTotals) {
         slips.clear();
         // At most every station and both teeth of every pair: grows only when the pairs do.
         slips.reserve(state.contact.pairs.len() * (MAX_STATIONS + 2));
         let mut sink = Sink::new(out);
         sink.slips = Some(slips);
         for &pair in &state.contact.pairs {
+            if let (Owner::Shoe(s), Owner::Wheel(w)) = (self.owners[pair.0], self.owners[pair.1])
+                && !of([Some(self.wheels[w].body), Some(self.shoes[s].body)])
+            {
+                continue;
+            }
             self.apply_pair(state, pair, &mut sink);
         }
         (sink.power, sink.totals)
@@ -315,14 +333,25 @@ impl ContactModel {
     /// bits of one buffer for both.
     pub fn apply_ground(&self, state: &State, out: &mut PointLoads) -> (Power, ContactTotals) {
         out.clear();
+        self.apply_ground_of(state, |_| true, out)
+    }
+
+    /// The forces of the ground on the shoes `of` takes by their points' bodies (the
+    /// ground, then the shoe), added to `out` point by point.
+    pub fn apply_ground_of(
+        &self,
+        state: &State,
+        of: impl Fn([Option<BodyId>; 2]) -> bool,
+        out: &mut impl LoadSink,
+    ) -> (Power, ContactTotals) {
         let mut sink = Sink::new(out);
         if let Some(ground) = &self.ground {
             let ceiling = ground.surface.ceiling_m();
             let mut k = 0;
             for shoe in &self.shoes {
                 let points = &shoe.ground_points_m;
-                // The upper run: half the shoes, far above the road.
-                if shoe.clear_of(state, ceiling) {
+                // The upper run (half the shoes, far above the road), or another's shoe.
+                if !of([None, Some(shoe.body)]) || shoe.clear_of(state, ceiling) {
                     k += points.len();
                     continue;
                 }

@@ -77,9 +77,13 @@ fn point_change(state: &State, dnu: &[f64], body: BodyId, point_m: &Vec3) -> Vec
 
 /// The least [`point_limit`] over `samples` (taken at `state`) for the body velocity
 /// changes `dnu`; 1 without samples.
-pub fn correction_limit(samples: &[SlipSample], state: &State, dnu: &[f64]) -> f64 {
+pub fn correction_limit<'a>(
+    samples: impl IntoIterator<Item = &'a SlipSample>,
+    state: &State,
+    dnu: &[f64],
+) -> f64 {
     samples
-        .iter()
+        .into_iter()
         .map(|s| {
             let d = point_change(state, dnu, s.shoe, &s.point_m)
                 - point_change(state, dnu, s.wheel, &s.point_m);
