@@ -302,3 +302,36 @@ fn the_full_tank_writes_the_same_log_on_one_and_two_threads() {
     let two = log_on(2, &scenario, "full_tank");
     assert_same_logs(&one, &two);
 }
+
+/// Newton's slip limit (`newton.slip_limit`, off by default) on the implicit smoke ride:
+/// the ride completes, the limit shortens some corrections, and the hull keeps the speed
+/// the controller holds it to without it (1 %).
+#[test]
+fn the_slip_limit_shortens_corrections_on_a_ride() {
+    let ride = |limit: bool| {
+        let mut scenario = common::implicit_smoke(1.0, Vec::new());
+        let StepSection::Implicit { newton, .. } = &mut scenario.step else {
+            panic!("an implicit ride")
+        };
+        newton.slip_limit = limit;
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("slip_limit_{limit}"));
+        let (summary, _) = run(&scenario, &dir, &AtomicBool::new(false)).unwrap();
+        assert_eq!(summary.status, Status::Completed, "{}", summary.message);
+        let log = Log::open(&summary.mcap).unwrap();
+        let speed = log
+            .series("/drive", "speed_mps")
+            .unwrap()
+            .from(summary.t_end - 0.5);
+        (
+            summary.integrator.unwrap(),
+            signal::mean(&speed.values).unwrap(),
+        )
+    };
+    let ((on, speed_on), (off, speed_off)) = (ride(true), ride(false));
+    assert_eq!(off.slip_limited, 0);
+    assert!(on.slip_limited > 0, "{on:?}");
+    assert!(
+        (speed_on / speed_off - 1.0).abs() < 0.01,
+        "{speed_on} against {speed_off} m/s"
+    );
+}

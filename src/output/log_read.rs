@@ -52,11 +52,14 @@ impl Series {
         (n - 1) as f64 / (self.t_s[n - 1] - self.t_s[0])
     }
 
-    /// The series on a uniform grid at its median spacing, by linear interpolation; itself
-    /// when its spacing is uniform already (to 1e-6 of it). Welch's PSD and the Wk filter
-    /// take a sample rate: on a log whose rate changed part way (logs written before the
-    /// logger kept to its grid sampled the ride's first seconds at every step), the mean
-    /// spacing would scale every frequency (+6.7 % on `meshing_flat`'s 6–24 s).
+    /// The series on a uniform grid at its median spacing, each grid time taking the
+    /// sample nearest to it (the grid ends on the last sample); itself when its spacing is
+    /// uniform already (to 1e-6 of it). Welch's PSD and the Wk filter take a sample rate:
+    /// on a log whose rate changed part way (logs written before the logger kept to its
+    /// grid sampled the ride's first seconds at every step), the mean spacing would scale
+    /// every frequency (+6.7 % on `meshing_flat`'s 6–24 s). Nearest samples, not
+    /// interpolation: halfway between two samples an interpolation averages them, a
+    /// low-pass that took 2.2 % off a ride's RMS where the samples sat off the grid.
     pub fn uniform(&self) -> Series {
         let n = self.t_s.len();
         if n < 3 {
@@ -74,19 +77,17 @@ impl Series {
         let mut out = Series::default();
         let mut k = 0;
         for i in 0..count {
-            let t = t0 + i as f64 * h;
-            while k + 2 < n && self.t_s[k + 1] <= t {
+            let t = t_end - (count - 1 - i) as f64 * h;
+            while k + 1 < n && self.t_s[k + 1] <= t {
                 k += 1;
             }
-            let (ta, tb) = (self.t_s[k], self.t_s[k + 1]);
-            let w = if tb > ta {
-                ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
+            let nearest = if k + 1 < n && self.t_s[k + 1] - t < t - self.t_s[k] {
+                k + 1
             } else {
-                0.0
+                k
             };
             out.t_s.push(t);
-            out.values
-                .push(self.values[k] + w * (self.values[k + 1] - self.values[k]));
+            out.values.push(self.values[nearest]);
         }
         out
     }
@@ -310,7 +311,8 @@ mod tests {
     }
 
     /// A series logged at 1 ms with a burst at 0.5 ms comes back at 1 ms, with a linear
-    /// signal's values exact; a uniform one comes back as it is.
+    /// signal's values exact; one whose samples sit off the grid keeps its own values
+    /// (nothing averaged); a uniform one comes back as it is.
     #[test]
     fn uniform_resamples_at_the_median_spacing() {
         let t_s: Vec<f64> = [0.0, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]
@@ -324,6 +326,11 @@ mod tests {
         };
         let u = bursty.uniform();
         assert_eq!(u.t_s.len(), 9);
+        let odd = Series {
+            t_s: vec![0.0, 0.5, 1.5, 2.5, 3.5, 4.5],
+            values: vec![1.0, -1.0, 1.0, -1.0, 1.0, -1.0],
+        };
+        assert_eq!(odd.uniform().values, [-1.0, 1.0, -1.0, 1.0, -1.0]);
         assert!((u.rate_hz() - 1000.0).abs() < 1e-9, "{}", u.rate_hz());
         for (t, v) in u.t_s.iter().zip(&u.values) {
             assert!((v - line(*t)).abs() < 1e-12, "{t}: {v}");

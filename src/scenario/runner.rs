@@ -180,7 +180,9 @@ impl Logger<'_> {
             return Err(SimError::Interrupted { t_s: state.t_s });
         }
         check_finite(&self.p.mechanism, state)?;
-        let t = state.t_s + 1e-12;
+        // The clock is a sum of steps: over a long ride it drifts by 1e-10 s and more, so
+        // the grid's comparisons allow a thousandth of the shorter period.
+        let t = state.t_s + 1e-3 * self.signal_period_s.min(self.pose_period_s);
         let poses = t >= self.next_pose_s;
         if poses || t >= self.next_signal_s {
             if poses {

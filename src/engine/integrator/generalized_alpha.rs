@@ -50,9 +50,9 @@
 //! lagged to the step's start (`contact::stick`) the ground points' forces are monotone
 //! along any direction, and the search is what keeps their kinks (a point reaching its
 //! cap, touching down, lifting off) from cycling the iteration. The shoe–wheel friction
-//! is not convex: before the search, the slip limit (`contact::slip_limit`) shortens a
-//! correction that would carry a point's slip across its stiction circle or turn it by
-//! more than 60°, and the search works within that. On `ride_iso_e` (40 s of
+//! is not convex: before the search, the slip limit (`contact::slip_limit`, off by
+//! default) shortens a correction that would carry a point's slip across its stiction
+//! circle or turn it by more than 60°, and the search works within that. On `ride_iso_e` (40 s of
 //! ride at 2.5e-4 s, alone, one after the other) against the rule it replaced — "take
 //! back half of a correction that grew": 2.71 iterations, 3.74 evaluations of `f`, 0.34
 //! refreshes and 0.0009 halvings a step instead of 3.22, 3.22, 0.55 and 0.0048; 51.9–53.0 s
@@ -158,7 +158,11 @@ pub struct NewtonOptions {
     /// within a step, at the next step's start after an accepted one).
     pub refresh_rate: f64,
     /// Shorten corrections that would carry a shoe–wheel point's slip across its
-    /// stiction circle or turn it by more than 60° (`contact::slip_limit`).
+    /// stiction circle or turn it by more than 60° (`contact::slip_limit`). Off by
+    /// default: on `ride_iso_e` (5e-4 s) it saves 1.4 % of the evaluations of `f` and
+    /// 18 % of the halvings, but the Newton path it takes, within the same tolerances,
+    /// moves the Wk-weighted RMS by +1.0 % (four starts, 40 s: 1.3142 against 1.3008 m/s²;
+    /// +1.36 % from the same start), more than the time it saves.
     pub slip_limit: bool,
 }
 
@@ -177,7 +181,7 @@ impl Default for NewtonOptions {
             rel_tol: 1e-4,
             max_iterations: 10,
             refresh_rate: 0.2,
-            slip_limit: true,
+            slip_limit: false,
         }
     }
 }
