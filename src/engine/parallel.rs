@@ -30,7 +30,12 @@ where
 ///
 /// The pool's other threads wait actively while `f` runs: a rayon worker left idle goes
 /// to sleep within tens of microseconds, about the time between two evaluations, and was
-/// then woken too late to take its half, which the first thread ran itself.
+/// then woken too late to take its half, which the first thread ran itself. The waits
+/// start from `f`'s thread, on every thread but that one: started before `install`, a
+/// waiting thread could take `f` itself (it runs the pool's jobs as they come) and leave
+/// the other to sleep: of the 181 000 halves of the full tank's 5 s ride the first thread
+/// then ran 15 400 and 17 600 itself (2 runs of 4), against 440–4 900 in the others and
+/// with the waits started here.
 pub fn with_threads<R: Send>(
     threads: usize,
     f: impl FnOnce() -> R + Send,
@@ -39,22 +44,25 @@ pub fn with_threads<R: Send>(
         .num_threads(threads.max(1))
         .thread_name(|i| format!("trackdyn-{i}"))
         .build()?;
-    let done = Arc::new(AtomicBool::new(false));
-    let waiting = Arc::clone(&done);
-    pool.spawn_broadcast(move |ctx| {
-        if ctx.index() != 0 {
-            wait_actively(&waiting);
+    Ok(pool.install(|| {
+        let runner = rayon::current_thread_index();
+        let done = Arc::new(AtomicBool::new(false));
+        let waiting = Arc::clone(&done);
+        rayon::spawn_broadcast(move |ctx| {
+            if Some(ctx.index()) != runner {
+                wait_actively(&waiting);
+            }
+        });
+        // Ends the waits however `f` ends (a panic included).
+        struct Done(Arc<AtomicBool>);
+        impl Drop for Done {
+            fn drop(&mut self) {
+                self.0.store(true, Ordering::Release);
+            }
         }
-    });
-    // Ends the waits however `f` ends (a panic included).
-    struct Done(Arc<AtomicBool>);
-    impl Drop for Done {
-        fn drop(&mut self) {
-            self.0.store(true, Ordering::Release);
-        }
-    }
-    let _done = Done(done);
-    Ok(pool.install(f))
+        let _done = Done(done);
+        f()
+    }))
 }
 
 /// Runs the pool's jobs as they come until `done`; yields the core now and then to
