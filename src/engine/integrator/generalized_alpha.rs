@@ -159,10 +159,10 @@ pub struct NewtonOptions {
     pub refresh_rate: f64,
     /// Shorten corrections that would carry a shoe–wheel point's slip across its
     /// stiction circle or turn it by more than 60° (`contact::slip_limit`). Off by
-    /// default: on `ride_iso_e` (5e-4 s) it saves 1.4 % of the evaluations of `f` and
-    /// 18 % of the halvings, but the Newton path it takes, within the same tolerances,
-    /// moves the Wk-weighted RMS by +1.0 % (four starts, 40 s: 1.3142 against 1.3008 m/s²;
-    /// +1.36 % from the same start), more than the time it saves.
+    /// default: on `ride_iso_e` (5e-4 s) it saves 1.4 % of the evaluations of `f`, 18 %
+    /// of the halvings and 4.7 % of the time, but the Newton path it takes, within the
+    /// same tolerances, moves the Wk-weighted RMS by +1.0 % (four starts, 40 s: 1.3142
+    /// against 1.3008 m/s²; +1.36 % from the same start).
     pub slip_limit: bool,
 }
 
