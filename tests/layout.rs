@@ -65,8 +65,8 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// The text without comments and string literals (so paths in docs do not count), and
-/// without `#[cfg(test)]` modules' dependencies being told apart (tests count too).
+/// The text without comments and string literals, so that paths in docs do not count
+/// (a file's test module counts as the file).
 fn code_only(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     let b = text.as_bytes();
@@ -232,8 +232,8 @@ impl Tree {
     }
 }
 
-/// The strongly connected components of more than one node (Tarjan, iteratively small
-/// enough to recurse).
+/// The strongly connected components of more than one node (Tarjan's algorithm; the
+/// graphs have a few dozen nodes, so recursion is fine).
 fn cycles(nodes: &BTreeSet<String>, edges: &BTreeSet<(String, String)>) -> Vec<Vec<String>> {
     let index: BTreeMap<&String, usize> = nodes.iter().enumerate().map(|(i, n)| (n, i)).collect();
     let names: Vec<&String> = nodes.iter().collect();

@@ -17,6 +17,7 @@
 
 use std::path::Path;
 use trackdyn::modal::{Mode, ModeClass};
+use trackdyn::output::AnalyticReport;
 use trackdyn::scenario::Scenario;
 use trackdyn::scenario::study::{ModalStudy, modal_study};
 
@@ -25,6 +26,16 @@ fn study(name: &str) -> ModalStudy {
         .join("scenarios")
         .join(name);
     modal_study(&Scenario::load(&path).unwrap(), &[]).unwrap()
+}
+
+/// The discrete vertical model's frequencies of `span` in an instant's analytic models.
+fn discrete_vertical_hz(models: &AnalyticReport, span: usize) -> &[f64] {
+    &models
+        .spans
+        .iter()
+        .find(|x| x.index == span)
+        .unwrap()
+        .discrete_vertical_hz
 }
 
 fn find(modes: &[Mode], class: ModeClass, span: Option<usize>, harmonic: usize) -> &Mode {
@@ -115,12 +126,7 @@ fn default_tank_at_15_kn() {
     let a = &s.analytic[0];
     let modes = &inst.modes;
     for (span, harmonics, within) in [(1usize, 10usize, 1..=10usize), (2, 8, 1..=6)] {
-        let model = &a
-            .spans
-            .iter()
-            .find(|x| x.index == span)
-            .unwrap()
-            .discrete_vertical_hz;
+        let model = discrete_vertical_hz(a, span);
         for h in 1..=harmonics {
             let f = find(modes, ModeClass::VerticalBending, Some(span), h).freq_hz;
             let err = f / model[h - 1] - 1.0;
@@ -183,12 +189,7 @@ fn at_the_study_span_tension_span_1_follows_the_discrete_model() {
     let span1 = inst.spans[0].tension_n;
     assert!((span1 / 11_850.0 - 1.0).abs() < 1e-3, "span 1 at {span1} N");
     for span in [1usize, 2] {
-        let model = &s.analytic[0]
-            .spans
-            .iter()
-            .find(|x| x.index == span)
-            .unwrap()
-            .discrete_vertical_hz;
+        let model = discrete_vertical_hz(&s.analytic[0], span);
         for h in 2..=5 {
             let f = find(&inst.modes, ModeClass::VerticalBending, Some(span), h).freq_hz;
             let err = f / model[h - 1] - 1.0;
@@ -277,12 +278,7 @@ fn modified_tank_three_spans() {
     let inst = &s.report.instants[0];
     assert_eq!(inst.spans.len(), 3);
     for span in 1..=3 {
-        let model = &s.analytic[0]
-            .spans
-            .iter()
-            .find(|x| x.index == span)
-            .unwrap()
-            .discrete_vertical_hz;
+        let model = discrete_vertical_hz(&s.analytic[0], span);
         for h in 1..=4 {
             let f = find(&inst.modes, ModeClass::VerticalBending, Some(span), h).freq_hz;
             let err = f / model[h - 1] - 1.0;

@@ -27,8 +27,10 @@ pub struct Workspace {
     pub contacts: Wrenches,
     /// The ground's point forces on the shoes, evaluated beside the rest (one track).
     pub ground: PointLoads,
-    /// The shoe–wheel points in touch (the first half's when split by track), for
-    /// Newton's slip limit.
+    /// Whether an evaluation records the shoe–wheel points in touch (`slips`), which
+    /// only Newton's slip limit reads.
+    pub record_slips: bool,
+    /// The shoe–wheel points in touch (the first half's when split by track).
     pub slips: Vec<SlipSample>,
     /// The second half's kinds when a step is split by track (two tracks), added into
     /// the kinds above after it.
@@ -71,14 +73,14 @@ impl TrackForces {
         }
     }
 
-    fn kinds_mut(&mut self) -> KindsMut<'_> {
+    fn kinds_mut(&mut self, record_slips: bool) -> KindsMut<'_> {
         KindsMut {
             bushings: &mut self.bushings,
             loads: &mut self.loads,
             tensioners: &mut self.tensioners,
             drives: &mut self.drives,
             contacts: &mut self.contacts,
-            slips: &mut self.slips,
+            slips: record_slips.then_some(&mut self.slips),
         }
     }
 }
@@ -91,7 +93,7 @@ struct KindsMut<'a> {
     tensioners: &'a mut Wrenches,
     drives: &'a mut Wrenches,
     contacts: &'a mut Wrenches,
-    slips: &'a mut Vec<SlipSample>,
+    slips: Option<&'a mut Vec<SlipSample>>,
 }
 
 impl Workspace {
@@ -114,6 +116,7 @@ impl Workspace {
             ground: PointLoads::with_capacity(
                 mech.contact.as_ref().map_or(0, |c| c.ground_points()),
             ),
+            record_slips: false,
             slips: Vec::new(),
             second_track: mech
                 .partition
@@ -237,6 +240,7 @@ fn evaluate_by_track(mech: &Mechanism, state: &State, ws: &mut Workspace) {
         tensioners,
         drives,
         contacts,
+        record_slips,
         slips,
         second_track: Some(second),
         ..
@@ -250,7 +254,7 @@ fn evaluate_by_track(mech: &Mechanism, state: &State, ws: &mut Workspace) {
         tensioners,
         drives,
         contacts,
-        slips,
+        slips: record_slips.then_some(slips),
     };
     let ((mut power, mut totals), (second_power, second_totals)) = parallel::join(
         || {
@@ -265,7 +269,7 @@ fn evaluate_by_track(mech: &Mechanism, state: &State, ws: &mut Workspace) {
             power += p;
             (power, t)
         },
-        || evaluate_half(mech, state, Half::Second, second.kinds_mut()),
+        || evaluate_half(mech, state, Half::Second, second.kinds_mut(*record_slips)),
     );
     power += second_power;
     totals += second_totals;
@@ -288,6 +292,7 @@ fn evaluate_one_track(mech: &Mechanism, state: &State, ws: &mut Workspace) {
         drives,
         contacts,
         ground,
+        record_slips,
         slips,
         ..
     } = ws;
@@ -306,7 +311,7 @@ fn evaluate_one_track(mech: &Mechanism, state: &State, ws: &mut Workspace) {
         let pairs = mech
             .contact
             .as_ref()
-            .map(|m| m.apply_pairs(state, contacts, slips));
+            .map(|m| m.apply_pairs(state, contacts, record_slips.then_some(slips)));
         (power, pairs)
     };
     let ((mut power, pairs), on_ground) = match mech.contact.as_ref().filter(|m| m.ground.is_some())

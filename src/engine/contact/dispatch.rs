@@ -290,13 +290,13 @@ impl ContactModel {
     }
 
     /// The forces of the near pairs at `state` (its contact history read, not changed),
-    /// into `out` (cleared first); `slips` gets each shoe–wheel point in touch, for
-    /// Newton's slip limit.
+    /// into `out` (cleared first); `slips`, when given, gets each shoe–wheel point in
+    /// touch, for Newton's slip limit.
     pub fn apply_pairs(
         &self,
         state: &State,
         out: &mut Wrenches,
-        slips: &mut Vec<SlipSample>,
+        slips: Option<&mut Vec<SlipSample>>,
     ) -> (Power, ContactTotals) {
         out.clear();
         self.apply_pairs_of(state, |_| true, out, slips)
@@ -304,19 +304,21 @@ impl ContactModel {
 
     /// The forces of the near pairs `of` takes by their bodies (the wheel, then the
     /// shoe), added to `out` in the pairs' order; their points in touch into `slips`
-    /// (cleared first).
+    /// (cleared first), when given.
     pub fn apply_pairs_of(
         &self,
         state: &State,
         of: impl Fn([Option<BodyId>; 2]) -> bool,
         out: &mut impl LoadSink,
-        slips: &mut Vec<SlipSample>,
+        slips: Option<&mut Vec<SlipSample>>,
     ) -> (Power, ContactTotals) {
-        slips.clear();
-        // At most every station and both teeth of every pair: grows only when the pairs do.
-        slips.reserve(state.contact.pairs.len() * (MAX_STATIONS + 2));
         let mut sink = Sink::new(out);
-        sink.slips = Some(slips);
+        if let Some(s) = slips {
+            s.clear();
+            // At most every station and both teeth of every pair: grows only with the pairs.
+            s.reserve(state.contact.pairs.len() * (MAX_STATIONS + 2));
+            sink.slips = Some(s);
+        }
         for &pair in &state.contact.pairs {
             if let (Owner::Shoe(s), Owner::Wheel(w)) = (self.owners[pair.0], self.owners[pair.1])
                 && !of([Some(self.wheels[w].body), Some(self.shoes[s].body)])

@@ -847,6 +847,7 @@ impl Integrator for GeneralizedAlpha {
         ws: &mut Workspace,
     ) -> Result<Power, StepError> {
         dynamics::ensure_history(mech, state, ws);
+        ws.record_slips = self.newton.slip_limit;
         if self.acc.len() != 6 * state.bodies.len() {
             // The first step: `a₀ = v̇₀ = f(x₀)`; later steps start from the last one's
             // synced end, whose stick energy `sync_history` returned.
