@@ -57,7 +57,12 @@ fn bad_input(e: &anyhow::Error) -> bool {
     use trackdyn::scenario::bench::BenchError;
     use trackdyn::scenario::runner::RunError;
     use trackdyn::scenario::sweep::SweepError;
-    let run = |r: &RunError| matches!(r, RunError::Input(_));
+    let run = |r: &RunError| {
+        matches!(
+            r,
+            RunError::Input(_) | RunError::Checkpoint(_) | RunError::Resume { .. }
+        )
+    };
     e.downcast_ref::<InputError>().is_some()
         || e.downcast_ref::<LockError>()
             .is_some_and(|l| matches!(l, LockError::Held { .. }))

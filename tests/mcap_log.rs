@@ -260,3 +260,65 @@ fn settle_report_and_log_name_the_same_pitch() {
         spin.values[k]
     );
 }
+
+/// The `/drive` torque logged while the settle's relaxation holds the sprockets is the
+/// hold's pin torque in the mechanism that relaxation integrates (issue 28: it read 0,
+/// the free sprocket's, because the logger was handed the scenario's mechanism). Each
+/// logged sample equals, bit for bit, the torque an observer of the same settle reads
+/// from the mechanism the settle passes it, and the hold carries load (a free sprocket's
+/// pin carries none about its axle).
+#[test]
+fn the_drive_torque_logged_in_a_held_relaxation_is_the_holds() {
+    use trackdyn::scenario::settle::settle_observed;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/smoke_short.ron");
+    let mut scenario = Scenario::load(&path).unwrap();
+    // A free sprocket, as in the study's tanks: only the relaxation holds it.
+    let trackdyn::scenario::Rig::Vehicle(rig) = &mut scenario.rig else {
+        unreachable!()
+    };
+    rig.sprocket = trackdyn::scenario::SprocketHold::Free;
+    scenario.settle.duration_s = 0.3;
+    scenario.settle.dynamics_s = 0.05;
+    scenario.duration_s = 0.02;
+    scenario.modal.instants_s = vec![];
+    let dir = out_dir("held_drive");
+    let (summary, _) = run(&scenario, &dir, &AtomicBool::new(false)).unwrap();
+    assert_eq!(summary.status, Status::Completed, "{}", summary.message);
+    let log = trackdyn::output::log_read::Log::open(&summary.mcap).unwrap();
+    let torque = log.series("/drive", "sprockets.0.torque_nm").unwrap();
+
+    let p = scenario.prepare().unwrap();
+    let joint = p.vehicle.as_ref().unwrap().sides[0].sprocket_joint;
+    let mut hold = Vec::new();
+    let (_, report) = settle_observed(&scenario.name, &p, &scenario.settle, &mut |m, s, _, _| {
+        let free = p.mechanism.bushings[joint].response(s).torque_nm.z;
+        assert!(
+            free.abs() < 1e-9,
+            "the free sprocket's pin carries {free} N·m"
+        );
+        hold.push((s.t_s, m.bushings[joint].response(s).torque_nm.z));
+        Ok(())
+    })
+    .unwrap();
+    // The relaxation ends where the free dynamics begin, `dynamics_s` before the settle's end.
+    let relaxed_s = report.t_settle - scenario.settle.dynamics_s;
+    let mut compared = 0;
+    for (&t, &logged) in torque.t_s.iter().zip(&torque.values) {
+        if t > relaxed_s - 1e-9 {
+            break;
+        }
+        let &(_, held) = hold
+            .iter()
+            .find(|(ts, _)| (ts - t).abs() < 1e-9) // log times are whole nanoseconds
+            .unwrap_or_else(|| panic!("no settle step at the logged t = {t}"));
+        assert_eq!(
+            logged.to_bits(),
+            held.to_bits(),
+            "t = {t}: {logged} vs {held}"
+        );
+        compared += 1;
+    }
+    assert!(compared >= 10, "{compared} relaxation samples");
+    let last = torque.values[compared - 1];
+    assert!(last.abs() > 10.0, "the hold carries {last} N·m");
+}

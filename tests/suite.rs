@@ -9,6 +9,7 @@ mod common;
 mod analytic_thesis;
 mod bad_input;
 mod chain_modes;
+mod checkpoint;
 mod cli;
 mod cli_road;
 mod contact_width;

@@ -141,6 +141,14 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Write DIR/<name>.checkpoint when the run's main phase starts (after the settle),
+        /// every this many seconds of simulated time, and at an interrupt [s].
+        #[arg(long, value_name = "SECONDS")]
+        checkpoint_every: Option<f64>,
+        /// Go on from a checkpoint of this scenario (the same inputs, given again) and
+        /// finish its log and summary as the uninterrupted run would have.
+        #[arg(long, value_name = "CHECKPOINT")]
+        resume: Option<PathBuf>,
         #[command(flatten)]
         target: ScenarioArgs,
     },
@@ -331,9 +339,24 @@ fn dispatch(command: Command) -> Result<()> {
         Command::Run {
             scenario,
             out,
+            checkpoint_every,
+            resume,
             target,
             ..
-        } => run_scenario(&scenario, &out, &target),
+        } => {
+            if let Some(every) = checkpoint_every.filter(|s| !(s.is_finite() && *s > 0.0)) {
+                return Err(usage(
+                    "--checkpoint-every",
+                    format!("a positive number of seconds, not {every}"),
+                )
+                .into());
+            }
+            let resumable = trackdyn::scenario::runner::Resumable {
+                checkpoint_every_s: checkpoint_every,
+                resume,
+            };
+            run_scenario(&scenario, &out, &target, &resumable)
+        }
         Command::Sweep {
             scenario,
             jobs,

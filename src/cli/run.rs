@@ -2,19 +2,28 @@
 
 use super::*;
 
-pub(super) fn run_scenario(path: &Path, out: &Path, args: &ScenarioArgs) -> Result<()> {
+pub(super) fn run_scenario(
+    path: &Path,
+    out: &Path,
+    args: &ScenarioArgs,
+    resumable: &trackdyn::scenario::runner::Resumable,
+) -> Result<()> {
     let quiet = args.quiet;
     let _lock = lock_output(out)?;
     let scenario = load_scenario(path, args)?;
     if !quiet {
+        let verb = match &resumable.resume {
+            Some(c) => format!("resuming from {}", c.display()),
+            None => "running".into(),
+        };
         eprintln!(
-            "running `{}` → {}",
+            "{verb} `{}` → {}",
             scenario.name,
             out.join(format!("{}.mcap", scenario.name)).display()
         );
     }
     let (summary, _) = super::progress::with_bar(quiet, &scenario.name, || {
-        trackdyn::scenario::runner::run(&scenario, out, &STOP)
+        trackdyn::scenario::runner::run_resumable(&scenario, out, &STOP, resumable)
     })?;
     if !quiet {
         // The message names the outcome itself ("completed 2.500 s ...", "interrupted at
@@ -41,7 +50,10 @@ pub(super) fn run_scenario(path: &Path, out: &Path, args: &ScenarioArgs) -> Resu
             ("settle", &summary.settle_integrator),
             ("run", &summary.integrator),
         ] {
-            if let Some(s) = s.as_ref().filter(|s| s.kind == "generalized_alpha") {
+            if let Some(s) = s
+                .as_ref()
+                .filter(|s| s.kind == trackdyn::engine::integrator::Scheme::GeneralizedAlpha)
+            {
                 eprintln!(
                     "{phase}: {} steps, {:.2} Newton iterations per step, {} Jacobian refreshes, {} steps retaken in halves, {} symbolic analyses",
                     s.steps,

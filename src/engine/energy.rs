@@ -72,7 +72,7 @@ impl Energy {
 }
 
 /// Accumulated non-conservative work.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Deserialize, serde::Serialize)]
 pub struct Ledger {
     pub dissipated_j: f64,
     pub external_work_j: f64,

@@ -29,12 +29,12 @@ use nalgebra::{SMatrix, Vector6};
 
 mod split;
 
-pub use split::SplitBlocks;
+pub use split::{SavedBlocks, SplitBlocks};
 
 pub type Block6 = SMatrix<f64, 6, 6>;
 
 /// The loads of body `row` per unit motion of body `col`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
 pub struct BlockEntry {
     pub row: usize,
     pub col: usize,

@@ -6,9 +6,10 @@
 
 use super::contact::history::ContactHistory;
 use super::{Quat, Vec3};
+use serde::{Deserialize, Serialize};
 
 /// One body's state.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
 pub struct BodyState {
     /// Centre of mass in the world frame [m].
     pub position_m: Vec3,
@@ -53,7 +54,7 @@ impl BodyState {
 }
 
 /// The state of a whole mechanism at time `t_s`.
-#[derive(Debug, PartialEq)]
+#[derive(Debug, PartialEq, Deserialize, Serialize)]
 pub struct State {
     pub t_s: f64,
     pub bodies: Vec<BodyState>,
@@ -85,7 +86,7 @@ impl Clone for State {
 }
 
 /// What the controllers hold between steps.
-#[derive(Debug, Default, PartialEq)]
+#[derive(Debug, Default, PartialEq, Deserialize, Serialize)]
 pub struct Control {
     /// Torque of each drive (`Mechanism::drives`, in order) over the next step [N·m];
     /// a drive without an entry exerts none.
@@ -109,7 +110,7 @@ impl Clone for Control {
 }
 
 /// A speed controller's memory: its filtered speed and the integral of its error.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize, Serialize)]
 pub struct ControllerState {
     /// Low-pass filtered measured speed [m/s].
     pub speed_mps: f64,

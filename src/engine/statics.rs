@@ -33,7 +33,7 @@ const EPSILON_MAX: f64 = 1e4;
 const LINE_SEARCH: u32 = 6;
 
 /// What the Newton iteration did.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StaticSolve {
     /// Accepted corrections.
     pub iterations: u32,

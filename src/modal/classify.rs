@@ -88,7 +88,7 @@ pub struct ChainLayout {
 
 /// The rigid motion of the hull that dominates a hull mode (world axes at the hull:
 /// x forward, y left, z up).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum HullMotion {
     Surge,

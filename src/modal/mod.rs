@@ -18,7 +18,7 @@ use std::f64::consts::TAU;
 use std::time::{Duration, Instant};
 
 /// One mode: a complex-conjugate pair (reported once, `Im λ ≥ 0`) or a real eigenvalue.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Mode {
     pub index: usize,
     pub freq_hz: f64,
@@ -36,7 +36,7 @@ pub struct Mode {
     /// tension (set by the study that knows the spans' models).
     pub string_ratio: Option<f64>,
     /// A hull mode's dominant motion (bounce, pitch, ...).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hull_motion: Option<classify::HullMotion>,
     /// Right eigenvector, 12 tangent states per body (see [`linearize`]).
     #[serde(skip)]

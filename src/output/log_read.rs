@@ -194,7 +194,7 @@ impl Log {
                         }
                     }
                 }
-                Item::Attachment { name, data } => {
+                Item::Attachment { name, data, .. } => {
                     for (k, wanted) in wanted_attachments.iter().enumerate() {
                         if name == *wanted && attachments[k].is_none() {
                             attachments[k] = Some(data.to_vec());

@@ -109,6 +109,16 @@ pub struct Channel {
     pub message_encoding: String,
     /// The schema's name; `None` for a channel without a schema.
     pub schema: Option<String>,
+    /// The schema record itself (for a copy of the log).
+    pub schema_record: Option<std::sync::Arc<SchemaRecord>>,
+}
+
+/// A schema as its record defines it.
+#[derive(Debug, Clone)]
+pub struct SchemaRecord {
+    pub name: String,
+    pub encoding: String,
+    pub data: Vec<u8>,
 }
 
 /// What a scan hands its visitor, in file order.
@@ -120,6 +130,8 @@ pub enum Item<'a> {
     },
     Attachment {
         name: &'a str,
+        media_type: &'a str,
+        log_time: u64,
         data: &'a [u8],
     },
     Metadata {
@@ -385,7 +397,7 @@ fn chunk(
 /// The schemas and channels seen so far: messages name their channel by id.
 #[derive(Default)]
 struct Links {
-    schemas: HashMap<u16, String>,
+    schemas: HashMap<u16, std::sync::Arc<SchemaRecord>>,
     channels: HashMap<u16, Channel>,
 }
 
@@ -405,8 +417,14 @@ impl Links {
             return Ok(ControlFlow::Continue(()));
         }
         Ok(match parse(opcode, body)? {
-            Record::Schema { header, .. } => {
-                self.schemas.entry(header.id).or_insert(header.name);
+            Record::Schema { header, data } => {
+                self.schemas.entry(header.id).or_insert_with(|| {
+                    std::sync::Arc::new(SchemaRecord {
+                        name: header.name,
+                        encoding: header.encoding,
+                        data: data.into_owned(),
+                    })
+                });
                 ControlFlow::Continue(())
             }
             Record::Channel(c) => {
@@ -422,7 +440,8 @@ impl Links {
                 self.channels.entry(c.id).or_insert(Channel {
                     topic: c.topic,
                     message_encoding: c.message_encoding,
-                    schema,
+                    schema: schema.as_ref().map(|s| s.name.clone()),
+                    schema_record: schema,
                 });
                 ControlFlow::Continue(())
             }
@@ -441,6 +460,8 @@ impl Links {
             }
             Record::Attachment { header, data, .. } => visit(Item::Attachment {
                 name: &header.name,
+                media_type: &header.media_type,
+                log_time: header.log_time,
                 data: &data,
             }),
             Record::Metadata(m) => visit(Item::Metadata {

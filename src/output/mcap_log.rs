@@ -67,6 +67,8 @@ pub struct McapLog {
     path: std::path::PathBuf,
     /// Message payload written so far [bytes], as the writer thread reports it.
     written: Arc<AtomicU64>,
+    /// Records (messages, attachments, metadata) handed to the writer so far.
+    records: u64,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -92,6 +94,24 @@ pub enum LogError {
     Encode(&'static str),
     #[error("the MCAP writer thread {0}")]
     Writer(&'static str),
+}
+
+/// Why the head of a log could not be copied ([`McapLog::copy_prefix`]).
+#[derive(Debug, thiserror::Error)]
+pub enum CopyError {
+    #[error("{0}")]
+    Read(String),
+    #[error(transparent)]
+    Write(#[from] LogError),
+    #[error(
+        "it holds {found} complete records where the checkpoint needs {needed}{}",
+        damage.as_ref().map_or(String::new(), |d| format!(" ({d})"))
+    )]
+    Short {
+        found: u64,
+        needed: u64,
+        damage: Option<String>,
+    },
 }
 
 /// Simulation time [s] → log time [ns].
@@ -147,12 +167,16 @@ impl Sink {
     }
 
     fn write(&mut self, topic: &str, t_s: f64, data: &[u8]) -> Result<(), LogError> {
+        self.write_at(topic, nanos(t_s), data)
+    }
+
+    fn write_at(&mut self, topic: &str, log_time_ns: u64, data: &[u8]) -> Result<(), LogError> {
         let c = self.channels.get_mut(topic).expect("the channel was added");
         let header = MessageHeader {
             channel_id: c.id,
             sequence: c.sequence,
-            log_time: nanos(t_s),
-            publish_time: nanos(t_s),
+            log_time: log_time_ns,
+            publish_time: log_time_ns,
         };
         c.sequence += 1;
         self.written.fetch_add(data.len() as u64, Ordering::Relaxed);
@@ -190,12 +214,14 @@ impl McapLog {
             writer: Some(writer),
             path: path.to_owned(),
             written,
+            records: 0,
         })
     }
 
     /// Queues `job`, handing a batch over when it is full; if the writer has stopped, its
     /// error.
     fn send(&mut self, job: Job) -> Result<(), LogError> {
+        self.records += 1;
         self.pending.push(job);
         if self.pending.len() < BATCH || self.hand_over() {
             Ok(())
@@ -306,11 +332,21 @@ impl McapLog {
         media_type: &str,
         data: Vec<u8>,
     ) -> Result<(), LogError> {
+        self.attach_at(nanos(t_s), name, media_type, data)
+    }
+
+    fn attach_at(
+        &mut self,
+        log_time_ns: u64,
+        name: &str,
+        media_type: &str,
+        data: Vec<u8>,
+    ) -> Result<(), LogError> {
         let (name, media_type) = (name.to_string(), media_type.to_string());
         self.send(Box::new(move |sink| {
             sink.writer.attach(&mcap::Attachment {
-                log_time: nanos(t_s),
-                create_time: nanos(t_s),
+                log_time: log_time_ns,
+                create_time: log_time_ns,
                 name,
                 media_type,
                 data: std::borrow::Cow::Owned(data),
@@ -332,6 +368,99 @@ impl McapLog {
                 metadata: pairs,
             })?;
             Ok(())
+        }))
+    }
+
+    /// Records (messages, attachments, metadata) handed over so far: where a checkpoint
+    /// cuts the log.
+    pub fn records(&self) -> u64 {
+        self.records
+    }
+
+    /// Waits until every record handed over is in the file, in complete chunks, and the
+    /// file is on the disk: a reader of the file as it is (a run killed after this) reads
+    /// them all.
+    pub fn flush_to_disk(&mut self) -> Result<(), LogError> {
+        let (done, flushed) = std::sync::mpsc::sync_channel(1);
+        self.pending.push(Box::new(move |sink| {
+            sink.writer.flush()?;
+            let _ = done.send(());
+            Ok(())
+        }));
+        if !self.hand_over() || flushed.recv().is_err() {
+            return Err(self.join().err().unwrap_or(LogError::Writer("has stopped")));
+        }
+        // fsync through a handle of our own: the writer's is inside mcap's writer.
+        File::open(&self.path)
+            .and_then(|f| f.sync_all())
+            .map_err(LogError::Sync)
+    }
+
+    /// Writes the first `records` records of the log at `source` (messages on their
+    /// channels and schemas, attachments, metadata, in file order) as this log's, so
+    /// the resumed run's log holds what the interrupted one had written before its
+    /// checkpoint. Returns the records the source had, if fewer than `records`.
+    pub fn copy_prefix(&mut self, source: &Path, records: u64) -> Result<(), CopyError> {
+        use super::log_stream::{Item, scan};
+        use std::ops::ControlFlow;
+        let mut copied = 0u64;
+        let mut failed = None;
+        let scanned = scan(source, |item| {
+            if copied == records {
+                return ControlFlow::Break(());
+            }
+            copied += 1;
+            let sent = match item {
+                Item::Message {
+                    channel,
+                    log_time,
+                    data,
+                } => self.copy_message(channel, log_time, data.to_vec()),
+                Item::Attachment {
+                    name,
+                    media_type,
+                    log_time,
+                    data,
+                } => self.attach_at(log_time, name, media_type, data.to_vec()),
+                Item::Metadata { name, metadata } => self.metadata(name, metadata.clone()),
+            };
+            match sent {
+                Ok(()) => ControlFlow::Continue(()),
+                Err(e) => {
+                    failed = Some(e);
+                    ControlFlow::Break(())
+                }
+            }
+        })
+        .map_err(|e| CopyError::Read(e.to_string()))?;
+        if let Some(e) = failed {
+            return Err(CopyError::Write(e));
+        }
+        if copied < records {
+            return Err(CopyError::Short {
+                found: copied,
+                needed: records,
+                damage: scanned.damage().map(|d| d.to_string()),
+            });
+        }
+        Ok(())
+    }
+
+    fn copy_message(
+        &mut self,
+        channel: &super::log_stream::Channel,
+        log_time_ns: u64,
+        data: Vec<u8>,
+    ) -> Result<(), LogError> {
+        let topic = channel.topic.clone();
+        let encoding = channel.message_encoding.clone();
+        let schema = channel.schema_record.clone();
+        self.send(Box::new(move |sink| {
+            sink.channel(&topic, || {
+                let s = schema.ok_or(LogError::Encode("schemaless"))?;
+                Ok((s.name.clone(), s.encoding.clone(), s.data.clone(), encoding))
+            })?;
+            sink.write_at(&topic, log_time_ns, &data)
         }))
     }
 

@@ -119,7 +119,7 @@ pub struct TracksAttachment {
 }
 
 /// Modes at one instant.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct InstantReport {
     pub t: f64,
     pub n_states: usize,
@@ -133,7 +133,7 @@ pub struct InstantReport {
 }
 
 /// How the ground's contact entered a linearization.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GroundLinearization {
     /// No ground in the model (a rig).
@@ -146,7 +146,7 @@ pub enum GroundLinearization {
 }
 
 /// An upper-run span at the linearization state.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct SpanReport {
     pub index: usize,
     pub from: String,
@@ -196,7 +196,7 @@ pub struct AnalyticSpan {
 }
 
 /// A road wheel's load and arm angle (the settle report and `/wheels`).
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct WheelReport {
     pub name: String,
     pub side: String,

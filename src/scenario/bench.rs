@@ -49,13 +49,15 @@ pub struct NewtonPerStep {
 impl NewtonPerStep {
     fn of(stats: &crate::engine::integrator::IntegratorStats) -> Option<Self> {
         let n = stats.steps as f64;
-        (stats.kind == "generalized_alpha" && n > 0.0).then(|| Self {
-            iterations: stats.newton_iterations_mean,
-            evaluations: stats.evaluations_mean,
-            line_searches: stats.line_searches as f64 / n,
-            slip_limited: stats.slip_limited as f64 / n,
-            refreshes: stats.jacobian_refreshes as f64 / n,
-            halvings: stats.rejected_steps as f64 / n,
+        (stats.kind == crate::engine::integrator::Scheme::GeneralizedAlpha && n > 0.0).then(|| {
+            Self {
+                iterations: stats.newton_iterations_mean,
+                evaluations: stats.evaluations_mean,
+                line_searches: stats.line_searches as f64 / n,
+                slip_limited: stats.slip_limited as f64 / n,
+                refreshes: stats.jacobian_refreshes as f64 / n,
+                halvings: stats.rejected_steps as f64 / n,
+            }
         })
     }
 }

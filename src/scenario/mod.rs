@@ -2,15 +2,19 @@
 //! step, and the analyses to run; plus the run loop that advances a mechanism in time.
 
 pub mod bench;
+pub mod checkpoint;
 pub mod drive;
+pub mod logger;
 pub mod overrides;
 pub mod progress;
 pub mod ride;
 pub mod run;
+pub mod run_log;
 pub mod runner;
 pub mod settle;
 pub mod step_rule;
 pub mod study;
+pub mod summary;
 pub mod sweep;
 pub mod target;
 
@@ -384,10 +388,15 @@ impl Scenario {
         let (Rig::Vehicle(rig), Some(drive)) = (&self.rig, &self.drive) else {
             return None;
         };
-        let lock = &rig.model().1.joints;
-        let tensioner_lock = (rig.tensioner_on_ride == TensionerOnRide::Locked)
-            .then_some((lock.stiffness_n_per_m, lock.damping_ns_per_m));
-        Some(ride::Ride::new(p, drive, state, tensioner_lock))
+        Some(ride::Ride::new(p, drive, state, rig.tensioner_lock()))
+    }
+
+    /// The ride that started at `start` (a checkpoint's); `None` without a drive.
+    pub fn ride_from(&self, p: &study::Prepared, start: ride::RideStart) -> Option<ride::Ride> {
+        let (Rig::Vehicle(rig), Some(drive)) = (&self.rig, &self.drive) else {
+            return None;
+        };
+        Some(ride::Ride::resumed(p, drive, start, rig.tensioner_lock()))
     }
 }
 
@@ -590,6 +599,13 @@ impl VehicleRig {
     }
 
     /// The model file's path and content (present once loaded).
+    /// The locked tensioner's stiffness [N/m] and damping [N·s/m] on a ride, if it locks.
+    pub fn tensioner_lock(&self) -> Option<(f64, f64)> {
+        let lock = &self.model().1.joints;
+        (self.tensioner_on_ride == TensionerOnRide::Locked)
+            .then_some((lock.stiffness_n_per_m, lock.damping_ns_per_m))
+    }
+
     pub fn model(&self) -> &(PathBuf, VehicleSpec) {
         self.spec.as_ref().expect("Scenario::load reads the model")
     }

@@ -17,6 +17,18 @@ pub struct Ride {
     pub controllers: Vec<SpeedController>,
     /// Simulated time at which the ride starts (ride time 0) [s].
     pub t0_s: f64,
+    /// Where it started from, for a checkpoint.
+    pub start: RideStart,
+}
+
+/// What a ride takes from the state it starts at: its clock origin and, with the
+/// tensioner locked, each side's settled stroke and force.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
+pub struct RideStart {
+    pub t0_s: f64,
+    /// Per side: the tensioner's stroke [m] and force [N] at the start, where a locked
+    /// tensioner holds it.
+    pub locked_tensioners: Option<Vec<(f64, f64)>>,
 }
 
 impl Ride {
@@ -33,17 +45,53 @@ impl Ride {
         tensioner_lock: Option<(f64, f64)>,
     ) -> Self {
         let parts = p.vehicle.as_ref().expect("a ride needs a vehicle");
+        let start = RideStart {
+            t0_s: state.t_s,
+            locked_tensioners: tensioner_lock.map(|_| {
+                parts
+                    .sides
+                    .iter()
+                    .map(|side| p.mechanism.tensioners[side.tensioner].stroke_and_force(state))
+                    .collect()
+            }),
+        };
+        let ride = Self::resumed(p, drive, start, tensioner_lock);
+        ride.start_control(state);
+        ride
+    }
+
+    /// Sets the control of `state` for the ride's start: each drive's controller at rest
+    /// at the speed it measures there, no torque yet.
+    pub fn start_control(&self, state: &mut State) {
+        state.control = Default::default();
+        for (d, c) in self.mechanism.drives.iter().zip(&self.controllers) {
+            let speed = d.relative_speed_radps(state) * c.section.effective_radius_m;
+            state.control.drive_torque_nm.push(0.0);
+            state
+                .control
+                .controllers
+                .push(SpeedController::at_rest(speed));
+        }
+    }
+
+    /// The ride that started at `start`, its controllers' memory in the state.
+    pub fn resumed(
+        p: &Prepared,
+        drive: &DriveSection,
+        start: RideStart,
+        tensioner_lock: Option<(f64, f64)>,
+    ) -> Self {
+        let parts = p.vehicle.as_ref().expect("a ride needs a vehicle");
         let mut mechanism = p.mechanism.clone();
         let mut controllers = Vec::new();
-        state.control = Default::default();
-        for side in &parts.sides {
-            if let Some((k, c)) = tensioner_lock {
+        for (k, side) in parts.sides.iter().enumerate() {
+            if let (Some((stiffness, damping)), Some(locked)) =
+                (tensioner_lock, &start.locked_tensioners)
+            {
                 let t = &mut mechanism.tensioners[side.tensioner];
-                let (stroke, force) = t.stroke_and_force(state);
-                t.force_n = force;
-                t.free_stroke_m = stroke;
-                t.stiffness_n_per_m = k;
-                t.damping_ns_per_m = c;
+                (t.free_stroke_m, t.force_n) = locked[k];
+                t.stiffness_n_per_m = stiffness;
+                t.damping_ns_per_m = damping;
             }
             let hold = &mut mechanism.bushings[side.sprocket_joint].law;
             hold.rot_stiffness_nm_per_rad.z = 0.0;
@@ -56,19 +104,14 @@ impl Ride {
                 axis_body: Vec3::y(),
                 input: mechanism.drives.len(),
             };
-            let speed = d.relative_speed_radps(state) * drive.effective_radius_m;
             controllers.push(SpeedController::new(drive.clone()));
-            state.control.drive_torque_nm.push(0.0);
-            state
-                .control
-                .controllers
-                .push(SpeedController::at_rest(speed));
             mechanism.drives.push(d);
         }
         Self {
             mechanism,
             controllers,
-            t0_s: state.t_s,
+            t0_s: start.t0_s,
+            start,
         }
     }
 

@@ -14,6 +14,8 @@ pub enum SimError {
     Interrupted { t_s: f64 },
     #[error("the log could not be written: {0}")]
     Log(String),
+    #[error("the checkpoint could not be written: {0}")]
+    Checkpoint(String),
     #[error(transparent)]
     Step(#[from] crate::engine::integrator::StepError),
     #[error(

@@ -7,90 +7,27 @@
 //! lost: the log holds every sample up to the stop, the summary the settle report if the
 //! settle finished.
 
+use super::checkpoint::{self, Checkpoint, ModalDone};
+use super::logger::{Cursor, Logger, RideSample};
 use super::ride::Ride;
 use super::run::SimError;
-use super::settle::{SettleReport, check_finite, settle_observed, wheel_reports};
-use super::study::{Prepared, modal_instant, span_report};
-use super::{Rig, Scenario};
-use crate::engine::energy::{Energy, Ledger};
-use crate::engine::force::Power;
-use crate::engine::force::drive::relative_spin_radps;
-use crate::engine::integrator::IntegratorStats;
-use crate::engine::{State, Vec3, Workspace};
+use super::settle::{SettleReport, settle_observed};
+use super::study::{Prepared, modal_instant};
+pub use super::summary::{
+    LogStats, RUN_METADATA, RideMetrics, RunSummary, Status, Timings, file_crc32, run_id,
+};
+use super::target::TensionMatch;
+use super::{Scenario, run_log};
+use crate::engine::integrator::{Integrator, IntegratorStats};
+use crate::engine::{Mechanism, State, Workspace};
 use crate::input::InputError;
 use crate::output::InstantReport;
 use crate::output::atomic::{Pending, WriteError, partial_path};
-use crate::output::mcap_log::{Level, LogError, McapLog};
-use crate::output::ride_report::{
-    MODAL_ATTACHMENT, MODAL_TRACKS_ATTACHMENT, RIDE_METADATA, ROAD_ATTACHMENT, accel_metrics,
-};
-use crate::output::{scene, signals};
-use serde::Serialize;
+use crate::output::mcap_log::{Level, LogError};
+use crate::output::ride_report::accel_metrics;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
-
-/// How a run ended (docs/src/reference/outputs.md `status`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Status {
-    Completed,
-    Diverged,
-    Interrupted,
-    Failed,
-}
-
-/// The log's size and the writer's cost.
-#[derive(Debug, Clone, Serialize)]
-pub struct LogStats {
-    pub file_bytes: u64,
-    /// CRC-32 of the log file's bytes (hex): which log this summary describes.
-    pub crc32: String,
-    pub payload_bytes: u64,
-    pub samples: u64,
-    /// Wall time the simulation spent building messages and handing them to the writer
-    /// thread [s].
-    pub writer_wall_s: f64,
-    pub bytes_per_simulated_s: f64,
-}
-
-/// `<name>.summary.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct RunSummary {
-    pub scenario: String,
-    /// The run's inputs (scenario and version) as an id, also in the log's
-    /// `trackdyn.run` metadata: a summary and a log belong together when both match.
-    pub run_id: String,
-    pub status: Status,
-    pub message: String,
-    /// Simulated time reached, the settle included [s].
-    pub t_end: f64,
-    pub steps: u64,
-    pub dt: f64,
-    pub wall_s: f64,
-    pub real_time_factor: f64,
-    pub mcap: PathBuf,
-    pub settle: Option<SettleReport>,
-    pub modal: Vec<crate::output::InstantReport>,
-    /// The chain modes followed through the modal instants (two or more) by MAC.
-    pub modal_tracks: Vec<crate::modal::track::Track>,
-    pub ride: Option<RideMetrics>,
-    pub log: LogStats,
-    /// The integrator of the settle and of the run after it (docs/src/reference/outputs.md `integrator`).
-    pub integrator: Option<IntegratorStats>,
-    pub settle_integrator: Option<IntegratorStats>,
-    pub timings: Timings,
-}
-
-/// Wall time per stage [s] (docs/src/reference/outputs.md `timings`).
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct Timings {
-    pub settle_s: f64,
-    /// The time loop after the settle, modal instants and the writer included.
-    pub simulate_s: f64,
-    pub modal_s: Vec<f64>,
-    pub writer_s: f64,
-}
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -108,236 +45,21 @@ pub enum RunError {
     },
     #[error(transparent)]
     Write(#[from] WriteError),
+    #[error(transparent)]
+    Checkpoint(#[from] checkpoint::CheckpointError),
+    #[error("cannot resume from {}: {what}", path.display())]
+    Resume { path: PathBuf, what: String },
 }
 
-/// Writes the samples of a run.
-struct Logger<'a> {
-    p: &'a Prepared,
-    log: McapLog,
-    /// `/tf` sampling: period and next time [s].
-    pose_period_s: f64,
-    next_pose_s: f64,
-    /// JSON signal sampling: period and next time [s].
-    signal_period_s: f64,
-    next_signal_s: f64,
-    steps: u64,
-    /// Time of the last observed step's end [s]: the step's length for the ledger (the
-    /// settle's relaxation grows its step) and the simulated time reached.
-    t_s: f64,
-    samples: u64,
-    /// Time of the last sample written [s].
-    last_sample_s: f64,
-    writer: Duration,
-    ledger: Ledger,
-    stop: &'a AtomicBool,
-    /// The hull's samples during a ride, for the ride metrics.
-    ride_samples: Vec<RideSample>,
-    /// Where samples are evaluated when the integrator's workspace is a step behind the
-    /// state (the explicit scheme); `None` for the implicit one, whose workspace holds
-    /// the accepted step's accelerations.
-    sample_ws: Option<Workspace>,
-    /// The log-size check, a simulated second in: the run's start and end [s]; `None`
-    /// once done.
-    size_check: Option<(f64, f64)>,
-}
-
-/// A run whose log would carry more message payload than this is warned about, with the
-/// estimate, once its first simulated second shows the rate [bytes]: 4 GiB, beyond what a
-/// viewer opens comfortably (`smoke_short` logs 1.2 MB of messages a simulated second,
-/// 0.55 MB on disk).
-const LOG_BUDGET_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
-
-/// One output sample of a ride.
-#[derive(Debug, Clone, Copy)]
-pub struct RideSample {
-    pub t_s: f64,
-    pub accel_z_mps2: f64,
-    pub speed_mps: f64,
-}
-
-/// The first multiple of `period_s` after `t_s`: samples stay on the rate's grid however
-/// long the steps before were. (Counting one period on from the last sample instead fell
-/// behind during the settle's 8 ms steps, and the ride's first 3.5 s were then logged at
-/// every 0.5 ms step, twice `signal_rate_hz`.)
-fn next_sample_s(t_s: f64, period_s: f64) -> f64 {
-    ((t_s / period_s).floor() + 1.0) * period_s
-}
-
-impl Logger<'_> {
-    /// After each step: interrupt and divergence checks, then a sample if one is due.
-    fn observe(
-        &mut self,
-        state: &State,
-        ws: &Workspace,
-        power: Power,
-        phase: &str,
-        ride: Option<&Ride>,
-    ) -> Result<(), SimError> {
-        self.steps += 1;
-        self.ledger.record(power, state.t_s - self.t_s);
-        self.t_s = state.t_s;
-        if self.stop.load(Ordering::Relaxed) {
-            return Err(SimError::Interrupted { t_s: state.t_s });
-        }
-        check_finite(&self.p.mechanism, state)?;
-        // The clock is a sum of steps: over a long ride it drifts by 1e-10 s and more, so
-        // the grid's comparisons allow a thousandth of the shorter period.
-        let t = state.t_s + 1e-3 * self.signal_period_s.min(self.pose_period_s);
-        let poses = t >= self.next_pose_s;
-        if poses || t >= self.next_signal_s {
-            if poses {
-                self.next_pose_s = next_sample_s(t, self.pose_period_s);
-            }
-            self.next_signal_s = next_sample_s(t, self.signal_period_s);
-            let started = Instant::now();
-            // The explicit scheme's workspace holds the evaluation before its step: take
-            // the sample's loads and accelerations at the sampled state itself.
-            let mut own = self.sample_ws.take();
-            if let Some(w) = own.as_mut() {
-                let mech = ride.map_or(&self.p.mechanism, |r| &r.mechanism);
-                crate::engine::evaluate(mech, state, w);
-            }
-            let result = self.sample(state, own.as_ref().unwrap_or(ws), phase, ride, poses);
-            self.sample_ws = own;
-            result.map_err(|e| SimError::Log(e.to_string()))?;
-            self.writer += started.elapsed();
-        }
-        if let Some((start, end)) = self
-            .size_check
-            .filter(|&(start, _)| state.t_s >= start + 1.0)
-        {
-            self.size_check = None;
-            let estimate = self.log.payload_so_far() as f64 / (state.t_s - start) * (end - start);
-            if estimate > LOG_BUDGET_BYTES {
-                let message = format!(
-                    "the log will hold about {:.1} GB of messages by the run's end at {end:.1} s \
-                     (budget {:.1} GB): lower output.rate_hz or signal_rate_hz, or shorten the run",
-                    estimate / 1e9,
-                    LOG_BUDGET_BYTES / 1e9
-                );
-                eprintln!("warning: {message}");
-                let _ = self.log.log(state.t_s, Level::Warning, &message);
-            }
-        }
-        Ok(())
-    }
-
-    fn sample(
-        &mut self,
-        state: &State,
-        ws: &Workspace,
-        phase: &str,
-        ride: Option<&Ride>,
-        poses: bool,
-    ) -> Result<(), LogError> {
-        let t = state.t_s;
-        let mech = ride.map_or(&self.p.mechanism, |r| &r.mechanism);
-        self.samples += 1;
-        self.last_sample_s = t;
-        if poses {
-            self.log
-                .write_typed("/tf", t, scene::frame_transforms(mech, state))?;
-        }
-        let energy = Energy::at(mech, state, &self.ledger);
-        self.log.write_json(
-            "/run",
-            "trackdyn.Run",
-            t,
-            signals::Run::new(
-                t,
-                self.steps,
-                self.p.dt_s,
-                phase,
-                &energy,
-                ws.contact_totals.energy_j,
-            ),
-        )?;
-        let Some(parts) = &self.p.vehicle else {
-            return Ok(());
-        };
-        let hull = &state.bodies[parts.hull.0];
-        let acceleration = ws.linear_acc[parts.hull.0];
-        self.log.write_json(
-            "/vehicle/hull",
-            "trackdyn.Hull",
-            t,
-            signals::Hull::new(t, hull, &acceleration),
-        )?;
-        let sprockets: Vec<signals::SprocketSignal> = parts
-            .sides
-            .iter()
-            .enumerate()
-            .map(|(k, s)| signals::SprocketSignal {
-                side: s.name.to_string(),
-                // About the sprocket's own axle (its body y), as the drive measures it.
-                omega_radps: ride.map_or_else(
-                    || {
-                        let axle = state.bodies[s.sprocket.0].orientation * Vec3::y();
-                        relative_spin_radps(state, s.sprocket, parts.hull, &axle)
-                    },
-                    |r| r.mechanism.drives[k].relative_speed_radps(state),
-                ),
-                // The hold's pin torque while parked, the drive's on a ride (both about +y).
-                torque_nm: ride.map_or_else(
-                    || mech.bushings[s.sprocket_joint].response(state).torque_nm.z,
-                    |r| r.mechanism.drives[k].torque_nm(state),
-                ),
-            })
-            .collect();
-        let speed = hull.velocity_mps.dot(&(hull.orientation * Vec3::x()));
-        let target = ride.map_or(0.0, |r| r.target_mps(state));
-        if ride.is_some() {
-            self.ride_samples.push(RideSample {
-                t_s: t,
-                accel_z_mps2: acceleration.z,
-                speed_mps: speed,
-            });
-        }
-        self.log.write_json(
-            "/drive",
-            "trackdyn.Drive",
-            t,
-            signals::Drive {
-                t,
-                target_speed_mps: target,
-                speed_mps: speed,
-                sprockets,
-            },
-        )?;
-        let sides = parts
-            .sides
-            .iter()
-            .map(|s| signals::SideSpans {
-                side: s.name.to_string(),
-                spans: s
-                    .layout
-                    .vertical_spans
-                    .iter()
-                    .map(|sp| signals::SpanTension {
-                        index: sp.index,
-                        tension_n: span_report(mech, state, sp).tension_n,
-                    })
-                    .collect(),
-            })
-            .collect();
-        self.log.write_json(
-            "/track/spans",
-            "trackdyn.TrackSpans",
-            t,
-            signals::TrackSpans { t, sides },
-        )?;
-        let wheels = parts
-            .sides
-            .iter()
-            .flat_map(|s| wheel_reports(mech, state, ws, s))
-            .collect();
-        self.log.write_json(
-            "/wheels",
-            "trackdyn.Wheels",
-            t,
-            signals::Wheels { t, wheels },
-        )
-    }
+/// How `trackdyn run` checkpoints and resumes (`--checkpoint-every`, `--resume`).
+#[derive(Debug, Clone, Default)]
+pub struct Resumable {
+    /// Write `<out>/<name>.checkpoint` when the run's main phase starts (after the
+    /// settle), every this many seconds of simulated time from there, and at an
+    /// interrupt [s].
+    pub checkpoint_every_s: Option<f64>,
+    /// Go on from this checkpoint instead of starting over.
+    pub resume: Option<PathBuf>,
 }
 
 /// Runs `scenario`, writing `out_dir/<name>.mcap` and `out_dir/<name>.summary.json`;
@@ -347,11 +69,25 @@ pub fn run(
     out_dir: &Path,
     stop: &AtomicBool,
 ) -> Result<(RunSummary, Option<State>), RunError> {
-    let (summary, last, mut outputs) = simulate(scenario, out_dir, stop)?;
+    run_resumable(scenario, out_dir, stop, &Resumable::default())
+}
+
+/// [`run`], checkpointed or resumed as `resumable` says. A completed run removes its
+/// checkpoint.
+pub fn run_resumable(
+    scenario: &Scenario,
+    out_dir: &Path,
+    stop: &AtomicBool,
+    resumable: &Resumable,
+) -> Result<(RunSummary, Option<State>), RunError> {
+    let (summary, last, mut outputs) = simulate_resumable(scenario, out_dir, stop, resumable)?;
     let path = out_dir.join(format!("{}.summary.json", scenario.name));
     let text = serde_json::to_string_pretty(&summary).expect("the summary serializes");
     outputs.write(&path, text.as_bytes())?;
     outputs.commit()?;
+    if summary.status == Status::Completed {
+        let _ = std::fs::remove_file(checkpoint::path_in(out_dir, scenario));
+    }
     Ok((summary, last))
 }
 
@@ -362,6 +98,39 @@ pub fn simulate(
     out_dir: &Path,
     stop: &AtomicBool,
 ) -> Result<(RunSummary, Option<State>, Pending), RunError> {
+    simulate_resumable(scenario, out_dir, stop, &Resumable::default())
+}
+
+/// Where the run's main phase (after the settle) starts: fresh from the settled state, or
+/// from a checkpoint.
+struct Start {
+    state: State,
+    integ: Box<dyn Integrator>,
+    /// Simulated time the main phase started at [s].
+    start_s: f64,
+    /// Of the scenario's modal instants (sorted), how many were analysed before.
+    instants_done: usize,
+}
+
+/// What the run has produced so far, for its summary, whatever stops it.
+#[derive(Default)]
+struct Produced {
+    settle: Option<SettleReport>,
+    ride: Option<Ride>,
+    modal: Vec<InstantReport>,
+    timings: Timings,
+    stats: Option<IntegratorStats>,
+    /// The last state reached.
+    last: Option<State>,
+}
+
+/// [`simulate`], checkpointed or resumed as `resumable` says.
+pub fn simulate_resumable(
+    scenario: &Scenario,
+    out_dir: &Path,
+    stop: &AtomicBool,
+    resumable: &Resumable,
+) -> Result<(RunSummary, Option<State>, Pending), RunError> {
     let output = scenario.output.clone().ok_or_else(|| {
         InputError::invalid(
             &scenario.file,
@@ -369,7 +138,16 @@ pub fn simulate(
             "`trackdyn run` needs an output section, e.g. `output: (rate_hz: 100.0)`",
         )
     })?;
-    let scenario = &super::target::resolve(scenario)?;
+    let inputs = checkpoint::Inputs::of(scenario);
+    let resumed = match &resumable.resume {
+        Some(path) => Some((path.clone(), Checkpoint::read(path, scenario)?)),
+        None => None,
+    };
+    // A resumed run takes the tensioner force its first run solved for.
+    let scenario = &match resumed.as_ref().and_then(|(_, c)| c.tension_match) {
+        Some(m) => super::target::with_match(scenario, m),
+        None => super::target::resolve(scenario)?,
+    };
     let p = scenario.prepare()?;
     std::fs::create_dir_all(out_dir).map_err(|source| RunError::Summary {
         path: out_dir.to_owned(),
@@ -378,195 +156,364 @@ pub fn simulate(
     let mcap_path = out_dir.join(format!("{}.mcap", scenario.name));
     let partial = partial_path(&mcap_path);
     let run_id = run_id(scenario);
-    let mut log = McapLog::create(&partial)?;
-    log.metadata(
-        RUN_METADATA,
-        [
-            ("run_id", run_id.clone()),
-            ("scenario", scenario.name.clone()),
-            ("version", env!("CARGO_PKG_VERSION").to_string()),
-        ]
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect(),
-    )?;
-    log.write_typed("/scene", 0.0, scene::scene(&p.mechanism, 0.0))?;
-    if let Rig::Vehicle(rig) = &scenario.rig {
-        let hull = p
-            .vehicle
-            .as_ref()
-            .map_or(Vec3::zeros(), |v| p.initial.bodies[v.hull.0].position_m);
-        match &rig.road_built {
-            None => log.write_typed("/road", 0.0, scene::flat_road(rig.ground_z_m, &hull, 0.0))?,
-            Some(road) => {
-                // The road the vehicle can reach, as the contacts see it: a 400 km road
-                // drawn whole took 5 GB and wrote 1.7 GB for a 2.5 s run.
-                let (x0, x1) = reach_m(scenario, road.extent_m(), hull.x);
-                let height = |x: f64, y: f64| rig.ground_z_m + road.height(x, y);
-                let xs: Vec<f64> = (0..=((x1 - x0) / 0.1).ceil() as usize)
-                    .map(|i| x0 + 0.1 * i as f64)
-                    .collect();
-                let half = road.half_track_width_m() + 1.0;
-                log.write_typed("/road", 0.0, scene::road_mesh(&xs, half, 9, &height, 0.0))?;
-                let dx = road.spacing_m().clamp(0.005, 0.05);
-                let profile = road.profile(x0, x1, dx);
-                let mut csv = String::from("x_m,z_left_m,z_right_m\n");
-                for ((x, l), r) in profile
-                    .x_m
-                    .iter()
-                    .zip(&profile.z_left_m)
-                    .zip(&profile.z_right_m)
-                {
-                    csv.push_str(&format!("{x},{l},{r}\n"));
-                }
-                log.attach(0.0, ROAD_ATTACHMENT, "text/csv", csv.into_bytes())?;
-            }
-        }
-    }
-    log.log(
-        0.0,
-        Level::Info,
-        &format!(
-            "run of `{}` started: step {:.3e} s, output {} Hz",
-            scenario.name, p.dt_s, output.rate_hz
-        ),
-    )?;
-    let mut logger = Logger {
-        p: &p,
-        log,
-        pose_period_s: 1.0 / output.rate_hz,
-        next_pose_s: 0.0,
-        signal_period_s: 1.0 / output.signal_rate_hz.unwrap_or(output.rate_hz),
-        next_signal_s: 0.0,
-        steps: 0,
-        t_s: p.initial.t_s,
-        samples: 0,
-        last_sample_s: f64::NEG_INFINITY,
-        writer: Duration::ZERO,
-        ledger: Ledger::default(),
-        stop,
-        ride_samples: Vec::new(),
-        sample_ws: matches!(
-            p.step,
-            crate::engine::integrator::StepSection::Explicit { .. }
-        )
-        .then(|| Workspace::new(&p.mechanism)),
-        size_check: Some((
-            p.initial.t_s,
-            p.initial.t_s
+    let mut produced = Produced::default();
+    let (log, cursor, start) = match resumed {
+        None => {
+            let log = run_log::create(scenario, &p, &partial, &run_id, output.rate_hz)?;
+            let t_end_s = p.initial.t_s
                 + scenario.settle.duration_s
                 + scenario.settle.dynamics_s
-                + scenario.duration_s,
-        )),
-    };
-    let started = Instant::now();
-    let mut settle: Option<SettleReport> = None;
-    let mut t_end = 0.0;
-    let mut last: Option<State> = None;
-    let mut ride: Option<Ride> = None;
-    let mut modal: Vec<InstantReport> = Vec::new();
-    let mut timings = Timings::default();
-    let mut stats: Option<IntegratorStats> = None;
-    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
-        || -> Result<(), SimError> {
-            let mut state = if p.vehicle.is_some() {
-                let (state, report) =
-                    settle_observed(&scenario.name, &p, &scenario.settle, &mut |s, ws, power| {
-                        logger.observe(s, ws, power, "settle", None)
-                    })?;
-                if !report.converged {
-                    let _ = logger.log.log(
-                        state.t_s,
-                        Level::Warning,
-                        &format!(
-                            "the settle did not converge: residual {:.3e} of the weight (tolerance {:.1e})",
-                            report.residual, report.residual_tolerance
-                        ),
-                    );
-                }
-                settle = Some(report);
-                state
-            } else {
-                p.initial.clone()
+                + scenario.duration_s;
+            (log, Cursor::start(p.initial.t_s, t_end_s), None)
+        }
+        Some((path, c)) => {
+            let refused = |what: String| RunError::Resume {
+                path: path.clone(),
+                what,
             };
-            t_end = state.t_s;
-            timings.settle_s = started.elapsed().as_secs_f64();
-            ride = scenario.ride(&p, &mut state);
-            if let Some(r) = &ride {
-                let teeth = p
-                    .mechanism
-                    .contact
-                    .as_ref()
-                    .and_then(|c| c.wheels.iter().find_map(|w| w.teeth.map(|t| t.count)));
-                let pairs = [
-                    ("scenario", scenario.name.clone()),
-                    ("ride_start_s", r.t0_s.to_string()),
-                    ("steady_from_s", r.steady_from_s().to_string()),
-                    ("teeth", teeth.map_or(String::new(), |n| n.to_string())),
-                ];
-                logger
-                    .log
-                    .metadata(
-                        RIDE_METADATA,
-                        pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
-                    )
-                    .map_err(|e| SimError::Log(e.to_string()))?;
-            }
-            let phase = if ride.is_some() { "ride" } else { "run" };
-            let mut integ = p.integrator();
-            let mut ws = Workspace::new(&p.mechanism);
-            let (start, end) = (state.t_s, state.t_s + scenario.duration_s);
-            let mut instants = scenario.modal.instants_s.clone();
-            instants.sort_by(f64::total_cmp);
-            let mut instants = instants.into_iter().peekable();
-            let result = (|| {
-                loop {
-                    while let Some(t) = instants.next_if(|&t| start + t <= state.t_s + 0.5 * p.dt_s)
-                    {
-                        let mech = ride.as_ref().map_or(&p.mechanism, |r| &r.mechanism);
-                        let modal_started = Instant::now();
-                        let result = modal_instant(scenario, mech, &state, &p);
-                        timings.modal_s.push(modal_started.elapsed().as_secs_f64());
-                        match result {
-                            Ok(mut report) => {
-                                report.t = t;
-                                modal.push(report);
-                            }
-                            Err(e) => {
-                                let _ = logger.log.log(
-                                    state.t_s,
-                                    Level::Warning,
-                                    &format!("modal analysis at t = {t} s failed: {e}"),
-                                );
-                            }
-                        }
+            let log = run_log::resume(&mcap_path, &partial, c.log_records).map_err(refused)?;
+            let cursor = c.cursor.clone();
+            let start = resumed_start(scenario, &p, c, &mut produced).map_err(refused)?;
+            (log, cursor, Some(start))
+        }
+    };
+    let periods = (
+        1.0 / output.rate_hz,
+        1.0 / output.signal_rate_hz.unwrap_or(output.rate_hz),
+    );
+    let mut logger = Logger::new(&p, log, periods, cursor, stop);
+    let checkpoints = resumable.checkpoint_every_s.map(|every_s| Checkpoints {
+        every_s,
+        path: checkpoint::path_in(out_dir, scenario),
+        inputs,
+        run_id: run_id.clone(),
+        tension_match: p.tension_match,
+    });
+    // Wall time of the run's earlier part, before its checkpoint [s].
+    let before_s = produced.timings.settle_s + produced.timings.simulate_s;
+    let writer_before_s = produced.timings.writer_s;
+    let started = Instant::now();
+    let outcome =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| -> Result<(), SimError> {
+            let start = match start {
+                Some(start) => start,
+                None => fresh_start(scenario, &p, &mut logger, &mut produced, &started)?,
+            };
+            let clock = Clock {
+                started,
+                before_s,
+                writer_before_s,
+            };
+            main_phase(
+                scenario,
+                &p,
+                &mut logger,
+                start,
+                checkpoints.as_ref(),
+                &clock,
+                &mut produced,
+            )
+        }));
+    let wall = before_s + started.elapsed().as_secs_f64();
+    produced.timings.simulate_s = wall - produced.timings.settle_s;
+    produced.timings.writer_s = writer_before_s + logger.writer.as_secs_f64();
+    finish(
+        scenario,
+        &p,
+        logger,
+        produced,
+        outcome,
+        (mcap_path, partial, run_id),
+        wall,
+    )
+}
+
+/// The settle (a vehicle) and the ride's set-up, logged.
+fn fresh_start(
+    scenario: &Scenario,
+    p: &Prepared,
+    logger: &mut Logger,
+    produced: &mut Produced,
+    started: &Instant,
+) -> Result<Start, SimError> {
+    let mut state = if p.vehicle.is_some() {
+        let (state, report) = settle_observed(
+            &scenario.name,
+            p,
+            &scenario.settle,
+            &mut |m, s, ws, power| logger.observe(m, s, ws, power, "settle", None),
+        )?;
+        if !report.converged {
+            let _ = logger.log.log(
+                state.t_s,
+                Level::Warning,
+                &format!(
+                    "the settle did not converge: residual {:.3e} of the weight (tolerance {:.1e})",
+                    report.residual, report.residual_tolerance
+                ),
+            );
+        }
+        produced.settle = Some(report);
+        state
+    } else {
+        p.initial.clone()
+    };
+    produced.timings.settle_s = started.elapsed().as_secs_f64();
+    produced.ride = scenario.ride(p, &mut state);
+    if let Some(r) = &produced.ride {
+        run_log::ride_metadata(&mut logger.log, scenario, p, r)
+            .map_err(|e| SimError::Log(e.to_string()))?;
+    }
+    Ok(Start {
+        start_s: state.t_s,
+        state,
+        integ: p.integrator(),
+        instants_done: 0,
+    })
+}
+
+/// The main phase as the checkpoint `c` left it; the error says why `c` does not fit.
+fn resumed_start(
+    scenario: &Scenario,
+    p: &Prepared,
+    c: Checkpoint,
+    produced: &mut Produced,
+) -> Result<Start, String> {
+    produced.settle = c.settle;
+    produced.ride = match c.ride {
+        Some(start) => Some(
+            scenario
+                .ride_from(p, start)
+                .ok_or("it is of a ride, and the scenario has no drive")?,
+        ),
+        None => None,
+    };
+    produced.modal = c.modal.into_iter().map(ModalDone::into_report).collect();
+    produced.timings = c.timings;
+    let mech = produced
+        .ride
+        .as_ref()
+        .map_or(&p.mechanism, |r| &r.mechanism);
+    let mut state = c.state;
+    if state.bodies.len() != mech.bodies.len() {
+        return Err(format!(
+            "its state has {} bodies, the model {}",
+            state.bodies.len(),
+            mech.bodies.len()
+        ));
+    }
+    let mut integ = p.integrator();
+    integ.restore(mech, &mut state, c.integrator)?;
+    Ok(Start {
+        state,
+        integ,
+        start_s: c.start_s,
+        instants_done: c.instants_done,
+    })
+}
+
+/// Wall-clock bookkeeping across a resume.
+struct Clock {
+    started: Instant,
+    /// Wall time of the run before its checkpoint: all, and the writer's [s].
+    before_s: f64,
+    writer_before_s: f64,
+}
+
+/// The run after the settle: `duration_s` of the ride (or parked), the modal instants on
+/// the way, checkpoints when asked.
+fn main_phase(
+    scenario: &Scenario,
+    p: &Prepared,
+    logger: &mut Logger,
+    start: Start,
+    checkpoints: Option<&Checkpoints>,
+    clock: &Clock,
+    produced: &mut Produced,
+) -> Result<(), SimError> {
+    let Start {
+        mut state,
+        mut integ,
+        start_s,
+        mut instants_done,
+    } = start;
+    let ride = produced.ride.take();
+    let mech = ride.as_ref().map_or(&p.mechanism, |r| &r.mechanism);
+    let phase = if ride.is_some() { "ride" } else { "run" };
+    let mut ws = Workspace::new(mech);
+    // A resumed run's integrator has stepped before.
+    produced.stats = (integ.stats().steps > 0).then(|| integ.stats());
+    let end = start_s + scenario.duration_s;
+    let mut instants = scenario.modal.instants_s.clone();
+    instants.sort_by(f64::total_cmp);
+    // The next checkpoint: the first at the phase's start, then every `every_s`.
+    let mut next_checkpoint = checkpoints.map(|c| c.next_after(start_s, state.t_s, p.dt_s));
+    let result = (|| {
+        loop {
+            while let Some(&t) = instants
+                .get(instants_done)
+                .filter(|&&t| start_s + t <= state.t_s + 0.5 * p.dt_s)
+            {
+                instants_done += 1;
+                let modal_started = Instant::now();
+                let result = modal_instant(scenario, mech, &state, p);
+                produced
+                    .timings
+                    .modal_s
+                    .push(modal_started.elapsed().as_secs_f64());
+                match result {
+                    Ok(mut report) => {
+                        report.t = t;
+                        produced.modal.push(report);
                     }
-                    if state.t_s + 0.5 * p.dt_s >= end {
-                        break;
+                    Err(e) => {
+                        let _ = logger.log.log(
+                            state.t_s,
+                            Level::Warning,
+                            &format!("modal analysis at t = {t} s failed: {e}"),
+                        );
                     }
-                    let power = match &mut ride {
-                        Some(r) => r.step(integ.as_mut(), &mut state, &mut ws)?,
-                        None => integ.step(&p.mechanism, &mut state, &mut ws)?,
-                    };
-                    t_end = state.t_s;
-                    stats = Some(integ.stats());
-                    logger.observe(&state, &ws, power, phase, ride.as_ref())?;
-                    super::progress::report(phase, state.t_s - start, end - start);
                 }
-                Ok(())
-            })();
-            last = Some(state);
-            result
-        },
-    ));
-    let wall = started.elapsed().as_secs_f64();
-    timings.simulate_s = wall - timings.settle_s;
-    timings.writer_s = logger.writer.as_secs_f64();
-    let t_reached = logger.t_s;
-    let (status, message) = match outcome {
+            }
+            if let (Some(c), Some(k)) = (checkpoints, next_checkpoint.as_mut())
+                && state.t_s + 0.5 * p.dt_s >= c.time_s(start_s, *k)
+            {
+                c.write(
+                    logger,
+                    produced,
+                    &RunAt {
+                        state: &state,
+                        integ: integ.as_ref(),
+                        mech,
+                        ride: ride.as_ref(),
+                        start_s,
+                        instants_done,
+                    },
+                    clock,
+                )?;
+                *k += 1;
+            }
+            if state.t_s + 0.5 * p.dt_s >= end {
+                break;
+            }
+            let power = match &ride {
+                Some(r) => r.step(integ.as_mut(), &mut state, &mut ws)?,
+                None => integ.step(mech, &mut state, &mut ws)?,
+            };
+            produced.stats = Some(integ.stats());
+            match logger.observe(mech, &state, &ws, power, phase, ride.as_ref()) {
+                Err(e @ SimError::Interrupted { .. }) => {
+                    if let Some(c) = checkpoints {
+                        c.write(
+                            logger,
+                            produced,
+                            &RunAt {
+                                state: &state,
+                                integ: integ.as_ref(),
+                                mech,
+                                ride: ride.as_ref(),
+                                start_s,
+                                instants_done,
+                            },
+                            clock,
+                        )?;
+                    }
+                    return Err(e);
+                }
+                other => other?,
+            }
+            super::progress::report(phase, state.t_s - start_s, end - start_s);
+        }
+        Ok(())
+    })();
+    produced.last = Some(state);
+    produced.ride = ride;
+    result
+}
+
+/// The run at a step boundary, as a checkpoint takes it.
+#[derive(Clone, Copy)]
+struct RunAt<'a> {
+    state: &'a State,
+    integ: &'a dyn Integrator,
+    mech: &'a Mechanism,
+    ride: Option<&'a Ride>,
+    start_s: f64,
+    instants_done: usize,
+}
+
+/// Where and how often a run writes its checkpoint.
+struct Checkpoints {
+    every_s: f64,
+    path: PathBuf,
+    inputs: checkpoint::Inputs,
+    run_id: String,
+    tension_match: Option<TensionMatch>,
+}
+
+impl Checkpoints {
+    /// Checkpoint `k`'s time: `k` periods after the phase's start [s].
+    fn time_s(&self, start_s: f64, k: u64) -> f64 {
+        start_s + k as f64 * self.every_s
+    }
+
+    /// The index of the first checkpoint after the state at `t_s` (at `start_s`
+    /// itself, 0: a fresh phase's first).
+    fn next_after(&self, start_s: f64, t_s: f64, dt_s: f64) -> u64 {
+        if t_s <= start_s + 0.5 * dt_s {
+            0
+        } else {
+            ((t_s + 0.5 * dt_s - start_s) / self.every_s).floor() as u64 + 1
+        }
+    }
+
+    /// Writes the checkpoint of the run `at`, atomically, once every log record before
+    /// it is on the disk.
+    fn write(
+        &self,
+        logger: &mut Logger,
+        produced: &Produced,
+        at: &RunAt,
+        clock: &Clock,
+    ) -> Result<(), SimError> {
+        let io = |e: &dyn std::fmt::Display| SimError::Checkpoint(e.to_string());
+        logger.log.flush_to_disk().map_err(|e| io(&e))?;
+        let mut ws = Workspace::new(at.mech);
+        let wall = clock.before_s + clock.started.elapsed().as_secs_f64();
+        let timings = Timings {
+            simulate_s: wall - produced.timings.settle_s,
+            writer_s: clock.writer_before_s + logger.writer.as_secs_f64(),
+            ..produced.timings.clone()
+        };
+        let c = Checkpoint {
+            format: checkpoint::FORMAT,
+            inputs: self.inputs.clone(),
+            run_id: self.run_id.clone(),
+            tension_match: self.tension_match,
+            settle: produced.settle.clone(),
+            ride: at.ride.map(|r| r.start.clone()),
+            state: at.integ.synchronized(at.mech, at.state, &mut ws),
+            integrator: at.integ.memory(at.state),
+            cursor: logger.cursor.clone(),
+            modal: produced.modal.iter().map(ModalDone::of).collect(),
+            timings,
+            log_records: logger.log.records(),
+            start_s: at.start_s,
+            instants_done: at.instants_done,
+        };
+        crate::output::atomic::write_file(&self.path, &c.to_json()).map_err(|e| io(&e))
+    }
+}
+
+/// The summary's status and message for how the simulation ended.
+fn status_of(
+    outcome: std::thread::Result<Result<(), SimError>>,
+    t_reached: f64,
+) -> (Status, String) {
+    match outcome {
         Ok(Ok(())) => (
             Status::Completed,
-            format!("completed {:.3} s of simulated time", t_end.max(t_reached)),
+            format!("completed {t_reached:.3} s of simulated time"),
         ),
         Ok(Err(e @ (SimError::Diverged { .. } | SimError::Step(_)))) => {
             (Status::Diverged, e.to_string())
@@ -586,37 +533,51 @@ pub fn simulate(
                 ),
             )
         }
-    };
+    }
+}
+
+/// Closes the log (a last sample, the modal attachments, the stop reason) and builds the
+/// summary.
+fn finish(
+    scenario: &Scenario,
+    p: &Prepared,
+    mut logger: Logger,
+    produced: Produced,
+    outcome: std::thread::Result<Result<(), SimError>>,
+    (mcap_path, partial, run_id): (PathBuf, PathBuf, String),
+    wall: f64,
+) -> Result<(RunSummary, Option<State>, Pending), RunError> {
+    let t_reached = logger.cursor.t_s;
+    let (status, message) = status_of(outcome, t_reached);
     let level = if status == Status::Completed {
         Level::Info
     } else {
         Level::Error
     };
+    let Produced {
+        settle,
+        ride,
+        modal,
+        timings,
+        stats,
+        last,
+    } = produced;
     // The final state closes every channel, unless it was just sampled or is not finite.
     if let Some(state) = last
         .as_ref()
-        .filter(|s| s.is_finite() && s.t_s > logger.last_sample_s)
+        .filter(|s| s.is_finite() && logger.cursor.last_sample_s.is_none_or(|t| s.t_s > t))
     {
         let mech = ride.as_ref().map_or(&p.mechanism, |r| &r.mechanism);
         let mut ws = Workspace::new(mech);
         crate::engine::evaluate(mech, state, &mut ws);
-        logger.sample(state, &ws, "end", ride.as_ref(), true)?;
+        logger.sample(mech, state, &ws, "end", ride.as_ref(), true)?;
     }
     // The stop reason goes to /log even if sampling failed; then the log is finished.
-    let (samples, writer_s) = (logger.samples, logger.writer.as_secs_f64());
-    let logger_ride_samples = std::mem::take(&mut logger.ride_samples);
-    let mut log = logger.log;
+    let Logger {
+        mut log, cursor, ..
+    } = logger;
     if !modal.is_empty() {
-        let json = serde_json::to_vec(&modal).expect("modal reports serialize");
-        log.attach(t_reached, MODAL_ATTACHMENT, "application/json", json)?;
-        // The tracking `modal` prints, for `ride-report` (the log carries no signatures).
-        let tracks = crate::output::report::tracks_through(&modal);
-        let attachment = crate::output::report::TracksAttachment {
-            gaps: crate::output::report::track_gaps(&modal, &tracks),
-            tracks,
-        };
-        let json = serde_json::to_vec(&attachment).expect("tracks serialize");
-        log.attach(t_reached, MODAL_TRACKS_ATTACHMENT, "application/json", json)?;
+        run_log::modal_attachments(&mut log, t_reached, &modal)?;
     }
     let _ = log.log(t_reached, level, &message);
     let payload = log.finish()?;
@@ -633,7 +594,7 @@ pub fn simulate(
         status,
         message,
         t_end: t_reached,
-        steps: logger.steps,
+        steps: cursor.steps,
         dt: p.dt_s,
         wall_s: wall,
         real_time_factor: if wall > 0.0 { t_reached / wall } else { 0.0 },
@@ -643,13 +604,13 @@ pub fn simulate(
         modal,
         ride: ride
             .as_ref()
-            .and_then(|r| ride_metrics(&logger_ride_samples, r.steady_from_s())),
+            .and_then(|r| ride_metrics(&cursor.ride_samples, r.steady_from_s())),
         log: LogStats {
             file_bytes,
             crc32,
             payload_bytes: payload,
-            samples,
-            writer_wall_s: writer_s,
+            samples: cursor.samples,
+            writer_wall_s: timings.writer_s,
             bytes_per_simulated_s: if t_reached > 0.0 {
                 file_bytes as f64 / t_reached
             } else {
@@ -662,71 +623,6 @@ pub fn simulate(
     };
     Ok((summary, last.filter(State::is_finite), outputs))
 }
-
-/// The stretch of road `[x0, x1]` (within the road's `extent`) a vehicle starting at
-/// `hull_x` can reach in the run: 10 m behind it to 10 m past the farthest it can go at
-/// twice the drive's top target speed (the drive overshoots a step in its target by
-/// much less), the whole road's extent clipped to that.
-fn reach_m(scenario: &Scenario, extent: (f64, f64), hull_x: f64) -> (f64, f64) {
-    let top_mps = scenario.drive.as_ref().map_or(0.0, |d| {
-        d.target_mps
-            .iter()
-            .map(|&(_, v)| v.abs())
-            .fold(0.0, f64::max)
-    });
-    let ahead = 2.0 * top_mps * (scenario.duration_s + scenario.settle.dynamics_s);
-    let (lo, hi) = (hull_x - ahead - 10.0, hull_x + ahead + 10.0);
-    (
-        extent.0.max(lo).min(hull_x - 10.0),
-        extent.1.min(hi).max(hull_x + 10.0),
-    )
-}
-
-/// The log's metadata record naming its run (`run_id`, `scenario`, `version`).
-pub const RUN_METADATA: &str = "trackdyn.run";
-
-/// An id of the run's inputs: the CRC-32 of the resolved scenario (its JSON) and the
-/// program's version. The same inputs give the same log (runs are deterministic), so the
-/// id names the log a summary was written with.
-pub fn run_id(scenario: &Scenario) -> String {
-    let mut h = crc32fast::Hasher::new();
-    h.update(env!("CARGO_PKG_VERSION").as_bytes());
-    h.update(&serde_json::to_vec(scenario).unwrap_or_default());
-    format!("{:08x}", h.finalize())
-}
-
-/// The size [bytes] and CRC-32 (hex) of the file at `path`, read in pieces.
-pub fn file_crc32(path: &Path) -> std::io::Result<(u64, String)> {
-    use std::io::Read;
-    let mut f = std::fs::File::open(path)?;
-    let (mut h, mut buf, mut n) = (crc32fast::Hasher::new(), vec![0u8; 1 << 16], 0u64);
-    loop {
-        match f.read(&mut buf)? {
-            0 => break,
-            k => {
-                h.update(&buf[..k]);
-                n += k as u64;
-            }
-        }
-    }
-    Ok((n, format!("{:08x}", h.finalize())))
-}
-
-/// The `ride` block of the summary: the hull's vertical acceleration and speed after
-/// the speed ramp (the window `trackdyn ride-report` analyses).
-#[derive(Debug, Clone, Serialize)]
-pub struct RideMetrics {
-    /// Start of the window, log time [s].
-    pub from_s: f64,
-    pub duration_s: f64,
-    pub samples: usize,
-    /// RMS of the CG vertical acceleration, mean removed [m/s²].
-    pub accel_z_rms: f64,
-    /// ISO 2631-1 Wk-weighted RMS (`None` if the signal rate is below the weighting's).
-    pub accel_z_rms_weighted_wk: Option<f64>,
-    pub mean_speed_mps: f64,
-}
-
 /// The metrics of a ride's samples from `from_s` on; `None` without them.
 fn ride_metrics(samples: &[RideSample], from_s: f64) -> Option<RideMetrics> {
     let k = samples.partition_point(|s| s.t_s < from_s);

@@ -22,9 +22,9 @@ use crate::engine::{BodyId, Mechanism, State, Vec3, Workspace, evaluate};
 use crate::model::build::TrackSide;
 use crate::model::vehicle::TensionerKind;
 use crate::output::{SpanReport, WheelReport};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct HullReport {
     pub z_m: f64,
     /// Right-handed about world y, nose down positive, as `/vehicle/hull`
@@ -33,7 +33,7 @@ pub struct HullReport {
 }
 
 /// A span's tension statistics over its links.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SettledSpan {
     #[serde(flatten)]
     pub span: SpanReport,
@@ -42,7 +42,7 @@ pub struct SettledSpan {
 }
 
 /// Tension statistics of a stretch of links.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunTension {
     pub links: usize,
     pub tension_mean_n: f64,
@@ -51,7 +51,7 @@ pub struct RunTension {
 }
 
 /// One link's place on the loop (its shoes' midpoint, model x and z) and tension.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct LinkTension {
     pub link: usize,
     pub x_m: f64,
@@ -60,11 +60,11 @@ pub struct LinkTension {
 }
 
 /// The tensioner against the track on one idler.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct IdlerBalance {
     pub side: String,
     /// How the tensioner held the idler (`constant_force`, `spring`, `design_length`).
-    pub tensioner_kind: &'static str,
+    pub tensioner_kind: String,
     pub tensioner_force_n: f64,
     /// The idler's position along its slide from the nominal centre [m].
     pub travel_m: f64,
@@ -78,7 +78,7 @@ pub struct IdlerBalance {
     pub relative_error: f64,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SettleReport {
     pub scenario: String,
     pub t_settle: f64,
@@ -116,7 +116,7 @@ pub struct SettleReport {
 }
 
 /// What the free dynamics at the end of an ATV-like settle did.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SettleDynamics {
     pub duration_s: f64,
     pub steps: u64,
@@ -181,6 +181,11 @@ fn idler_wrap(mech: &Mechanism, state: &State, side: &TrackSide) -> (usize, usiz
     (first, last)
 }
 
+/// What a settle calls after each step: the mechanism it integrated, the state, its
+/// evaluation and the step's mean power.
+pub type Observe<'a> =
+    dyn FnMut(&Mechanism, &State, &Workspace, Power) -> Result<(), SimError> + 'a;
+
 /// A body faster than this has blown up (a tracked vehicle's parts stay far below) [m/s].
 pub const DIVERGED_SPEED_MPS: f64 = 1e3;
 
@@ -244,17 +249,18 @@ pub fn settle(
     p: &Prepared,
     section: &SettleSection,
 ) -> Result<(State, SettleReport), SimError> {
-    settle_observed(name, p, section, &mut |_, _, _| Ok(()))
+    settle_observed(name, p, section, &mut |_, _, _, _| Ok(()))
 }
 
-/// [`settle`], calling `observe` after every step with the step's mean power (a logger,
+/// [`settle`], calling `observe` after every step with the mechanism integrated over it
+/// (the relaxation's holds the sprockets) and the step's mean power (a logger,
 /// an interrupt check); an error
 /// from it stops the relaxation.
 pub fn settle_observed(
     name: &str,
     p: &Prepared,
     section: &SettleSection,
-    observe: &mut dyn FnMut(&State, &Workspace, Power) -> Result<(), SimError>,
+    observe: &mut Observe<'_>,
 ) -> Result<(State, SettleReport), SimError> {
     // Before free dynamics the static solution holds the sprockets: a free sprocket leaves
     // the relaxing vehicle free to roll, and where it stops moves the shoes over the rolls,
@@ -291,7 +297,7 @@ pub fn settle_observed(
             b.angular_velocity_radps *= keep;
         }
         check_finite(mech, &state)?;
-        observe(&state, &ws, power)?;
+        observe(mech, &state, &ws, power)?;
         super::progress::report("settle", state.t_s, t_end);
         let stats = integ.stats();
         if window.is_quiet(&stats) && dt < MAX_GROWTH * dt0 && integ.set_dt_s(2.0 * dt) {
@@ -403,7 +409,7 @@ fn free_dynamics(
     state: &mut State,
     ws: &mut Workspace,
     duration_s: f64,
-    observe: &mut dyn FnMut(&State, &Workspace, Power) -> Result<(), SimError>,
+    observe: &mut Observe<'_>,
 ) -> Result<SettleDynamics, SimError> {
     let mut integ = p.integrator();
     let t_end = state.t_s + duration_s;
@@ -416,7 +422,7 @@ fn free_dynamics(
         let power = integ.step(mech, state, ws)?;
         steps += 1;
         check_finite(mech, state)?;
-        observe(state, ws, power)?;
+        observe(mech, state, ws, power)?;
         super::progress::report(
             "settle dynamics",
             state.t_s - (t_end - duration_s),
@@ -567,7 +573,7 @@ fn idler_balance(
     let track_pull_n = p_up + p_low;
     IdlerBalance {
         side: side.name.to_string(),
-        tensioner_kind: kind.label(),
+        tensioner_kind: kind.label().to_string(),
         tensioner_force_n: force,
         travel_m: stroke,
         wrap_travel_m: side.wrap.idler_offset_m,

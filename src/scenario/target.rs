@@ -18,7 +18,7 @@ pub const RELATIVE_TOLERANCE: f64 = 1e-4;
 pub const MAX_SETTLES: u32 = 12;
 
 /// How the tensioner force for a target tension was found.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct TensionMatch {
     pub target_n: f64,
     /// The force (or preload) found [N].
@@ -74,6 +74,17 @@ pub fn resolve(scenario: &Scenario) -> Result<Scenario, SimError> {
         });
     }
     Ok(trial)
+}
+
+/// `scenario` with the tensioner force of an earlier [`resolve`] (a checkpoint's).
+pub fn with_match(scenario: &Scenario, m: TensionMatch) -> Scenario {
+    let mut s = scenario.clone();
+    if let Rig::Vehicle(r) = &mut s.rig {
+        r.target_tension_n = None;
+        r.tensioner_force_n = Some(m.force_n);
+        r.tension_match = Some(m);
+    }
+    s
 }
 
 /// Span 1's settled tension with the tensioner force `force_n` [N].

@@ -12,7 +12,7 @@ use super::pairs::PairFinder;
 use super::stick::{Anchor, Anchoring, StickLaw};
 use crate::engine::State;
 
-#[derive(Debug, Default, PartialEq)]
+#[derive(Debug, Default, PartialEq, serde::Deserialize, serde::Serialize)]
 pub struct ContactHistory {
     /// Near (shoe collider, wheel collider) pairs of the last pair finding, sorted.
     pub pairs: Vec<(usize, usize)>,

@@ -24,7 +24,7 @@ use crate::engine::Vec3;
 use serde::{Deserialize, Serialize};
 
 /// What the anchors do at an evaluation.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
 pub enum Anchoring {
     /// Follow the state: set on touch-down, dragged when sliding, cleared on lift-off.
     #[default]
@@ -36,7 +36,7 @@ pub enum Anchoring {
 
 /// Where a ground point stuck, whether it slides over the next step, and the normal force
 /// its friction is capped by over that step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
 pub struct Anchor {
     /// The anchor on the ground [m, world].
     pub point_m: Vec3,

@@ -99,7 +99,7 @@
 //! (fewer iterations, but the lower run's modal damping changes).
 
 use super::sparse::{FactorError, SparseCholesky};
-use super::{Integrator, IntegratorStats, StepError};
+use super::{Integrator, IntegratorMemory, IntegratorStats, StepError};
 use crate::engine::contact::slip_limit;
 use crate::engine::force::Power;
 use crate::engine::jacobian::SplitBlocks;
@@ -107,8 +107,10 @@ use crate::engine::{Mechanism, State, Vec3, Workspace, dynamics, rotation};
 use serde::{Deserialize, Serialize};
 
 mod ledger_check;
+mod memory;
 
 pub use ledger_check::LedgerCheck;
+pub use memory::AlphaMemory;
 
 /// A failed step is retaken in halves down to `dt / 2^MAX_HALVINGS` (1/1024: the wrap's
 /// first milliseconds, when the shoes snap onto the wheels and the ground, need
@@ -279,6 +281,7 @@ enum Attempt {
 #[derive(Debug)]
 pub struct GeneralizedAlpha {
     pub dt_s: f64,
+    pub rho_inf: f64,
     pub coefficients: AlphaCoefficients,
     pub newton: NewtonOptions,
     /// `v̇_n` and `a_n`; empty before the first step.
@@ -320,6 +323,7 @@ impl GeneralizedAlpha {
     pub fn new(dt_s: f64, rho_inf: f64, newton: NewtonOptions) -> Self {
         Self {
             dt_s,
+            rho_inf,
             coefficients: AlphaCoefficients::new(rho_inf),
             newton,
             acc: Vec::new(),
@@ -336,7 +340,7 @@ impl GeneralizedAlpha {
             newton_scratch: NewtonScratch::default(),
             checkpoints: Vec::new(),
             stats: IntegratorStats {
-                kind: "generalized_alpha",
+                kind: super::Scheme::GeneralizedAlpha,
                 dt: dt_s,
                 ..IntegratorStats::default()
             },
@@ -895,5 +899,23 @@ impl Integrator for GeneralizedAlpha {
     fn set_dt_s(&mut self, dt_s: f64) -> bool {
         self.dt_s = dt_s;
         true
+    }
+
+    fn memory(&self, _state: &State) -> IntegratorMemory {
+        IntegratorMemory::GeneralizedAlpha(Box::new(GeneralizedAlpha::memory(self)))
+    }
+
+    fn restore(
+        &mut self,
+        mech: &Mechanism,
+        _state: &mut State,
+        memory: IntegratorMemory,
+    ) -> Result<(), String> {
+        match memory {
+            IntegratorMemory::GeneralizedAlpha(m) => GeneralizedAlpha::restore(self, mech, *m),
+            IntegratorMemory::Explicit { .. } => {
+                Err("it was taken with the explicit scheme (the scenario is implicit)".into())
+            }
+        }
     }
 }

@@ -10,8 +10,8 @@ pub mod sparse;
 pub use generalized_alpha::{GeneralizedAlpha, NewtonOptions};
 
 use super::force::Power;
-use super::{Mechanism, State, Workspace, dynamics, rotation};
-use serde::Serialize;
+use super::{Mechanism, State, Vec3, Workspace, dynamics, rotation};
+use serde::{Deserialize, Serialize};
 
 /// Why a step could not be taken.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -24,9 +24,9 @@ pub enum StepError {
 }
 
 /// What an integrator did, for the run summary (docs/src/reference/outputs.md `integrator`).
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct IntegratorStats {
-    pub kind: &'static str,
+    pub kind: Scheme,
     pub dt: f64,
     pub steps: u64,
     /// Newton iterations per accepted step (0 for the explicit scheme).
@@ -46,6 +46,29 @@ pub struct IntegratorStats {
     /// The ledger diagnostic's sums, when it runs (`ledger_check_every`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ledger_check: Option<generalized_alpha::LedgerCheck>,
+}
+
+/// The time integration scheme (`integrator.kind` of a summary).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scheme {
+    #[default]
+    Explicit,
+    GeneralizedAlpha,
+}
+
+/// What a scheme carries from one step to the next besides the [`State`], so that a
+/// restored run takes the steps the uninterrupted one would have, bit for bit.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+pub enum IntegratorMemory {
+    /// Semi-implicit Euler: its steps, and the velocities as it stores them, half a step
+    /// behind the positions (a checkpoint's state holds them synchronized).
+    Explicit {
+        dt_s: f64,
+        steps: u64,
+        velocities: Vec<(Vec3, Vec3)>,
+    },
+    GeneralizedAlpha(Box<generalized_alpha::AlphaMemory>),
 }
 
 /// A fixed-step time integrator.
@@ -76,6 +99,18 @@ pub trait Integrator {
     fn set_dt_s(&mut self, _dt_s: f64) -> bool {
         false
     }
+
+    /// The scheme's memory at `state` (the state it has stepped to), for a checkpoint.
+    fn memory(&self, state: &State) -> IntegratorMemory;
+
+    /// Takes `memory` over (and puts into `state`, restored from a checkpoint, what the
+    /// scheme keeps there its own way); the error says why it does not fit.
+    fn restore(
+        &mut self,
+        mech: &Mechanism,
+        state: &mut State,
+        memory: IntegratorMemory,
+    ) -> Result<(), String>;
 }
 
 /// The step choice of a scenario.
@@ -210,9 +245,51 @@ impl Integrator for SemiImplicitEuler {
         s
     }
 
+    fn memory(&self, state: &State) -> IntegratorMemory {
+        IntegratorMemory::Explicit {
+            dt_s: self.dt_s,
+            steps: self.steps,
+            velocities: state
+                .bodies
+                .iter()
+                .map(|b| (b.velocity_mps, b.angular_velocity_radps))
+                .collect(),
+        }
+    }
+
+    fn restore(
+        &mut self,
+        mech: &Mechanism,
+        state: &mut State,
+        memory: IntegratorMemory,
+    ) -> Result<(), String> {
+        let IntegratorMemory::Explicit {
+            dt_s,
+            steps,
+            velocities,
+        } = memory
+        else {
+            return Err("it was taken with the implicit scheme (the scenario is explicit)".into());
+        };
+        if velocities.len() != mech.bodies.len() {
+            return Err(format!(
+                "its velocities are for {} bodies (the model has {})",
+                velocities.len(),
+                mech.bodies.len()
+            ));
+        }
+        for (b, (v, w)) in state.bodies.iter_mut().zip(velocities) {
+            b.velocity_mps = v;
+            b.angular_velocity_radps = w;
+        }
+        self.dt_s = dt_s;
+        self.steps = steps;
+        Ok(())
+    }
+
     fn stats(&self) -> IntegratorStats {
         IntegratorStats {
-            kind: "explicit",
+            kind: Scheme::Explicit,
             dt: self.dt_s,
             steps: self.steps,
             ..IntegratorStats::default()

@@ -23,6 +23,13 @@ pub struct SplitBlocks {
     ground: Vec<BlockEntry>,
 }
 
+/// [`SplitBlocks`] without its scratch.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
+pub struct SavedBlocks {
+    halves: [Vec<BlockEntry>; 2],
+    elements: Option<[usize; 2]>,
+}
+
 /// The force elements' blocks of `half` into `out` (the first `kept` entries kept
 /// instead: an earlier call's), then its contacts' of `parts`; returns the number of
 /// the force elements' entries.
@@ -51,6 +58,25 @@ impl SplitBlocks {
             elements: None,
             scratch: [JacobianScratch::new(mech), JacobianScratch::new(mech)],
             ground: Vec::new(),
+        }
+    }
+
+    /// The last assembly's entries per half and how many at each head are the force
+    /// elements': what a checkpoint keeps of the iteration matrix (its factor is rebuilt
+    /// from them, bit for bit).
+    pub fn saved(&self) -> SavedBlocks {
+        SavedBlocks {
+            halves: self.halves.clone(),
+            elements: self.elements,
+        }
+    }
+
+    /// Blocks as [`Self::saved`] returned them, scratch fresh.
+    pub fn restored(mech: &Mechanism, saved: SavedBlocks) -> Self {
+        Self {
+            halves: saved.halves,
+            elements: saved.elements,
+            ..Self::new(mech)
         }
     }
 

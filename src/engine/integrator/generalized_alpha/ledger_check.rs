@@ -23,7 +23,7 @@ use serde::Serialize;
 /// left). The midpoint booking stays: it costs one evaluation of `f` a step, Gauss three
 /// (two-point Gauss, exact for a linear damper's power, two), and 5e-4 s meets the
 /// ledger's 0.5 % bound with it.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct LedgerCheck {
     pub every: u32,
     /// Steps checked.
