@@ -15,7 +15,6 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
-use trackdyn::engine::energy::Ledger;
 use trackdyn::engine::integrator::sparse::SparseCholesky;
 use trackdyn::engine::integrator::{GeneralizedAlpha, NewtonOptions};
 use trackdyn::engine::jacobian::{self, JacobianScratch};
@@ -23,6 +22,7 @@ use trackdyn::engine::{Integrator, SemiImplicitEuler, Workspace, dynamics, evalu
 use trackdyn::modal::{DifferenceSteps, eigen, state_matrix};
 use trackdyn::scenario::Scenario;
 use trackdyn::scenario::study::{Prepared, starting_state};
+use trackdyn::sim::{Stepper, unobserved};
 
 fn two_threads() -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()
@@ -170,10 +170,8 @@ fn ride(c: &mut Criterion) {
     let ride_2s = || {
         let mut state = settled.clone();
         let ride = scenario.ride(&p, &mut state).unwrap();
-        let mut integ = p.integrator();
-        let t_end = state.t_s + 2.0;
-        ride.advance(integ.as_mut(), &mut state, &mut Ledger::default(), t_end)
-            .unwrap();
+        let mut stepper = Stepper::new(p.integrator(), &ride.mechanism, state.t_s, 2.0);
+        stepper.finish(&ride, &mut state, &mut unobserved).unwrap();
         state
     };
     g.bench_function("ride_2s", |b| b.iter(ride_2s));

@@ -13,4 +13,5 @@ pub mod output;
 pub mod road;
 pub mod scenario;
 pub mod signal;
+pub mod sim;
 pub mod track;

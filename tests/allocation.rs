@@ -11,8 +11,8 @@ mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
-use trackdyn::engine::Workspace;
 use trackdyn::scenario::study::starting_state;
+use trackdyn::sim::Stepper;
 
 struct Counting;
 
@@ -44,26 +44,25 @@ fn implicit_ride_steps_allocate_nothing() {
     let p = scenario.prepare().unwrap();
     let (mut state, _) = starting_state(&scenario, &p).unwrap();
     let mut ride = scenario.ride(&p, &mut state).unwrap();
-    let mut integrator = p.integrator();
-    let mut ws = Workspace::new(&ride.mechanism);
+    let mut stepper = Stepper::new(p.integrator(), &ride.mechanism, state.t_s, f64::INFINITY);
     for _ in 0..400 {
-        ride.step(integrator.as_mut(), &mut state, &mut ws).unwrap();
+        stepper.step(&ride, &mut state).unwrap();
     }
     // rapier's broad phase allocates now and then, and a new contact pattern needs a new
     // symbolic analysis: the window keeps the pairs found last, and opens once a refresh
     // has analysed their pattern.
     ride.mechanism.contact.as_mut().unwrap().pair_period_s = f64::INFINITY;
-    let refreshes = integrator.stats().jacobian_refreshes;
-    while integrator.stats().jacobian_refreshes == refreshes {
-        ride.step(integrator.as_mut(), &mut state, &mut ws).unwrap();
+    let refreshes = stepper.integ.stats().jacobian_refreshes;
+    while stepper.integ.stats().jacobian_refreshes == refreshes {
+        stepper.step(&ride, &mut state).unwrap();
     }
     let before = ALLOCATIONS.load(Ordering::Relaxed);
-    let stats = integrator.stats();
+    let stats = stepper.integ.stats();
     for _ in 0..400 {
-        ride.step(integrator.as_mut(), &mut state, &mut ws).unwrap();
+        stepper.step(&ride, &mut state).unwrap();
     }
     let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
-    let after = integrator.stats();
+    let after = stepper.integ.stats();
     // The window holds what could allocate: matrix refreshes (121 of them when written).
     assert!(after.jacobian_refreshes > stats.jacobian_refreshes);
     assert_eq!(after.symbolic_analyses, stats.symbolic_analyses);

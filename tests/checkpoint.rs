@@ -8,12 +8,13 @@
 use crate::common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use trackdyn::engine::integrator::{Integrator, IntegratorMemory, StepSection};
-use trackdyn::engine::{Mechanism, State, Workspace};
+use trackdyn::engine::integrator::{IntegratorMemory, StepSection};
+use trackdyn::engine::{State, Workspace};
 use trackdyn::output::log_stream::{Item, scan};
 use trackdyn::scenario::ride::Ride;
 use trackdyn::scenario::settle::settle;
 use trackdyn::scenario::study::Prepared;
+use trackdyn::sim::{Clock, Free, Phase, Stepper};
 
 /// The bits of everything a state holds.
 fn bits(s: &State) -> (Vec<u64>, String) {
@@ -22,24 +23,11 @@ fn bits(s: &State) -> (Vec<u64>, String) {
     (x, rest)
 }
 
-/// One step of the phase the step's index says: parked before `ride_from` steps, riding
-/// after (the sprocket hold released, the drives on).
-fn step(
-    p: &Prepared,
-    ride: Option<&Ride>,
-    integ: &mut dyn Integrator,
-    state: &mut State,
-    ws: &mut Workspace,
-) {
-    match ride {
-        Some(r) => r.step(integ, state, ws).unwrap(),
-        None => integ.step(&p.mechanism, state, ws).unwrap(),
-    };
-}
-
-/// Steps `n`, checkpoints through JSON, steps `n` more; then restores the checkpoint into a
-/// fresh integrator, workspace and state and steps `n`: both must end in the same bits.
-/// The ride starts at step `ride_at` (counted from the start) when given.
+/// Steps `n`, checkpoints through JSON (the state, the integrator's memory, the clock),
+/// steps `n` more; then restores the checkpoint into a fresh integrator, stepper and
+/// state and steps `n`: both must end in the same bits. The ride starts at step
+/// `ride_at` (counted from the start) when given: parked before, the sprocket hold
+/// released and the drives on after.
 fn resumes_bit_for_bit(
     p: &Prepared,
     settled: &State,
@@ -47,42 +35,50 @@ fn resumes_bit_for_bit(
     ride_at: usize,
     n: usize,
 ) {
-    let phase = |k: usize| ride.filter(|_| k >= ride_at);
-    let mech = |k: usize| phase(k).map_or(&p.mechanism, |r| &r.mechanism);
-    let mut integ = p.integrator();
-    let mut state = settled.clone();
-    let start = |k: usize, state: &mut State| {
+    let parked = Free {
+        name: "run",
+        mechanism: &p.mechanism,
+    };
+    let phase = |k: usize| -> &dyn Phase {
+        match ride.filter(|_| k >= ride_at) {
+            Some(r) => r,
+            None => &parked,
+        }
+    };
+    let step = |k: usize, stepper: &mut Stepper, state: &mut State| {
         if k == ride_at {
             ride.unwrap().start_control(state);
         }
+        stepper.step(phase(k), state).unwrap();
     };
-    let mut ws = Workspace::new(&p.mechanism);
+    let mut stepper = Stepper::new(p.integrator(), &p.mechanism, settled.t_s, f64::INFINITY);
+    let mut state = settled.clone();
     for k in 0..n {
-        start(k, &mut state);
-        step(p, phase(k), integ.as_mut(), &mut state, &mut ws);
+        step(k, &mut stepper, &mut state);
     }
-    let mechanism_now: &Mechanism = mech(n);
+    let mechanism_now = phase(n).mechanism();
     let snapshot = serde_json::to_string(&(
-        integ.synchronized(mechanism_now, &state, &mut Workspace::new(mechanism_now)),
-        integ.memory(&state),
+        stepper
+            .integ
+            .synchronized(mechanism_now, &state, &mut Workspace::new(mechanism_now)),
+        stepper.integ.memory(&state),
+        stepper.clock,
     ))
     .unwrap();
     for k in n..2 * n {
-        start(k, &mut state);
-        step(p, phase(k), integ.as_mut(), &mut state, &mut ws);
+        step(k, &mut stepper, &mut state);
     }
 
-    let (mut restored, memory): (State, IntegratorMemory) =
+    let (mut restored, memory, clock): (State, IntegratorMemory, Clock) =
         serde_json::from_str(&snapshot).unwrap();
     let mut fresh = p.integrator();
     fresh.restore(mechanism_now, &mut restored, memory).unwrap();
-    let mut ws = Workspace::new(&p.mechanism);
+    let mut resumed = Stepper::resumed(fresh, &p.mechanism, clock, u64::MAX);
     for k in n..2 * n {
-        start(k, &mut restored);
-        step(p, phase(k), fresh.as_mut(), &mut restored, &mut ws);
+        step(k, &mut resumed, &mut restored);
     }
     assert_eq!(bits(&state), bits(&restored));
-    assert_eq!(integ.stats(), fresh.stats());
+    assert_eq!(stepper.integ.stats(), resumed.integ.stats());
 }
 
 /// `smoke_short` on `step`, settled briefly (0.3 s of relaxation and the static Newton
@@ -221,7 +217,7 @@ fn a_run_killed_mid_ride_resumes_to_the_uninterrupted_run() {
         );
         let at = std::fs::read(&checkpoint).ok().and_then(|b| {
             let v: serde_json::Value = serde_json::from_slice(&b).ok()?;
-            Some(v["state"]["t_s"].as_f64()? - v["start_s"].as_f64()?)
+            Some(v["state"]["t_s"].as_f64()? - v["clock"]["t0_s"].as_f64()?)
         });
         if at.is_some_and(|t| t > 0.25) {
             break;

@@ -32,7 +32,7 @@ const KNOWN_CYCLES: &[(&str, &[&str])] = &[
     ),
     ("engine::contact", &["dispatch", "pair_blocks"]),
     ("model", &["build", "vehicle"]),
-    ("scenario", &["run", "settle", "study", "target"]),
+    ("scenario", &["settle", "study", "target"]),
     ("track", &["path", "wrap"]),
 ];
 

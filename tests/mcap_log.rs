@@ -290,13 +290,14 @@ fn the_drive_torque_logged_in_a_held_relaxation_is_the_holds() {
     let p = scenario.prepare().unwrap();
     let joint = p.vehicle.as_ref().unwrap().sides[0].sprocket_joint;
     let mut hold = Vec::new();
-    let (_, report) = settle_observed(&scenario.name, &p, &scenario.settle, &mut |m, s, _, _| {
+    let (_, report) = settle_observed(&scenario.name, &p, &scenario.settle, &mut |step| {
+        let s = step.state;
         let free = p.mechanism.bushings[joint].response(s).torque_nm.z;
         assert!(
             free.abs() < 1e-9,
             "the free sprocket's pin carries {free} N·m"
         );
-        hold.push((s.t_s, m.bushings[joint].response(s).torque_nm.z));
+        hold.push((s.t_s, step.mech.bushings[joint].response(s).torque_nm.z));
         Ok(())
     })
     .unwrap();

@@ -22,8 +22,9 @@ use crate::common;
 use trackdyn::engine::contact::dispatch::ContactModel;
 use trackdyn::engine::contact::pair_blocks::pair_points;
 use trackdyn::engine::contact::pairs::{PairFinder, Shape, Side};
-use trackdyn::engine::{Pose, State, Vec3, Workspace};
+use trackdyn::engine::{Pose, State, Vec3};
 use trackdyn::scenario::study::starting_state;
+use trackdyn::sim::Stepper;
 
 /// The collider `i`'s pose in the world at `state`.
 fn collider_pose(model: &ContactModel, state: &State, i: usize) -> Pose {
@@ -79,12 +80,10 @@ fn rapier_pairs_hold_every_contact_of_a_ride() {
             .collect::<Vec<_>>()
     };
     let (shoes, wheels) = (side(Side::Shoe), side(Side::Wheel));
-    let mut integrator = p.integrator();
-    let mut ws = Workspace::new(mech);
-    let t_end = state.t_s + 1.5;
+    let mut stepper = Stepper::new(p.integrator(), &ride.mechanism, state.t_s, 1.5);
     let (mut steps, mut contacts, mut findings, mut found) = (0usize, 0usize, 0usize, 0usize);
-    while state.t_s + 0.5 * integrator.dt_s() < t_end {
-        ride.step(integrator.as_mut(), &mut state, &mut ws).unwrap();
+    while !stepper.at_end() {
+        stepper.step(&ride, &mut state).unwrap();
         steps += 1;
         let pairs = &state.contact.pairs;
         for &i in &shoes {

@@ -3,8 +3,8 @@
 //! one would have and writes the same messages and summary — the state (velocities at
 //! the positions' instant, whatever the scheme), the integrator's memory, the ride's
 //! clock origin and tensioner locks, the logger's cursor and energy ledger, the settle
-//! report and the modal instants already analysed, and how many records of the log
-//! precede it. It is JSON (numbers read back bit for bit), versioned, and names the
+//! report and the modal instants already analysed, the main phase's clock, and how
+//! many records of the log precede it. It is JSON (numbers read back bit for bit), versioned, and names the
 //! inputs it belongs to by content hashes.
 
 use super::logger::Cursor;
@@ -16,11 +16,12 @@ use super::{Rig, Scenario};
 use crate::engine::State;
 use crate::engine::integrator::IntegratorMemory;
 use crate::output::InstantReport;
+use crate::sim::Clock;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The checkpoint file's layout; a file of another is refused.
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 
 /// The inputs a checkpoint belongs to: a resume with any other is refused.
 #[derive(Debug, Clone, PartialEq, Eq, Deserialize, Serialize)]
@@ -141,8 +142,9 @@ pub struct Checkpoint {
     pub timings: Timings,
     /// Records of the log written before it.
     pub log_records: u64,
-    /// Simulated time the run's main phase (after the settle) started at [s].
-    pub start_s: f64,
+    /// The clock of the run's main phase (after the settle): its start and the ticks
+    /// taken.
+    pub clock: Clock,
     /// Of the scenario's modal instants (sorted), how many were analysed before.
     pub instants_done: usize,
 }

@@ -4,16 +4,15 @@
 //! sprockets, the ride's drives).
 
 use super::ride::Ride;
-use super::run::SimError;
-use super::settle::{check_finite, wheel_reports};
+use super::settle::wheel_reports;
 use super::study::{Prepared, span_report};
 use crate::engine::energy::{Energy, Ledger};
-use crate::engine::force::Power;
 use crate::engine::force::drive::relative_spin_radps;
 use crate::engine::integrator::StepSection;
 use crate::engine::{Mechanism, State, Vec3, Workspace};
 use crate::output::mcap_log::{Level, LogError, McapLog};
 use crate::output::{scene, signals};
+use crate::sim::{SimError, Stepped};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -117,23 +116,22 @@ impl<'a> Logger<'a> {
         }
     }
 
-    /// After each step of `mech`: the ledger, the divergence check, a sample if one is
-    /// due, then the interrupt check (so an interrupted run's last step is observed
-    /// whole, as a checkpoint needs it).
+    /// After each step: the ledger, a sample if one is due, then the interrupt check (so
+    /// an interrupted run's last step is observed whole, as a checkpoint needs it).
+    /// `phase` names it in `/run`.
     pub fn observe(
         &mut self,
-        mech: &Mechanism,
-        state: &State,
-        ws: &Workspace,
-        power: Power,
+        step: &Stepped,
         phase: &str,
         ride: Option<&Ride>,
     ) -> Result<(), SimError> {
+        let Stepped {
+            mech, state, power, ..
+        } = *step;
         let c = &mut self.cursor;
         c.steps += 1;
-        c.ledger.record(power, state.t_s - c.t_s);
+        c.ledger.record(power, step.h_s);
         c.t_s = state.t_s;
-        check_finite(mech, state)?;
         // The clock is a sum of steps: over a long ride it drifts by 1e-10 s and more, so
         // the grid's comparisons allow a thousandth of the shorter period.
         let t = state.t_s + 1e-3 * self.signal_period_s.min(self.pose_period_s);
@@ -150,7 +148,8 @@ impl<'a> Logger<'a> {
             if let Some(w) = own.as_mut() {
                 crate::engine::evaluate(mech, state, w);
             }
-            let result = self.sample(mech, state, own.as_ref().unwrap_or(ws), phase, ride, poses);
+            let ws = own.as_ref().unwrap_or(step.ws);
+            let result = self.sample(mech, state, ws, phase, ride, poses);
             self.sample_ws = own;
             result.map_err(|e| SimError::Log(e.to_string()))?;
             self.writer += started.elapsed();

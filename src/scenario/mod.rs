@@ -6,9 +6,7 @@ pub mod checkpoint;
 pub mod drive;
 pub mod logger;
 pub mod overrides;
-pub mod progress;
 pub mod ride;
-pub mod run;
 pub mod run_log;
 pub mod runner;
 pub mod settle;
@@ -17,6 +15,9 @@ pub mod study;
 pub mod summary;
 pub mod sweep;
 pub mod target;
+
+/// Progress reports now live with the time loop; this path stays for the CLI.
+pub use crate::sim::progress;
 
 use crate::engine::Vec3;
 use crate::input::{Checker, InputError, parse_ron};

@@ -2,11 +2,10 @@
 //! sprocket set by its speed controller every step, the vehicle rolling over the road.
 
 use super::drive::{DriveSection, SpeedController};
-use super::run::SimError;
 use super::study::Prepared;
-use crate::engine::energy::Ledger;
-use crate::engine::force::{DriveTorque, Power};
-use crate::engine::{Integrator, Mechanism, State, Vec3, Workspace};
+use crate::engine::force::DriveTorque;
+use crate::engine::{Mechanism, State, Vec3};
+use crate::sim::Phase;
 
 /// A vehicle driven by its controllers; `mechanism` is the prepared one with the holds
 /// released and the drives added. What changes as it rides — the drives' torques and the
@@ -136,41 +135,25 @@ impl Ride {
             .first()
             .map_or(0.0, |c| c.section.target_at(self.time_s(state)))
     }
+}
 
-    /// Samples the controllers at `state`, then advances it one step.
-    pub fn step(
-        &self,
-        integrator: &mut dyn Integrator,
-        state: &mut State,
-        ws: &mut Workspace,
-    ) -> Result<Power, crate::engine::integrator::StepError> {
-        let (t, dt) = (self.time_s(state), integrator.dt_s());
+/// Riding: before each step the controllers, sampling the state, set the drives' torques.
+impl Phase for Ride {
+    fn name(&self) -> &str {
+        "ride"
+    }
+
+    fn mechanism(&self) -> &Mechanism {
+        &self.mechanism
+    }
+
+    fn inputs(&self, state: &mut State, dt_s: f64) {
+        let t = self.time_s(state);
         for (c, d) in self.controllers.iter().zip(&self.mechanism.drives) {
             let omega = d.relative_speed_radps(state);
             let mut memory = state.control.controllers[d.input];
-            state.control.drive_torque_nm[d.input] = c.update(&mut memory, t, dt, omega);
+            state.control.drive_torque_nm[d.input] = c.update(&mut memory, t, dt_s, omega);
             state.control.controllers[d.input] = memory;
         }
-        integrator.step(&self.mechanism, state, ws)
-    }
-
-    /// Rides on to simulated time `t_end_s` (as [`super::run::advance`]).
-    pub fn advance(
-        &self,
-        integrator: &mut dyn Integrator,
-        state: &mut State,
-        ledger: &mut Ledger,
-        t_end_s: f64,
-    ) -> Result<(), SimError> {
-        let mut ws = Workspace::new(&self.mechanism);
-        let dt = integrator.dt_s();
-        // The run's rule: on to the first step boundary within half a step of the end.
-        while state.t_s + 0.5 * dt < t_end_s {
-            let p = self.step(integrator, state, &mut ws)?;
-            ledger.record(p, dt);
-            super::settle::check_finite(&self.mechanism, state)?;
-            super::progress::report("to the instant", state.t_s, t_end_s);
-        }
-        Ok(())
     }
 }

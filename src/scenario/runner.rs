@@ -10,7 +10,6 @@
 use super::checkpoint::{self, Checkpoint, ModalDone};
 use super::logger::{Cursor, Logger, RideSample};
 use super::ride::Ride;
-use super::run::SimError;
 use super::settle::{SettleReport, settle_observed};
 use super::study::{Prepared, modal_instant};
 pub use super::summary::{
@@ -25,6 +24,7 @@ use crate::output::InstantReport;
 use crate::output::atomic::{Pending, WriteError, partial_path};
 use crate::output::mcap_log::{Level, LogError};
 use crate::output::ride_report::accel_metrics;
+use crate::sim::{Clock, Free, Phase, SimError, Stepper};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -106,8 +106,10 @@ pub fn simulate(
 struct Start {
     state: State,
     integ: Box<dyn Integrator>,
-    /// Simulated time the main phase started at [s].
-    start_s: f64,
+    /// The main phase's clock: its start and the ticks taken.
+    clock: Clock,
+    /// Resumed from a checkpoint (taken at the clock's tick: not written again).
+    resumed: bool,
     /// Of the scenario's modal instants (sorted), how many were analysed before.
     instants_done: usize,
 }
@@ -199,7 +201,7 @@ pub fn simulate_resumable(
                 Some(start) => start,
                 None => fresh_start(scenario, &p, &mut logger, &mut produced, &started)?,
             };
-            let clock = Clock {
+            let wall = Wall {
                 started,
                 before_s,
                 writer_before_s,
@@ -210,7 +212,7 @@ pub fn simulate_resumable(
                 &mut logger,
                 start,
                 checkpoints.as_ref(),
-                &clock,
+                &wall,
                 &mut produced,
             )
         }));
@@ -237,12 +239,9 @@ fn fresh_start(
     started: &Instant,
 ) -> Result<Start, SimError> {
     let mut state = if p.vehicle.is_some() {
-        let (state, report) = settle_observed(
-            &scenario.name,
-            p,
-            &scenario.settle,
-            &mut |m, s, ws, power| logger.observe(m, s, ws, power, "settle", None),
-        )?;
+        let (state, report) = settle_observed(&scenario.name, p, &scenario.settle, &mut |s| {
+            logger.observe(s, "settle", None)
+        })?;
         if !report.converged {
             let _ = logger.log.log(
                 state.t_s,
@@ -264,11 +263,13 @@ fn fresh_start(
         run_log::ride_metadata(&mut logger.log, scenario, p, r)
             .map_err(|e| SimError::Log(e.to_string()))?;
     }
+    let integ = p.integrator();
     Ok(Start {
-        start_s: state.t_s,
+        clock: Clock::starting(state.t_s, integ.dt_s()),
         state,
-        integ: p.integrator(),
+        integ,
         instants_done: 0,
+        resumed: false,
     })
 }
 
@@ -307,13 +308,14 @@ fn resumed_start(
     Ok(Start {
         state,
         integ,
-        start_s: c.start_s,
+        clock: c.clock,
+        resumed: true,
         instants_done: c.instants_done,
     })
 }
 
 /// Wall-clock bookkeeping across a resume.
-struct Clock {
+struct Wall {
     started: Instant,
     /// Wall time of the run before its checkpoint: all, and the writer's [s].
     before_s: f64,
@@ -321,125 +323,139 @@ struct Clock {
 }
 
 /// The run after the settle: `duration_s` of the ride (or parked), the modal instants on
-/// the way, checkpoints when asked.
+/// the way, checkpoints when asked. The stepper runs from one of these events to the
+/// next; each falls on the tick nearest its time.
 fn main_phase(
     scenario: &Scenario,
     p: &Prepared,
     logger: &mut Logger,
     start: Start,
     checkpoints: Option<&Checkpoints>,
-    clock: &Clock,
+    wall: &Wall,
     produced: &mut Produced,
 ) -> Result<(), SimError> {
     let Start {
         mut state,
-        mut integ,
-        start_s,
+        integ,
+        clock,
         mut instants_done,
+        resumed,
     } = start;
     let ride = produced.ride.take();
-    let mech = ride.as_ref().map_or(&p.mechanism, |r| &r.mechanism);
-    let phase = if ride.is_some() { "ride" } else { "run" };
-    let mut ws = Workspace::new(mech);
+    let parked = Free {
+        name: "run",
+        mechanism: &p.mechanism,
+    };
+    let phase: &dyn Phase = ride.as_ref().map_or(&parked, |r| r);
+    let mech = phase.mechanism();
+    let end = clock.nearest(clock.t0_s + scenario.duration_s);
+    let mut stepper = Stepper::resumed(integ, mech, clock, end);
     // A resumed run's integrator has stepped before.
-    produced.stats = (integ.stats().steps > 0).then(|| integ.stats());
-    let end = start_s + scenario.duration_s;
+    produced.stats = (stepper.integ.stats().steps > 0).then(|| stepper.integ.stats());
     let mut instants = scenario.modal.instants_s.clone();
     instants.sort_by(f64::total_cmp);
-    // The next checkpoint: the first at the phase's start, then every `every_s`.
-    let mut next_checkpoint = checkpoints.map(|c| c.next_after(start_s, state.t_s, p.dt_s));
-    let result = (|| {
-        loop {
-            while let Some(&t) = instants
-                .get(instants_done)
-                .filter(|&&t| start_s + t <= state.t_s + 0.5 * p.dt_s)
-            {
-                instants_done += 1;
-                let modal_started = Instant::now();
-                let result = modal_instant(scenario, mech, &state, p);
-                produced
-                    .timings
-                    .modal_s
-                    .push(modal_started.elapsed().as_secs_f64());
-                match result {
-                    Ok(mut report) => {
-                        report.t = t;
-                        produced.modal.push(report);
-                    }
-                    Err(e) => {
-                        let _ = logger.log.log(
-                            state.t_s,
-                            Level::Warning,
-                            &format!("modal analysis at t = {t} s failed: {e}"),
-                        );
-                    }
+    let instant_tick = |t: f64| clock.nearest(clock.t0_s + t);
+    let mut next_checkpoint = checkpoints.map(|c| c.first(&clock, resumed));
+    let result = (|| loop {
+        let now = stepper.clock.ticks;
+        while let Some(&t) = instants
+            .get(instants_done)
+            .filter(|&&t| instant_tick(t) <= now)
+        {
+            instants_done += 1;
+            let modal_started = Instant::now();
+            let result = modal_instant(scenario, mech, &state, p);
+            produced
+                .timings
+                .modal_s
+                .push(modal_started.elapsed().as_secs_f64());
+            match result {
+                Ok(mut report) => {
+                    report.t = t;
+                    produced.modal.push(report);
+                }
+                Err(e) => {
+                    let _ = logger.log.log(
+                        state.t_s,
+                        Level::Warning,
+                        &format!("modal analysis at t = {t} s failed: {e}"),
+                    );
                 }
             }
-            if let (Some(c), Some(k)) = (checkpoints, next_checkpoint.as_mut())
-                && state.t_s + 0.5 * p.dt_s >= c.time_s(start_s, *k)
-            {
-                c.write(
-                    logger,
-                    produced,
-                    &RunAt {
-                        state: &state,
-                        integ: integ.as_ref(),
-                        mech,
-                        ride: ride.as_ref(),
-                        start_s,
-                        instants_done,
-                    },
-                    clock,
-                )?;
-                *k += 1;
-            }
-            if state.t_s + 0.5 * p.dt_s >= end {
-                break;
-            }
-            let power = match &ride {
-                Some(r) => r.step(integ.as_mut(), &mut state, &mut ws)?,
-                None => integ.step(mech, &mut state, &mut ws)?,
-            };
-            produced.stats = Some(integ.stats());
-            match logger.observe(mech, &state, &ws, power, phase, ride.as_ref()) {
-                Err(e @ SimError::Interrupted { .. }) => {
-                    if let Some(c) = checkpoints {
-                        c.write(
-                            logger,
-                            produced,
-                            &RunAt {
-                                state: &state,
-                                integ: integ.as_ref(),
-                                mech,
-                                ride: ride.as_ref(),
-                                start_s,
-                                instants_done,
-                            },
-                            clock,
-                        )?;
-                    }
-                    return Err(e);
-                }
-                other => other?,
-            }
-            super::progress::report(phase, state.t_s - start_s, end - start_s);
         }
-        Ok(())
+        if let (Some(c), Some(k)) = (checkpoints, next_checkpoint.as_mut())
+            && c.tick(&clock, *k) <= now
+        {
+            c.write(
+                logger,
+                produced,
+                &state,
+                &RunAt::new(&stepper, mech, ride.as_ref(), instants_done),
+                wall,
+            )?;
+            *k += 1;
+        }
+        if stepper.at_end() {
+            return Ok(());
+        }
+        let next = [
+            instants.get(instants_done).map(|&t| instant_tick(t)),
+            checkpoints
+                .zip(next_checkpoint)
+                .map(|(c, k)| c.tick(&clock, k)),
+        ]
+        .into_iter()
+        .flatten()
+        .fold(end, u64::min);
+        let stepped = stepper.advance(phase, &mut state, next, &mut |s| {
+            logger.observe(s, s.phase, ride.as_ref())
+        });
+        produced.stats = Some(stepper.integ.stats());
+        match stepped {
+            Err(e @ SimError::Interrupted { .. }) => {
+                if let Some(c) = checkpoints {
+                    c.write(
+                        logger,
+                        produced,
+                        &state,
+                        &RunAt::new(&stepper, mech, ride.as_ref(), instants_done),
+                        wall,
+                    )?;
+                }
+                return Err(e);
+            }
+            other => other?,
+        }
     })();
     produced.last = Some(state);
     produced.ride = ride;
     result
 }
 
-/// The run at a step boundary, as a checkpoint takes it.
-#[derive(Clone, Copy)]
+/// The run at a step boundary, as a checkpoint takes it (with its state).
 struct RunAt<'a> {
-    state: &'a State,
     integ: &'a dyn Integrator,
+    clock: Clock,
     mech: &'a Mechanism,
     ride: Option<&'a Ride>,
-    start_s: f64,
     instants_done: usize,
+}
+
+impl<'a> RunAt<'a> {
+    fn new(
+        stepper: &'a Stepper,
+        mech: &'a Mechanism,
+        ride: Option<&'a Ride>,
+        instants_done: usize,
+    ) -> Self {
+        Self {
+            integ: stepper.integ.as_ref(),
+            clock: stepper.clock,
+            mech,
+            ride,
+            instants_done,
+        }
+    }
 }
 
 /// Where and how often a run writes its checkpoint.
@@ -452,19 +468,19 @@ struct Checkpoints {
 }
 
 impl Checkpoints {
-    /// Checkpoint `k`'s time: `k` periods after the phase's start [s].
-    fn time_s(&self, start_s: f64, k: u64) -> f64 {
-        start_s + k as f64 * self.every_s
+    /// Checkpoint `k`'s tick: the nearest `k` periods after the phase's start.
+    fn tick(&self, clock: &Clock, k: u64) -> u64 {
+        clock.nearest(clock.t0_s + k as f64 * self.every_s)
     }
 
-    /// The index of the first checkpoint after the state at `t_s` (at `start_s`
-    /// itself, 0: a fresh phase's first).
-    fn next_after(&self, start_s: f64, t_s: f64, dt_s: f64) -> u64 {
-        if t_s <= start_s + 0.5 * dt_s {
-            0
-        } else {
-            ((t_s + 0.5 * dt_s - start_s) / self.every_s).floor() as u64 + 1
+    /// The first checkpoint to write from `clock` on: at a fresh phase's start, 0; after
+    /// a resume, the first past the tick the checkpoint resumed from was taken at.
+    fn first(&self, clock: &Clock, resumed: bool) -> u64 {
+        let mut k = 0;
+        while resumed && self.tick(clock, k) <= clock.ticks {
+            k += 1;
         }
+        k
     }
 
     /// Writes the checkpoint of the run `at`, atomically, once every log record before
@@ -473,16 +489,17 @@ impl Checkpoints {
         &self,
         logger: &mut Logger,
         produced: &Produced,
+        state: &State,
         at: &RunAt,
-        clock: &Clock,
+        wall: &Wall,
     ) -> Result<(), SimError> {
         let io = |e: &dyn std::fmt::Display| SimError::Checkpoint(e.to_string());
         logger.log.flush_to_disk().map_err(|e| io(&e))?;
         let mut ws = Workspace::new(at.mech);
-        let wall = clock.before_s + clock.started.elapsed().as_secs_f64();
+        let wall_s = wall.before_s + wall.started.elapsed().as_secs_f64();
         let timings = Timings {
-            simulate_s: wall - produced.timings.settle_s,
-            writer_s: clock.writer_before_s + logger.writer.as_secs_f64(),
+            simulate_s: wall_s - produced.timings.settle_s,
+            writer_s: wall.writer_before_s + logger.writer.as_secs_f64(),
             ..produced.timings.clone()
         };
         let c = Checkpoint {
@@ -492,13 +509,13 @@ impl Checkpoints {
             tension_match: self.tension_match,
             settle: produced.settle.clone(),
             ride: at.ride.map(|r| r.start.clone()),
-            state: at.integ.synchronized(at.mech, at.state, &mut ws),
-            integrator: at.integ.memory(at.state),
+            state: at.integ.synchronized(at.mech, state, &mut ws),
+            integrator: at.integ.memory(state),
             cursor: logger.cursor.clone(),
             modal: produced.modal.iter().map(ModalDone::of).collect(),
             timings,
             log_records: logger.log.records(),
-            start_s: at.start_s,
+            clock: at.clock,
             instants_done: at.instants_done,
         };
         crate::output::atomic::write_file(&self.path, &c.to_json()).map_err(|e| io(&e))

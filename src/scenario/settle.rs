@@ -11,17 +11,16 @@
 //! velocities zeroed, relative to the total weight.
 
 use super::SettleSection;
-use super::run::SimError;
 use super::study::{Prepared, link_tensions, span_report};
 use crate::engine::contact::geometry::circle_segment;
 use crate::engine::contact::stick::Anchoring;
-use crate::engine::force::Power;
 use crate::engine::integrator::IntegratorStats;
 use crate::engine::statics::{self, StaticSolve};
 use crate::engine::{BodyId, Mechanism, State, Vec3, Workspace, evaluate};
 use crate::model::build::TrackSide;
 use crate::model::vehicle::TensionerKind;
 use crate::output::{SpanReport, WheelReport};
+use crate::sim::{Free, Observe, Phase, SimError, Stepper, unobserved};
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -181,65 +180,27 @@ fn idler_wrap(mech: &Mechanism, state: &State, side: &TrackSide) -> (usize, usiz
     (first, last)
 }
 
-/// What a settle calls after each step: the mechanism it integrated, the state, its
-/// evaluation and the step's mean power.
-pub type Observe<'a> =
-    dyn FnMut(&Mechanism, &State, &Workspace, Power) -> Result<(), SimError> + 'a;
+/// The relaxation: every body's velocity scaled by `1 − c·h` after each step of `h`.
+struct Relax<'a> {
+    mechanism: &'a Mechanism,
+    damping_per_s: f64,
+}
 
-/// A body faster than this has blown up (a tracked vehicle's parts stay far below) [m/s].
-pub const DIVERGED_SPEED_MPS: f64 = 1e3;
-
-/// `Err(Diverged)` naming the first body whose state is no longer finite, or faster
-/// than [`DIVERGED_SPEED_MPS`].
-pub fn check_finite(mech: &Mechanism, state: &State) -> Result<(), SimError> {
-    let blown =
-        |b: &crate::engine::BodyState| !b.is_finite() || b.velocity_mps.norm() > DIVERGED_SPEED_MPS;
-    match state.bodies.iter().position(blown) {
-        Some(i) => Err(SimError::Diverged {
-            t_s: state.t_s,
-            body: mech.bodies[i].name.clone(),
-        }),
-        None => Ok(()),
+impl Phase for Relax<'_> {
+    fn name(&self) -> &str {
+        "settle"
     }
-}
 
-/// An implicit relaxation doubles its step, up to this many times the scenario's, after
-/// each window of [`WINDOW_STEPS`] steps that needed no halving and at most
-/// [`QUIET_ITERATIONS`] Newton iterations a step: the relaxation's end state is what
-/// matters, not its path, and once the wrap's contact transient has passed, large steps
-/// relax the slow hull and span modes in fewer of them. On the 15 kN tank 16× / 25 / 3
-/// take 1407 steps where 8× / 100 / 2 took 2850, to the same state after Newton (span
-/// tensions within 2e-6; at 60 kN and on the modified tank within 1e-6).
-const MAX_GROWTH: f64 = 16.0;
-const WINDOW_STEPS: u64 = 25;
-const QUIET_ITERATIONS: f64 = 3.0;
+    fn mechanism(&self) -> &Mechanism {
+        self.mechanism
+    }
 
-/// The integrator's counters at the start of a window of steps.
-struct Window {
-    steps: u64,
-    rejected: u64,
-    iterations: f64,
-}
-
-impl Window {
-    fn start(stats: &IntegratorStats) -> Self {
-        Self {
-            steps: stats.steps,
-            rejected: stats.rejected_steps,
-            iterations: stats.newton_iterations_mean * stats.steps as f64,
+    fn after_step(&self, state: &mut State, h_s: f64) {
+        let keep = 1.0 - self.damping_per_s * h_s;
+        for b in state.bodies.iter_mut() {
+            b.velocity_mps *= keep;
+            b.angular_velocity_radps *= keep;
         }
-    }
-
-    fn is_over(&self, stats: &IntegratorStats) -> bool {
-        stats.steps >= self.steps + WINDOW_STEPS
-    }
-
-    fn is_quiet(&self, stats: &IntegratorStats) -> bool {
-        let n = stats.steps - self.steps;
-        self.is_over(stats)
-            && stats.rejected_steps == self.rejected
-            && (stats.newton_iterations_mean * stats.steps as f64 - self.iterations)
-                <= QUIET_ITERATIONS * n as f64
     }
 }
 
@@ -249,13 +210,12 @@ pub fn settle(
     p: &Prepared,
     section: &SettleSection,
 ) -> Result<(State, SettleReport), SimError> {
-    settle_observed(name, p, section, &mut |_, _, _, _| Ok(()))
+    settle_observed(name, p, section, &mut unobserved)
 }
 
-/// [`settle`], calling `observe` after every step with the mechanism integrated over it
-/// (the relaxation's holds the sprockets) and the step's mean power (a logger,
-/// an interrupt check); an error
-/// from it stops the relaxation.
+/// [`settle`], calling `observe` after every step (a logger, an interrupt check): it is
+/// told the mechanism integrated, whose sprockets the relaxation holds; an error from
+/// it stops the settle.
 pub fn settle_observed(
     name: &str,
     p: &Prepared,
@@ -270,7 +230,6 @@ pub fn settle_observed(
     let held = (section.dynamics_s > 0.0).then(|| sprockets_held(p));
     let mech = held.as_ref().unwrap_or(&p.mechanism);
     let mut state = p.initial.clone();
-    let mut ws = Workspace::new(mech);
     // The ground's friction without sticking state while relaxing (as the study's ATV
     // contact): the lower run settles where the chain puts it, not where it touched down.
     state.contact.anchoring = Anchoring::Released;
@@ -278,35 +237,15 @@ pub fn settle_observed(
         Some(step) => super::study::resolved(step, mech, &state),
         None => (p.step, p.dt_s),
     };
-    let mut integ = super::study::integrator_of(&step.for_relaxation(), dt0);
-    let t_end = state.t_s + section.duration_s;
-    let mut dt = dt0;
-    let (mut steps, mut window) = (0u64, Window::start(&integ.stats()));
-    while state.t_s < t_end - 1e-9 * dt0 {
-        // The last step lands on the end, so what follows starts at the same instant
-        // however the step grew.
-        let h = dt.min(t_end - state.t_s);
-        if h != integ.dt_s() {
-            integ.set_dt_s(h);
-        }
-        let power = integ.step(mech, &mut state, &mut ws)?;
-        steps += 1;
-        let keep = 1.0 - section.damping_per_s * h;
-        for b in state.bodies.iter_mut() {
-            b.velocity_mps *= keep;
-            b.angular_velocity_radps *= keep;
-        }
-        check_finite(mech, &state)?;
-        observe(mech, &state, &ws, power)?;
-        super::progress::report("settle", state.t_s, t_end);
-        let stats = integ.stats();
-        if window.is_quiet(&stats) && dt < MAX_GROWTH * dt0 && integ.set_dt_s(2.0 * dt) {
-            dt *= 2.0;
-            window = Window::start(&stats);
-        } else if window.is_over(&stats) {
-            window = Window::start(&stats);
-        }
-    }
+    let integ = super::study::integrator_of(&step.for_relaxation(), dt0);
+    let mut stepper = Stepper::new(integ, mech, state.t_s, 0.0).relaxing(section.duration_s);
+    let relax = Relax {
+        mechanism: mech,
+        damping_per_s: section.damping_per_s,
+    };
+    stepper.finish(&relax, &mut state, observe)?;
+    let (steps, dt) = (stepper.steps, stepper.step_s());
+    let Stepper { mut ws, integ, .. } = stepper;
     for b in &mut state.bodies {
         b.velocity_mps = Vec3::zeros();
         b.angular_velocity_radps = Vec3::zeros();
@@ -411,24 +350,16 @@ fn free_dynamics(
     duration_s: f64,
     observe: &mut Observe<'_>,
 ) -> Result<SettleDynamics, SimError> {
-    let mut integ = p.integrator();
-    let t_end = state.t_s + duration_s;
-    let mut steps = 0u64;
-    while state.t_s < t_end - 1e-9 * p.dt_s {
-        let h = p.dt_s.min(t_end - state.t_s);
-        if h != integ.dt_s() {
-            integ.set_dt_s(h);
-        }
-        let power = integ.step(mech, state, ws)?;
-        steps += 1;
-        check_finite(mech, state)?;
-        observe(mech, state, ws, power)?;
-        super::progress::report(
-            "settle dynamics",
-            state.t_s - (t_end - duration_s),
-            duration_s,
-        );
-    }
+    let mut stepper = Stepper::new(p.integrator(), mech, state.t_s, duration_s);
+    std::mem::swap(&mut stepper.ws, ws);
+    let phase = Free {
+        name: "settle dynamics",
+        mechanism: mech,
+    };
+    let result = stepper.finish(&phase, state, observe);
+    std::mem::swap(&mut stepper.ws, ws);
+    result?;
+    let (steps, integ) = (stepper.steps, stepper.integ);
     let (max_speed_mps, fastest) = state
         .bodies
         .iter()

@@ -1,12 +1,10 @@
 //! The studies a scenario runs: build, advance to the requested instants, linearize and
 //! classify; and the analytic models for the same parameters.
 
-use super::run::{SimError, advance};
 use super::settle::{SettleReport, settle};
 use super::{Rig, Scenario};
 use crate::analytic;
 use crate::engine::contact::ground::Raised;
-use crate::engine::energy::Ledger;
 use crate::engine::integrator::{GeneralizedAlpha, Integrator, StepSection};
 use crate::engine::jacobian::{self, JacobianScratch};
 use crate::engine::{BodyId, Mechanism, SemiImplicitEuler, State, default_step};
@@ -16,6 +14,7 @@ use crate::model::build::VehicleParts;
 use crate::model::chain_models::{ChainModels, ChainSpan};
 use crate::model::vehicle::VehicleSpec;
 use crate::output::{AnalyticReport, GroundLinearization, InstantReport, ModalReport, SpanReport};
+use crate::sim::{Free, Phase, SimError, Stepper, unobserved};
 use std::time::Duration;
 
 /// A scenario built and ready to run.
@@ -289,30 +288,22 @@ pub fn modal_study(scenario: &Scenario, instants_s: &[f64]) -> Result<ModalStudy
     }
     instants.sort_by(f64::total_cmp);
     let opts = scenario.modal.options();
-    let mut integrator = p.integrator();
-    let mut ledger = Ledger::default();
     let (mut reports, mut timings, mut analytic, mut states) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     // A ride drives to its instants; anything else stands (or swings) on its own.
     let ride = scenario.ride(&p, &mut state);
+    let parked = Free {
+        name: "to the instant",
+        mechanism: &p.mechanism,
+    };
+    let phase: &dyn Phase = ride.as_ref().map_or(&parked, |r| r);
+    let mech = phase.mechanism();
     let start = state.t_s;
+    let last = instants.last().copied().unwrap_or(0.0);
+    let mut stepper = Stepper::new(p.integrator(), mech, start, last);
     for t in instants {
-        let mech = match &ride {
-            Some(r) => {
-                r.advance(integrator.as_mut(), &mut state, &mut ledger, start + t)?;
-                &r.mechanism
-            }
-            None => {
-                advance(
-                    &p.mechanism,
-                    &mut state,
-                    integrator.as_mut(),
-                    &mut ledger,
-                    start + t,
-                )?;
-                &p.mechanism
-            }
-        };
+        let instant = stepper.clock.nearest(start + t);
+        stepper.advance(phase, &mut state, instant, &mut unobserved)?;
         let result = modal::analyze(mech, &state, &p.layout, &opts)?;
         timings.push(ModalTiming {
             t_s: t,

@@ -7,9 +7,9 @@
 //! in a few settles; each trial is a whole settle from the wrapped state, so the result
 //! does not depend on the path.
 
-use super::run::SimError;
 use super::settle::settle;
 use super::{Rig, Scenario};
+use crate::sim::SimError;
 use serde::Serialize;
 
 /// Span 1's tension is matched to this fraction of the target.
