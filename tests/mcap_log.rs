@@ -323,3 +323,48 @@ fn the_drive_torque_logged_in_a_held_relaxation_is_the_holds() {
     let last = torque.values[compared - 1];
     assert!(last.abs() > 10.0, "the hold carries {last} N·m");
 }
+
+/// A sample is one evaluation of `f` at the sampled state (issue 28): generalized-α's
+/// workspace after a step holds its accelerations beside the forces of Newton's last
+/// iterate, and the log read both as one sample (the contact energy was 6 J off in 140 J
+/// on `smoke_short`'s ride, a wheel load 0.8 % off in the settle's first step). The last
+/// step of a parked implicit run is sampled; its `/vehicle/hull` acceleration and `/run`
+/// contact energy equal, bit for bit, `f` evaluated at the run's last state.
+#[test]
+fn a_sample_is_one_evaluation_at_the_sampled_state() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/smoke_settle.ron");
+    let mut scenario = Scenario::load(&path).unwrap();
+    scenario.settle.duration_s = 0.2;
+    // 20 steps of 5e-4 s; signals at 1 kHz sample the last one.
+    scenario.duration_s = 0.01;
+    scenario.modal.instants_s = vec![];
+    scenario.output.as_mut().unwrap().signal_rate_hz = Some(1000.0);
+    let dir = out_dir("one_evaluation");
+    let (summary, last) = run(&scenario, &dir, &AtomicBool::new(false)).unwrap();
+    assert_eq!(summary.status, Status::Completed, "{}", summary.message);
+    let last = last.unwrap();
+    let p = scenario.prepare().unwrap();
+    let mut ws = trackdyn::engine::Workspace::new(&p.mechanism);
+    trackdyn::engine::evaluate(&p.mechanism, &last, &mut ws);
+    let hull = p.vehicle.as_ref().unwrap().hull;
+
+    let log = trackdyn::output::log_read::Log::open(&summary.mcap).unwrap();
+    let at_last = |topic: &str, field: &str| {
+        let s = log.series(topic, field).unwrap();
+        let k = s.t_s.len() - 1;
+        assert!(
+            (s.t_s[k] - last.t_s).abs() < 1e-9,
+            "{topic} ends at {}",
+            s.t_s[k]
+        );
+        s.values[k]
+    };
+    assert_eq!(
+        at_last("/vehicle/hull", "acceleration.z").to_bits(),
+        ws.linear_acc[hull.0].z.to_bits()
+    );
+    assert_eq!(
+        at_last("/run", "energy.contact_j").to_bits(),
+        ws.contact_totals.energy_j.to_bits()
+    );
+}

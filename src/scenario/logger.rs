@@ -8,7 +8,6 @@ use super::settle::wheel_reports;
 use super::study::{Prepared, span_report};
 use crate::engine::energy::{Energy, Ledger};
 use crate::engine::force::drive::relative_spin_radps;
-use crate::engine::integrator::StepSection;
 use crate::engine::{Mechanism, State, Vec3, Workspace};
 use crate::output::mcap_log::{Level, LogError, McapLog};
 use crate::output::{scene, signals};
@@ -81,9 +80,10 @@ pub struct Logger<'a> {
     /// Wall time spent sampling.
     pub writer: Duration,
     stop: &'a AtomicBool,
-    /// Where samples are evaluated when the integrator's workspace is a step behind the
-    /// state (the explicit scheme); `None` for the implicit one, whose workspace holds
-    /// the accepted step's accelerations.
+    /// Where each sample is evaluated: one call of `f` at the sampled state. The
+    /// integrator's workspace is not that: the explicit scheme's holds the evaluation
+    /// before its step, generalized-α's its accelerations beside the forces of Newton's
+    /// last iterate. (Always there: taken while a sample borrows the logger.)
     sample_ws: Option<Workspace>,
 }
 
@@ -111,8 +111,7 @@ impl<'a> Logger<'a> {
             cursor,
             writer: Duration::ZERO,
             stop,
-            sample_ws: matches!(p.step, StepSection::Explicit { .. })
-                .then(|| Workspace::new(&p.mechanism)),
+            sample_ws: Some(Workspace::new(&p.mechanism)),
         }
     }
 
@@ -142,15 +141,13 @@ impl<'a> Logger<'a> {
             }
             c.next_signal_s = next_sample_s(t, self.signal_period_s);
             let started = Instant::now();
-            // The explicit scheme's workspace holds the evaluation before its step: take
-            // the sample's loads and accelerations at the sampled state itself.
-            let mut own = self.sample_ws.take();
-            if let Some(w) = own.as_mut() {
-                crate::engine::evaluate(mech, state, w);
-            }
-            let ws = own.as_ref().unwrap_or(step.ws);
-            let result = self.sample(mech, state, ws, phase, ride, poses);
-            self.sample_ws = own;
+            let mut ws = self
+                .sample_ws
+                .take()
+                .expect("the logger's sample workspace");
+            crate::engine::evaluate(mech, state, &mut ws);
+            let result = self.sample(mech, state, &ws, phase, ride, poses);
+            self.sample_ws = Some(ws);
             result.map_err(|e| SimError::Log(e.to_string()))?;
             self.writer += started.elapsed();
         }
