@@ -1,5 +1,6 @@
-//! Scenario files: what to build (a rig or, later, a vehicle), the physics switches, the
-//! step, and the analyses to run; plus the run loop that advances a mechanism in time.
+//! Scenario files: what to build (a rig or a vehicle), the physics switches, the step,
+//! and the analyses to run; and the studies over them (settle, run, modal, sweeps), each
+//! a sequence of phases on the one time loop (`crate::sim`).
 
 pub mod bench;
 pub mod checkpoint;
